@@ -1,0 +1,1 @@
+"""Diagram factories: the arm station and the closed loops built on it."""

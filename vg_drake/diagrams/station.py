@@ -1,0 +1,159 @@
+"""The arm station: a MultibodyPlant arm with the ring tool, stiff joint position control, an F/T sensor
+at the flange and the external-joint-torque estimate, as one named Diagram.
+
+Position control is inverse dynamics (computed torque), the low-level controller the paper assumes in
+Eq. 6-7: ``tau = H(q) (Kp (q_d - q) + Kd (v_d - v)) + h(q, v) + g(q)``, so that
+``de_q' + Kd de_q + Kp e_q = H^-1 tau_F`` with ``Kp = (2 pi f)^2``, ``Kd = 2 zeta (2 pi f)`` per joint; the
+mass-matrix scaling keeps the light distal joints as stiff as the proximal ones. The controller's model is
+the simulated plant itself (a robot controller that knows its arm and tool load).
+
+.. pydrake_system::
+
+    name: arm_station
+    input_ports:
+    - desired_state
+    - applied_wrench
+    output_ports:
+    - measured_state
+    - X_WT
+    - V_WT
+    - measured_wrench
+    - external_torque
+    - query_object
+    - body_poses
+
+``desired_state`` is ``[q_d; v_d]`` [rad; rad/s]; ``applied_wrench`` the hand's wrench on the tool,
+F_T_W ``[tau; f]`` [N m; N] at the tool frame T in W; ``measured_state`` ``[q; v]``; ``measured_wrench`` the
+F/T reading F_S_S (see :class:`ForceTorqueSensor`); ``external_torque`` tau_ext [N m].
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from vg_drake.models import ARM_URLS, add_arm_with_tool
+from vg_drake.systems.applied_wrench import ToolWrenchApplicator
+from vg_drake.systems.external_torque import ExternalTorqueEstimator
+from vg_drake.systems.ft_sensor import COMPENSATIONS, ForceTorqueSensor
+from vg_drake.systems.tool_kinematics import FrameKinematics
+
+# A comfortable, reachable pose of the 7-DOF arms: elbow bent, tool pointing down in front of the base.
+DEFAULT_Q0 = [0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0]
+
+
+@dataclass
+class StationConfig:
+    """Settings of the arm station.
+
+    Attributes:
+        arm: "lwr4" or "iiwa14".
+        time_step: period of the discrete plant and of the position controller [s].
+        position_bandwidth_hz: natural frequency f of every joint's position loop [Hz].
+        position_damping_ratio: damping ratio zeta of the position loops [-].
+        ft_compensation: "none", "gravity" or "gravity_and_inertia" (see ForceTorqueSensor).
+        q0: initial joint positions [rad].
+    """
+
+    arm: str = "lwr4"
+    time_step: float = 0.001
+    position_bandwidth_hz: float = 40.0
+    position_damping_ratio: float = 1.0
+    ft_compensation: str = "gravity_and_inertia"
+    q0: list[float] = field(default_factory=lambda: list(DEFAULT_Q0))
+
+    def validate(self) -> None:
+        """Raises ValueError naming the first bad field and its value."""
+        if self.arm not in ARM_URLS:
+            raise ValueError(f"arm must be one of {sorted(ARM_URLS)}, got {self.arm!r}")
+        if not (np.isfinite(self.time_step) and self.time_step > 0):
+            raise ValueError(f"time_step must be positive, got {self.time_step!r}")
+        for name in ("position_bandwidth_hz", "position_damping_ratio"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be positive, got {value!r}")
+        omega_h = 2 * np.pi * self.position_bandwidth_hz * self.time_step
+        if omega_h > 0.5:
+            raise ValueError(
+                f"position_bandwidth_hz={self.position_bandwidth_hz!r} is too high for "
+                f"time_step={self.time_step!r}: 2 pi f h = {omega_h:.2f} must be <= 0.5"
+            )
+        if self.ft_compensation not in COMPENSATIONS:
+            raise ValueError(
+                f"ft_compensation must be one of {COMPENSATIONS}, got {self.ft_compensation!r}"
+            )
+        if len(self.q0) != 7 or not np.all(np.isfinite(self.q0)):
+            raise ValueError(f"q0 must be 7 finite joint positions [rad], got {self.q0!r}")
+
+
+def make_arm_station(config: StationConfig | None = None) -> Diagram:
+    """Builds the station Diagram named "arm_station"; its subsystems are "plant", "scene_graph",
+    "position_controller", "hand_wrench", "ft_sensor", "tool_kinematics" and "external_torque"."""
+    config = config if config is not None else StationConfig()
+    config.validate()
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(time_step=config.time_step, discrete_contact_approximation="sap"),
+        builder,
+    )
+    model = add_arm_with_tool(plant, config.arm)
+    plant.Finalize()
+    q0 = np.asarray(config.q0, dtype=float)
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    if np.any(q0 < lower) or np.any(q0 > upper):
+        raise ValueError(f"q0 must lie within the joint limits, got {config.q0!r}")
+    plant.SetDefaultPositions(q0)
+
+    n = plant.num_positions()
+    omega = 2 * np.pi * config.position_bandwidth_hz
+    controller = builder.AddNamedSystem(
+        "position_controller",
+        InverseDynamicsController(
+            plant,
+            kp=np.full(n, omega**2),
+            ki=np.zeros(n),
+            kd=np.full(n, 2 * config.position_damping_ratio * omega),
+            has_reference_acceleration=False,
+        ),
+    )
+    builder.Connect(plant.get_state_output_port(), controller.get_input_port_estimated_state())
+    builder.Connect(controller.get_output_port_control(), plant.get_actuation_input_port())
+
+    hand = builder.AddNamedSystem("hand_wrench", ToolWrenchApplicator(plant, model.tool_frame))
+    builder.Connect(hand.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+
+    sensor = builder.AddNamedSystem(
+        "ft_sensor", ForceTorqueSensor(plant, model.sensor, config.ft_compensation)
+    )
+    builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
+    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("plant_state"))
+    builder.Connect(
+        plant.get_generalized_acceleration_output_port(),
+        sensor.GetInputPort("generalized_acceleration"),
+    )
+
+    tool = builder.AddNamedSystem("tool_kinematics", FrameKinematics(plant, model.tool_frame))
+    builder.Connect(plant.get_state_output_port(), tool.GetInputPort("plant_state"))
+
+    torque = builder.AddNamedSystem("external_torque", ExternalTorqueEstimator(plant))
+    builder.Connect(plant.get_state_output_port(), torque.GetInputPort("plant_state"))
+    builder.Connect(
+        plant.get_generalized_acceleration_output_port(),
+        torque.GetInputPort("generalized_acceleration"),
+    )
+    builder.Connect(plant.get_net_actuation_output_port(), torque.GetInputPort("net_actuation"))
+
+    builder.ExportInput(controller.get_input_port_desired_state(), "desired_state")
+    builder.ExportInput(hand.GetInputPort("applied_wrench"), "applied_wrench")
+    builder.ExportOutput(plant.get_state_output_port(), "measured_state")
+    builder.ExportOutput(tool.GetOutputPort("X_WT"), "X_WT")
+    builder.ExportOutput(tool.GetOutputPort("V_WT"), "V_WT")
+    builder.ExportOutput(sensor.GetOutputPort("measured_wrench"), "measured_wrench")
+    builder.ExportOutput(torque.GetOutputPort("external_torque"), "external_torque")
+    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    diagram = builder.Build()
+    diagram.set_name("arm_station")
+    return diagram

@@ -1,0 +1,95 @@
+"""Differential kinematics: the bounded generalized inverse and the joint-limit velocity bounds."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class DampedInverse:
+    """A generalized inverse ``J^#`` with its null-space projector ``N = I - J^# J``.
+
+    Built by :func:`damped_inverse`; ``singular_values`` are those of J, ``damping`` the lambda used on each.
+    """
+
+    pinv: np.ndarray
+    null_space: np.ndarray
+    singular_values: np.ndarray
+    damping: np.ndarray
+
+
+def damped_inverse(
+    J: np.ndarray, singular_value_threshold: float = 0.05, max_damping: float = 0.05
+) -> DampedInverse:
+    """Singular-value-filtered damped least squares inverse of ``J`` (m x n, m <= n).
+
+    With ``J = U diag(sigma) V^T``: ``J^# = V diag(sigma_i / (sigma_i^2 + lambda_i^2)) U^T`` where
+    ``lambda_i^2 = max_damping^2 (1 - (sigma_i / singular_value_threshold)^2)`` for ``sigma_i`` below the
+    threshold and 0 above it (Maciejewski & Klein, 1988; Chiaverini, 1997). Away from singularities this is
+    the exact Moore-Penrose inverse; near one, each damped direction's gain is bounded by
+    ``1 / (2 max_damping)``, so ``|J^# x| <= |x| / (2 max_damping)`` whatever the configuration. Rows of
+    zeros (deselected task directions) get sigma = 0 and drop out. Units: J maps rad/s to [rad/s; m/s],
+    so the threshold and damping carry the units of J's entries (m for the translational rows).
+    """
+    m, n = J.shape
+    U, sigma, Vt = np.linalg.svd(J, full_matrices=True)
+    ratio = np.clip(sigma / singular_value_threshold, 0.0, 1.0)
+    damping_sq = max_damping**2 * (1.0 - ratio**2)
+    gain = sigma / (sigma**2 + damping_sq)
+    pinv = (Vt[:m].T * gain) @ U.T
+    projected = sigma * gain
+    null_space = np.eye(n) - (Vt[:m].T * projected) @ Vt[:m]
+    return DampedInverse(pinv, null_space, sigma, np.sqrt(damping_sq))
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Joint position bounds [rad], speed bounds [rad/s] and the limit-approach gain [1/s].
+
+    Near a position limit the speed towards it is capped at ``position_gain * distance`` (a velocity
+    damper, Faverjon & Tournassoud 1987): the joint slows exponentially with time constant
+    ``1 / position_gain`` and never crosses the limit; a discrete controller of period h needs
+    ``position_gain * h <= 1`` for that, which the controllers check.
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    speed: np.ndarray
+    position_gain: float = 10.0
+
+    def __post_init__(self):
+        for name in ("lower", "upper", "speed"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.ndim != 1 or not np.all(np.isfinite(value)):
+                raise ValueError(f"JointLimits.{name} must be a finite vector, got {value!r}")
+            object.__setattr__(self, name, value)
+        if not (self.lower.shape == self.upper.shape == self.speed.shape):
+            raise ValueError(
+                f"JointLimits sizes differ: lower {self.lower.shape}, upper {self.upper.shape}, "
+                f"speed {self.speed.shape}"
+            )
+        if np.any(self.lower >= self.upper):
+            raise ValueError(f"JointLimits.lower must be below upper, got {self.lower!r} and {self.upper!r}")
+        if np.any(self.speed <= 0):
+            raise ValueError(f"JointLimits.speed must be positive, got {self.speed!r}")
+        if not (np.isfinite(self.position_gain) and self.position_gain > 0):
+            raise ValueError(f"JointLimits.position_gain must be positive, got {self.position_gain!r}")
+
+    def velocity_bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The admissible joint velocity interval at q: speed limits and the position-limit damper."""
+        lo = np.clip(-self.position_gain * (q - self.lower), -self.speed, self.speed)
+        hi = np.clip(self.position_gain * (self.upper - q), -self.speed, self.speed)
+        return lo, hi
+
+    def limit_velocity(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """The commanded joint velocity made admissible.
+
+        First the whole vector is scaled by ``1 / max(1, max_i |qdot_i| / speed_i)``, which keeps the
+        direction (and so the task-space path) and meets every speed limit; then each joint is clipped to
+        its position-limit damper bound, which only acts on joints near a limit.
+        """
+        scale = np.max(np.abs(qdot) / self.speed)
+        if scale > 1.0:
+            qdot = qdot / scale
+        lo, hi = self.velocity_bounds(q)
+        return np.clip(qdot, lo, hi)

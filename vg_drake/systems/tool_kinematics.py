@@ -1,0 +1,43 @@
+"""Pose and spatial velocity of one frame of a plant, from the plant's state.
+
+.. pydrake_system::
+
+    name: FrameKinematics
+    input_ports:
+    - plant_state
+    output_ports:
+    - X_WT
+    - V_WT
+
+``X_WT`` is a RigidTransform; ``V_WT`` the spatial velocity ``[w; v]`` [rad/s; m/s] of T in W.
+"""
+
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import Frame
+from pydrake.systems.framework import LeafSystem
+
+from vg_drake.systems.plant_probe import PlantProbe
+
+
+class FrameKinematics(LeafSystem):
+    """Reports X_WT and V_WT of ``frame``."""
+
+    def __init__(self, plant: MultibodyPlant, frame: Frame):
+        super().__init__()
+        self._probe = PlantProbe(plant)
+        self._frame = frame
+        self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
+        self.DeclareAbstractOutputPort(
+            "X_WT", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose
+        )
+        self.DeclareVectorOutputPort("V_WT", 6, self._calc_velocity)
+
+    def _calc_pose(self, context, output) -> None:
+        plant_context = self._probe.load(self._state.Eval(context))
+        output.set_value(self._frame.CalcPoseInWorld(plant_context))
+
+    def _calc_velocity(self, context, output) -> None:
+        plant_context = self._probe.load(self._state.Eval(context))
+        output.SetFromVector(self._frame.CalcSpatialVelocityInWorld(plant_context).get_coeffs())
