@@ -150,13 +150,11 @@ def test_anisotropic_damping_acts_along_rotated_task_axes():
     R_p = RotationMatrix.MakeZRotation(np.radians(30.0))
     damping = AxisGains(translational=[10.0, 40.0, 20.0], rotational=ROT_D)
     command = command_at(X0, damping=damping, stiffness=AxisGains(0.0, ROT_K), R_WK_translation=R_p)
-    F = np.array([6.0, 0.0, 0.0])
+    F = np.array([2.0, 0.0, 0.0])  # 0.16 m/s: well below any joint speed limit
     times, poses, _, _ = run(CONFIGS["velocity-continuous"], command, np.r_[0, 0, 0, F], duration=0.2)
     velocity = R_p.matrix() @ np.diag(1 / damping.translational) @ R_p.matrix().T @ F
     for t, X in zip(times, poses, strict=True):
-        # 1e-4 of the displacement: the integrator's accuracy, not the law's.
-        np.testing.assert_allclose(X.translation() - X0.translation(), velocity * t, rtol=1e-4,
-                                   atol=1e-4 * np.linalg.norm(velocity) * t)
+        np.testing.assert_allclose(X.translation() - X0.translation(), velocity * t, atol=1e-6)
     assert abs(velocity[1]) > 0.1 * np.linalg.norm(velocity)  # the rotation matters
 
 
