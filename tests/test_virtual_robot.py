@@ -10,6 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
 
+from vg_drake import models
 from vg_drake.guides import AxisGains, GuideCommand
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
@@ -18,11 +19,8 @@ M, D, K = 1.0, 20.0, 200.0  # kg, N s/m, N/m: K/D = 10 1/s, so 1 kHz sampling is
 ROT_D, ROT_K = 2.0, 50.0  # N m s/rad, N m/rad
 
 
-def tool_pose(q, arm="lwr4") -> RigidTransform:
-    probe = AdmittanceVirtualRobot(VirtualRobotConfig(arm=arm), q0=q, command=command_at(RigidTransform()))
-    context = probe.plant.CreateDefaultContext()
-    probe.plant.SetPositions(context, q)
-    return probe.plant.GetFrameByName("tool_center").CalcPoseInWorld(context)
+def tool_pose(q) -> RigidTransform:
+    return models.tool_pose("lwr4", q)
 
 
 def command_at(X_WD, mass=None, damping=None, stiffness=None, **kwargs) -> GuideCommand:

@@ -75,3 +75,13 @@ def add_arm_with_tool(
         sensor=sensor,
         tool_frame=plant.GetFrameByName("tool_center", tool_instance),
     )
+
+
+def tool_pose(arm: str, q) -> RigidTransform:
+    """X_WT of the ring centre with the arm at joint positions ``q`` [rad] (base at the world origin)."""
+    plant = MultibodyPlant(time_step=0.0)
+    model = add_arm_with_tool(plant, arm)
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q)
+    return model.tool_frame.CalcPoseInWorld(context)
