@@ -14,7 +14,13 @@ from vg_drake.admittance import (
     velocity_level_command,
 )
 from vg_drake.kinematics import JointLimits, damped_inverse
-from vg_drake.spatial import block_rotation, pose_error, rotation_error, shift_wrench
+from vg_drake.spatial import (
+    block_rotation,
+    pose_error,
+    rotation_error,
+    rotation_matrix_log,
+    shift_wrench,
+)
 from vg_drake.tool_load import ToolInertia, tool_load_wrench_S
 
 RNG = np.random.default_rng(3)
@@ -33,6 +39,22 @@ def test_rotation_error_is_the_rotation_vector_from_b_to_d():
         angle_axis = R_WD.multiply(R_WB.inverse()).ToAngleAxis()
         np.testing.assert_allclose(rotation_error(R_WD, R_WB), angle_axis.angle() * angle_axis.axis(),
                                    atol=1e-9)
+
+
+@pytest.mark.parametrize("angle", [1e-7, 0.3, 2.0, np.pi - 1e-3, np.pi - 1e-9, np.pi])
+@pytest.mark.parametrize("axis", [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, -2, 0.5]])
+def test_rotation_matrix_log_on_every_branch(angle, axis):
+    """The matrix log returns angle*axis (up to the sign ambiguity at pi) on all four Shepperd branches."""
+    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    R = RotationMatrix(AngleAxis(angle, axis)).matrix()
+    vector = rotation_matrix_log(R)
+    assert np.linalg.norm(vector) == pytest.approx(angle, abs=1e-9)
+    if angle < np.pi - 1e-6:
+        np.testing.assert_allclose(vector, angle * axis, atol=1e-9)
+    else:
+        np.testing.assert_allclose(np.abs(vector @ axis), angle, atol=1e-6)
+    np.testing.assert_allclose(RotationMatrix(AngleAxis(np.linalg.norm(vector), vector / np.linalg.norm(vector)))
+                               .matrix(), R, atol=1e-8)
 
 
 def test_rotation_error_takes_the_short_way_and_small_angles():
@@ -85,8 +107,9 @@ def test_damped_inverse_is_exact_away_from_singularities():
     inverse = damped_inverse(J, singular_value_threshold=1e-3)
     assert np.min(inverse.singular_values) > 1e-3
     np.testing.assert_allclose(inverse.pinv, np.linalg.pinv(J), atol=1e-10)
-    np.testing.assert_allclose(J @ inverse.null_space, np.zeros((6, 7)), atol=1e-10)
-    np.testing.assert_allclose(inverse.null_space @ inverse.null_space, inverse.null_space, atol=1e-10)
+    np.testing.assert_allclose(J @ inverse.null_space(), np.zeros((6, 7)), atol=1e-10)
+    N = inverse.null_space()
+    np.testing.assert_allclose(N @ N, N, atol=1e-10)
 
 
 def test_damped_inverse_is_bounded_at_singularities():

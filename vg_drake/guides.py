@@ -12,6 +12,8 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
+from vg_drake.spatial import block_rotation
+
 
 def _triple(name: str, value) -> np.ndarray:
     array = np.asarray(value, dtype=float)
@@ -36,10 +38,11 @@ class AxisGains:
     def __post_init__(self):
         object.__setattr__(self, "translational", _triple("translational", self.translational))
         object.__setattr__(self, "rotational", _triple("rotational", self.rotational))
+        object.__setattr__(self, "_vector", np.concatenate([self.rotational, self.translational]))
 
     def vector(self) -> np.ndarray:
-        """The six gains in Drake order, ``[rotational; translational]``."""
-        return np.concatenate([self.rotational, self.translational])
+        """The six gains in Drake order, ``[rotational; translational]`` (do not modify)."""
+        return self._vector
 
     def require(self, name: str, *, positive: bool) -> None:
         """Raises ValueError naming ``name`` unless every gain is > 0 (``positive``) or >= 0."""
@@ -104,10 +107,32 @@ class GuideCommand:
         self.mass.require("mass", positive=True)
         self.damping.require("damping", positive=False)
         self.stiffness.require("stiffness", positive=False)
+        object.__setattr__(
+            self,
+            "_task_rotation",
+            block_rotation(self.R_WK_rotation.matrix(), self.R_WK_translation.matrix()),
+        )
+        object.__setattr__(self, "_R_WD", self.X_WD.rotation().matrix())
+        object.__setattr__(self, "_p_WD", self.X_WD.translation())
+        object.__setattr__(self, "_V_WD", self.V_WD.get_coeffs().copy())
+        object.__setattr__(self, "_A_WD", self.A_WD.get_coeffs().copy())
+
+    def desired_rotation(self) -> np.ndarray:
+        """R_WD as a 3x3 matrix (do not modify)."""
+        return self._R_WD
+
+    def desired_position(self) -> np.ndarray:
+        """p_WD [m] (do not modify)."""
+        return self._p_WD
+
+    def desired_velocity(self) -> np.ndarray:
+        """V_WD as ``[w; v]`` (do not modify)."""
+        return self._V_WD
+
+    def desired_acceleration(self) -> np.ndarray:
+        """A_WD as ``[alpha; a]`` (do not modify)."""
+        return self._A_WD
 
     def task_rotation(self) -> np.ndarray:
-        """R_t of Eq. 23 (6x6, Drake order): columns are the task axes expressed in W."""
-        R = np.zeros((6, 6))
-        R[:3, :3] = self.R_WK_rotation.matrix()
-        R[3:, 3:] = self.R_WK_translation.matrix()
-        return R
+        """R_t of Eq. 23 (6x6, Drake order): columns are the task axes expressed in W (do not modify)."""
+        return self._task_rotation

@@ -1,21 +1,29 @@
 """Differential kinematics: the bounded generalized inverse and the joint-limit velocity bounds."""
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+from scipy.linalg.lapack import dgesvd
 
 
-@dataclass(frozen=True)
-class DampedInverse:
-    """A generalized inverse ``J^#`` with its null-space projector ``N = I - J^# J``.
+class DampedInverse(NamedTuple):
+    """A generalized inverse ``J^#`` of J, built by :func:`damped_inverse`.
 
-    Built by :func:`damped_inverse`; ``singular_values`` are those of J, ``damping`` the lambda used on each.
+    ``singular_values`` are those of J, ``damping`` the lambda used on each, ``row_space`` the right
+    singular vectors (rows of V^T).
     """
 
     pinv: np.ndarray
-    null_space: np.ndarray
     singular_values: np.ndarray
     damping: np.ndarray
+    row_space: np.ndarray
+
+    def null_space(self) -> np.ndarray:
+        """``N = I - J^# J = I - V diag(sigma_i^2 / (sigma_i^2 + lambda_i^2)) V^T`` (n x n)."""
+        sigma, V_t = self.singular_values, self.row_space
+        projected = sigma**2 / (sigma**2 + self.damping**2)
+        return np.eye(V_t.shape[1]) - (V_t.T * projected) @ V_t
 
 
 def damped_inverse(
@@ -31,15 +39,20 @@ def damped_inverse(
     zeros (deselected task directions) get sigma = 0 and drop out. Units: J maps rad/s to [rad/s; m/s],
     so the threshold and damping carry the units of J's entries (m for the translational rows).
     """
-    m, n = J.shape
-    U, sigma, Vt = np.linalg.svd(J, full_matrices=True)
-    ratio = np.clip(sigma / singular_value_threshold, 0.0, 1.0)
+    if not (singular_value_threshold > 0 and max_damping > 0):
+        raise ValueError(
+            f"singular_value_threshold and max_damping must be positive, got "
+            f"{singular_value_threshold!r} and {max_damping!r}"
+        )
+    U, sigma, V_t, info = dgesvd(J, full_matrices=0)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"the SVD of J did not converge (LAPACK info {info})")
+    if sigma[-1] >= singular_value_threshold:  # the common case: no damping at all
+        return DampedInverse((V_t.T / sigma) @ U.T, sigma, sigma * 0.0, V_t)
+    ratio = np.minimum(sigma / singular_value_threshold, 1.0)
     damping_sq = max_damping**2 * (1.0 - ratio**2)
     gain = sigma / (sigma**2 + damping_sq)
-    pinv = (Vt[:m].T * gain) @ U.T
-    projected = sigma * gain
-    null_space = np.eye(n) - (Vt[:m].T * projected) @ Vt[:m]
-    return DampedInverse(pinv, null_space, sigma, np.sqrt(damping_sq))
+    return DampedInverse((V_t.T * gain) @ U.T, sigma, np.sqrt(damping_sq), V_t)
 
 
 @dataclass(frozen=True)
@@ -74,12 +87,18 @@ class JointLimits:
             raise ValueError(f"JointLimits.speed must be positive, got {self.speed!r}")
         if not (np.isfinite(self.position_gain) and self.position_gain > 0):
             raise ValueError(f"JointLimits.position_gain must be positive, got {self.position_gain!r}")
+        # Precomputed for the 1 kHz path.
+        object.__setattr__(self, "_k_lower", self.position_gain * self.lower)
+        object.__setattr__(self, "_k_upper", self.position_gain * self.upper)
+        object.__setattr__(self, "_inverse_speed", 1.0 / self.speed)
 
     def velocity_bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The admissible joint velocity interval at q: speed limits and the position-limit damper."""
-        lo = np.clip(-self.position_gain * (q - self.lower), -self.speed, self.speed)
-        hi = np.clip(self.position_gain * (self.upper - q), -self.speed, self.speed)
-        return lo, hi
+        """The admissible joint velocity interval at q: speed limits and the position-limit damper.
+
+        For q within the limits (which the damper keeps it), ``-speed <= lo <= 0 <= hi <= speed``.
+        """
+        kq = self.position_gain * q
+        return np.maximum(self._k_lower - kq, -self.speed), np.minimum(self._k_upper - kq, self.speed)
 
     def limit_velocity(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """The commanded joint velocity made admissible.
@@ -88,8 +107,8 @@ class JointLimits:
         direction (and so the task-space path) and meets every speed limit; then each joint is clipped to
         its position-limit damper bound, which only acts on joints near a limit.
         """
-        scale = np.max(np.abs(qdot) / self.speed)
+        scale = np.abs(qdot * self._inverse_speed).max()
         if scale > 1.0:
             qdot = qdot / scale
         lo, hi = self.velocity_bounds(q)
-        return np.clip(qdot, lo, hi)
+        return np.minimum(np.maximum(qdot, lo), hi)

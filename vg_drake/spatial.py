@@ -5,6 +5,8 @@ The paper writes translation first; its Eq. 9 error ``[p_d - p; 2 log(Q_d * Q^-1
 ``[2 log(Q_d * Q^-1); p_d - p]``.
 """
 
+import math
+
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
@@ -16,15 +18,39 @@ def rotation_error(R_WD: RotationMatrix, R_WB: RotationMatrix) -> np.ndarray:
     Taken the short way (the quaternion of ``R_WD R_WB^T`` with non-negative scalar part), so the norm is
     the rotation angle in [0, pi] and the vector is the axis that turns B onto D.
     """
-    q = R_WD.multiply(R_WB.inverse()).ToQuaternion()
-    w, xyz = q.w(), np.array([q.x(), q.y(), q.z()])
+    return rotation_matrix_log(R_WD.matrix() @ R_WB.matrix().T)
+
+
+def rotation_matrix_log(R: np.ndarray) -> np.ndarray:
+    """The rotation vector (angle * axis, angle in [0, pi]) of a 3x3 rotation matrix.
+
+    Through the unit quaternion (Shepperd's method, which picks the best-conditioned of four formulas), so it
+    is accurate at every angle, including near 0 and pi.
+    """
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    trace = r00 + r11 + r22
+    if trace >= max(r00, r11, r22):
+        w = 0.5 * math.sqrt(max(1.0 + trace, 0.0))
+        k = 0.25 / w
+        x, y, z = (r21 - r12) * k, (r02 - r20) * k, (r10 - r01) * k
+    elif r00 >= r11 and r00 >= r22:
+        x = 0.5 * math.sqrt(max(1.0 + r00 - r11 - r22, 0.0))
+        k = 0.25 / x
+        w, y, z = (r21 - r12) * k, (r01 + r10) * k, (r02 + r20) * k
+    elif r11 >= r22:
+        y = 0.5 * math.sqrt(max(1.0 - r00 + r11 - r22, 0.0))
+        k = 0.25 / y
+        w, x, z = (r02 - r20) * k, (r01 + r10) * k, (r12 + r21) * k
+    else:
+        z = 0.5 * math.sqrt(max(1.0 - r00 - r11 + r22, 0.0))
+        k = 0.25 / z
+        w, x, y = (r10 - r01) * k, (r02 + r20) * k, (r12 + r21) * k
     if w < 0.0:
-        w, xyz = -w, -xyz
-    s = np.linalg.norm(xyz)
-    if s < 1e-12:
-        # log(Q) -> xyz / w for a small rotation; 2 log(Q) then is 2 xyz / w.
-        return 2.0 * xyz / w
-    return 2.0 * np.arctan2(s, w) * xyz / s
+        w, x, y, z = -w, -x, -y, -z
+    s = math.sqrt(x * x + y * y + z * z)
+    # 2 log(Q) = 2 atan2(s, w) / s * xyz, which tends to 2 xyz / w for a small rotation.
+    scale = 2.0 * math.atan2(s, w) / s if s > 1e-12 else 2.0 / w
+    return np.array((scale * x, scale * y, scale * z))
 
 
 def pose_error(X_WD: RigidTransform, X_WB: RigidTransform) -> np.ndarray:
@@ -42,10 +68,17 @@ def block_rotation(R_rotational: np.ndarray, R_translational: np.ndarray) -> np.
     return R
 
 
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` for 3-vectors (ten times faster than ``np.cross`` on single vectors)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
+
+
 def shift_wrench(F_Bp: np.ndarray, p_BpBq: np.ndarray) -> np.ndarray:
     """Moves the point of application of a wrench ``[tau; f]`` from Bp to Bq (same expressed-in frame):
     ``tau_Bq = tau_Bp - p_BpBq x f``."""
-    return np.concatenate([F_Bp[:3] - np.cross(p_BpBq, F_Bp[3:]), F_Bp[3:]])
+    return np.concatenate([F_Bp[:3] - cross3(p_BpBq, F_Bp[3:]), F_Bp[3:]])
 
 
 def quaternion_wxyz(R: RotationMatrix) -> np.ndarray:

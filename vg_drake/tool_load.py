@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vg_drake.spatial import shift_wrench
+from vg_drake.spatial import cross3
 
 
 @dataclass(frozen=True)
@@ -32,13 +32,16 @@ def tool_load_wrench_S(
 ) -> np.ndarray:
     """F_load at the sensor origin S, expressed in S, ``[tau; f]`` [N m; N].
 
-    Without the rates (``None``) only the weight is counted (a static compensation).
+    Without the rates (``None``) only the weight is counted (a static compensation). Everything is worked
+    out in S, where the tool's inertia is constant: ``f = m (g - a_Cm)``,
+    ``tau_Cm = -(I alpha + w x I w)``, then ``tau_S = tau_Cm + p_SCm x f``.
     """
-    f_W = tool.mass * gravity_W
-    tau_W = np.zeros(3)
-    if w_WS_W is not None:
-        I_W = R_WS @ tool.I_Cm_S @ R_WS.T
-        tau_W = -(I_W @ alpha_WS_W + np.cross(w_WS_W, I_W @ w_WS_W))
-        f_W = f_W - tool.mass * a_WCm_W
-    F_Cm_S = np.concatenate([R_WS.T @ tau_W, R_WS.T @ f_W])
-    return shift_wrench(F_Cm_S, -tool.p_SCm_S)
+    R_SW = R_WS.T
+    if w_WS_W is None:
+        f_S = tool.mass * (R_SW @ gravity_W)
+        return np.concatenate((cross3(tool.p_SCm_S, f_S), f_S))
+    g_S, w_S, alpha_S, a_S = (R_SW @ np.array((gravity_W, w_WS_W, alpha_WS_W, a_WCm_W)).T).T
+    f_S = tool.mass * (g_S - a_S)
+    I = tool.I_Cm_S
+    tau_S = cross3(tool.p_SCm_S, f_S) - I @ alpha_S - cross3(w_S, I @ w_S)
+    return np.concatenate((tau_S, f_S))

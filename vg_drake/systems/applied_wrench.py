@@ -11,7 +11,8 @@ The wrench F_T_W ``[tau; f]`` [N m; N] acts on the tool body at the origin of fr
     - spatial_forces
 """
 
-import numpy as np
+import math
+
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
@@ -34,7 +35,7 @@ class ToolWrenchApplicator(LeafSystem):
 
     def _calc(self, context, output) -> None:
         F = self._input.Eval(context)
-        if not np.all(np.isfinite(F)):
+        if not math.isfinite(F.sum()):
             raise ValueError(f"applied_wrench must be finite, got {F!r} at t={context.get_time()}")
         self._force.F_Bq_W = SpatialForce(F)
         output.set_value([self._force])

@@ -62,6 +62,7 @@ class ForceTorqueSensor(LeafSystem):
         self._frame = sensor_frame
         self._gravity = plant.gravity_field().gravity_vector()
         n = plant.num_velocities()
+        self._num_positions = plant.num_positions()
         self._reactions = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
         )
@@ -78,14 +79,14 @@ class ForceTorqueSensor(LeafSystem):
         reading = -F_on_tool
         if self._compensation != "none":
             plant, frame = self._probe.plant, self._frame
-            plant_context = self._probe.load(self._state.Eval(context))
+            x = self._state.Eval(context)
+            plant_context = self._probe.load(x)
             R_WS = frame.CalcPoseInWorld(plant_context).rotation().matrix()
             if self._compensation == "gravity":
                 load = tool_load_wrench_S(self._tool, R_WS, self._gravity)
             else:
                 world = plant.world_frame()
                 vdot = self._acceleration.Eval(context)
-                V_WS = frame.CalcSpatialVelocityInWorld(plant_context).get_coeffs()
                 J_Cm = plant.CalcJacobianSpatialVelocity(
                     plant_context, JacobianWrtVariable.kV, frame, self._tool.p_SCm_S, world, world
                 )
@@ -93,8 +94,9 @@ class ForceTorqueSensor(LeafSystem):
                     plant_context, JacobianWrtVariable.kV, frame, self._tool.p_SCm_S, world, world
                 ).get_coeffs()
                 A_WCm = J_Cm @ vdot + bias
+                w_WS = J_Cm[:3] @ x[self._num_positions :]  # a body's angular velocity, any point
                 load = tool_load_wrench_S(
-                    self._tool, R_WS, self._gravity, V_WS[:3], A_WCm[:3], A_WCm[3:]
+                    self._tool, R_WS, self._gravity, w_WS, A_WCm[:3], A_WCm[3:]
                 )
             reading = reading - load
         output.SetFromVector(reading)

@@ -53,7 +53,9 @@ zero-order-hold step).
 """
 
 import logging
+import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -71,7 +73,7 @@ from vg_drake.admittance import (
 from vg_drake.guides import GuideCommand
 from vg_drake.kinematics import JointLimits, damped_inverse
 from vg_drake.models import ARM_URLS, add_arm_with_tool
-from vg_drake.spatial import pose_error, shift_wrench
+from vg_drake.spatial import rotation_matrix_log
 
 _LOG = logging.getLogger(__name__)
 LEVELS = ("velocity", "acceleration")
@@ -139,15 +141,15 @@ class VirtualRobotConfig:
             )
 
 
-@dataclass
-class _Kinematics:
+class _Kinematics(NamedTuple):
     X_WT: RigidTransform
+    R_WT: np.ndarray
+    p_WT: np.ndarray
     J: np.ndarray
     bias: np.ndarray | None
 
 
-@dataclass
-class _Control:
+class _Control(NamedTuple):
     rate: np.ndarray  # qdot (velocity level) or qddot (acceleration level)
     filtered_wrench_next: np.ndarray | None  # discrete: next F_hat; continuous: dF_hat/dt
 
@@ -195,7 +197,13 @@ class AdmittanceVirtualRobot(LeafSystem):
             raise ValueError(f"command must be a GuideCommand, got {command!r}")
         self._check_command(command)
         self._default_command = command
-        self._X_ST = self._model.tool_frame.CalcPose(self._plant_context, self._model.sensor)
+        X_ST = self._model.tool_frame.CalcPose(self._plant_context, self._model.sensor)
+        self._R_TS = X_ST.rotation().inverse().matrix()
+        p_ST = X_ST.translation()
+        self._shift_S_to_T = np.eye(6)
+        self._shift_S_to_T[:3, 3:] = -np.array(
+            [[0, -p_ST[2], p_ST[1]], [p_ST[2], 0, -p_ST[0]], [-p_ST[1], p_ST[0], 0]]
+        )
 
         self._acceleration = config.level == "acceleration"
         self._continuous = config.time_step == 0.0
@@ -211,8 +219,11 @@ class AdmittanceVirtualRobot(LeafSystem):
             state_ticket = self.all_state_ticket()
             self.DeclareContinuousState(BasicVector(x0))
         else:
+            # [q_v; v_v] is its own group so that desired_state is a plain state output port.
             state_ticket = self.xd_ticket()
-            self.DeclareDiscreteState(x0)
+            self._motion_group = self.DeclareDiscreteState(x0[: 2 * n])
+            if self._f is not None:
+                self._filter_group = self.DeclareDiscreteState(x0[2 * n :])
             self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._discrete_update)
 
         self._wrench_port = self.DeclareVectorInputPort("measured_wrench", 6)
@@ -233,9 +244,14 @@ class AdmittanceVirtualRobot(LeafSystem):
             {self.all_sources_ticket()},
         )
         output_ticket = state_ticket if has_velocity_state else self._control_cache.ticket()
-        self._desired_state_port = self.DeclareVectorOutputPort(
-            "desired_state", 2 * n, self._calc_desired_state, {state_ticket, output_ticket}
-        )
+        if self._continuous:
+            self._desired_state_port = self.DeclareVectorOutputPort(
+                "desired_state", 2 * n, self._calc_desired_state, {state_ticket, output_ticket}
+            )
+        else:
+            self._desired_state_port = self.DeclareStateOutputPort(
+                "desired_state", self._motion_group
+            )
         self._pose_port = self.DeclareAbstractOutputPort(
             "X_WV",
             lambda: AbstractValue.Make(RigidTransform()),
@@ -246,6 +262,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             "V_WV", 6, self._calc_spatial_velocity, {state_ticket, output_ticket}
         )
         self._warned = False
+        self._last_checked_command = None
 
     @property
     def plant(self) -> MultibodyPlant:
@@ -264,7 +281,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         """Sets q_v (and zero joint velocity) in this system's context."""
         x = np.zeros(self._state_size())
         x[self._q] = q
-        self._mutable_state(context).SetFromVector(x)
+        self._set_state(context, x)
 
     def get_joint_positions(self, context) -> np.ndarray:
         return self._state(context)[self._q].copy()
@@ -285,14 +302,21 @@ class AdmittanceVirtualRobot(LeafSystem):
         return self._f.stop if self._f is not None else (self._v or self._q).stop
 
     def _state(self, context) -> np.ndarray:
+        """The whole state as one vector ``[q; (v); (F_hat)]`` (see the slices set in the constructor)."""
         if self._continuous:
             return context.get_continuous_state_vector().CopyToVector()
-        return context.get_discrete_state_vector().value()
+        motion = context.get_discrete_state(self._motion_group).value()
+        if self._f is None:
+            return motion
+        return np.concatenate((motion, context.get_discrete_state(self._filter_group).value()))
 
-    def _mutable_state(self, context):
+    def _set_state(self, context, x: np.ndarray) -> None:
         if self._continuous:
-            return context.get_mutable_continuous_state_vector()
-        return context.get_mutable_discrete_state_vector()
+            context.get_mutable_continuous_state_vector().SetFromVector(x)
+            return
+        context.SetDiscreteState(self._motion_group, x[: 2 * self._n])
+        if self._f is not None:
+            context.SetDiscreteState(self._filter_group, x[self._f])
 
     def _calc_kinematics(self, context, value) -> None:
         x = self._state(context)
@@ -308,31 +332,42 @@ class AdmittanceVirtualRobot(LeafSystem):
             bias = plant.CalcBiasSpatialAcceleration(
                 plant_context, JacobianWrtVariable.kV, tool, np.zeros(3), world, world
             ).get_coeffs()
-        value.set_value(_Kinematics(tool.CalcPoseInWorld(plant_context), J, bias))
+        X_WT = tool.CalcPoseInWorld(plant_context)
+        value.set_value(_Kinematics(X_WT, X_WT.rotation().matrix(), X_WT.translation(), J, bias))
 
     def _command(self, context) -> GuideCommand:
-        if self._command_port.HasValue(context):
-            command = self._command_port.Eval(context)
+        if not self._command_port.HasValue(context):
+            return self._default_command
+        command = self._command_port.Eval(context)
+        if command is not self._last_checked_command:
             self._check_command(command)
-            return command
-        return self._default_command
+            self._last_checked_command = command
+        return command
 
-    def _wrench_W(self, context, X_WT: RigidTransform) -> np.ndarray:
+    def _wrench_W(self, context, R_WT: np.ndarray) -> np.ndarray:
         F = self._wrench_port.Eval(context)
         if self._config.wrench_frame == "world":
             return F
-        F_T_S = shift_wrench(F, self._X_ST.translation())
-        R_WS = X_WT.rotation().matrix() @ self._X_ST.rotation().matrix().T
-        return np.concatenate([R_WS @ F_T_S[:3], R_WS @ F_T_S[3:]])
+        # F_T_S = shift of F_S_S from S to T (a constant map); then both halves re-expressed in W.
+        F_T_S = self._shift_S_to_T @ F
+        R_WS = R_WT @ self._R_TS
+        return np.concatenate((R_WS @ F_T_S[:3], R_WS @ F_T_S[3:]))
 
     def _calc_control(self, context, value) -> None:
-        x = self._state(context)
+        value.set_value(self._control(context, self._state(context)))
+
+    def _control(self, context, x: np.ndarray) -> _Control:
+        """The admittance law at this context and state ``x`` (the discrete update calls it directly)."""
         q = x[self._q]
         kin: _Kinematics = self._kinematics_cache.Eval(context)
         command = self._command(context)
-        F = self._wrench_W(context, kin.X_WT)
+        F = self._wrench_W(context, kin.R_WT)
         R_t = command.task_rotation()
-        mass, damping = command.mass.vector(), command.damping.vector()
+        mass, damping, stiffness = (
+            command.mass.vector(),
+            command.damping.vector(),
+            command.stiffness.vector(),
+        )
         h = self._config.time_step
         filtered_next = None
         if self._f is not None:
@@ -342,38 +377,42 @@ class AdmittanceVirtualRobot(LeafSystem):
             else:
                 filtered_next = force_filter_step(F, F_hat, R_t, mass, damping, h)
             F = F_hat
-        e_x = pose_error(command.X_WD, kin.X_WT)
+        e_x = np.concatenate(
+            (
+                rotation_matrix_log(command.desired_rotation() @ kin.R_WT.T),
+                command.desired_position() - kin.p_WT,
+            )
+        )
         inverse = damped_inverse(
             R_t.T @ kin.J, self._config.singular_value_threshold, self._config.max_damping
         )
         if self._acceleration:
             v = x[self._v]
-            e_v = command.V_WD.get_coeffs() - kin.J @ v
+            e_v = command.desired_velocity() - kin.J @ v
             t_a_c = acceleration_level_command(
-                e_x, e_v, command.A_WD.get_coeffs(), F, R_t, mass, damping,
-                command.stiffness.vector(),
+                e_x, e_v, command.desired_acceleration(), F, R_t, mass, damping, stiffness
             )
             qddot = inverse.pinv @ (t_a_c - R_t.T @ kin.bias) - (
-                self._config.self_motion_damping * (inverse.null_space @ v)
+                self._config.self_motion_damping * (inverse.null_space() @ v)
             )
             step = h if h > 0 else self._config.braking_time
             v_next = v + step * qddot
-            if not np.all(np.isfinite(v_next)):
+            if not math.isfinite(v_next.sum()):
                 self._warn(context, "the acceleration-level law is not finite", F)
                 v_next = np.zeros(self._n)
             rate = (self._limits.limit_velocity(q, v_next) - v) / step
         else:
             t_v_c = velocity_level_command(
-                e_x, command.V_WD.get_coeffs(), F, R_t, damping, command.stiffness.vector()
+                e_x, command.desired_velocity(), F, R_t, damping, stiffness
             )
             qdot = inverse.pinv @ t_v_c
-            if not np.all(np.isfinite(qdot)):
+            if not math.isfinite(qdot.sum()):
                 self._warn(context, "the velocity-level law is not finite", F)
                 qdot = np.zeros(self._n)
-                if filtered_next is not None and not np.all(np.isfinite(filtered_next)):
+                if filtered_next is not None and not math.isfinite(filtered_next.sum()):
                     filtered_next = np.zeros(6)
             rate = self._limits.limit_velocity(q, qdot)
-        value.set_value(_Control(rate, filtered_next))
+        return _Control(rate, filtered_next)
 
     def _warn(self, context, what: str, F: np.ndarray) -> None:
         if not self._warned:
@@ -384,8 +423,9 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._warned = True
 
     def _discrete_update(self, context, discrete_state) -> None:
-        x = self._state(context).copy()
-        control: _Control = self._control_cache.Eval(context)
+        x = self._state(context)
+        control = self._control(context, x)
+        x = x.copy()
         h = self._config.time_step
         if self._acceleration:
             x[self._v] = x[self._v] + h * control.rate
@@ -393,9 +433,9 @@ class AdmittanceVirtualRobot(LeafSystem):
         else:
             x[self._q] = x[self._q] + h * control.rate
             x[self._v] = control.rate
-            if self._f is not None:
-                x[self._f] = control.filtered_wrench_next
-        discrete_state.set_value(x)
+        discrete_state.set_value(self._motion_group, x[: 2 * self._n])
+        if self._f is not None:
+            discrete_state.set_value(self._filter_group, control.filtered_wrench_next)
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if not self._continuous:
