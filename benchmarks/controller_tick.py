@@ -84,9 +84,7 @@ def drake_diff_ik():
     parameters = DifferentialInverseKinematicsParameters(plant.num_positions(), plant.num_velocities())
     parameters.set_time_step(0.001)
     parameters.set_nominal_joint_position(q0)
-    parameters.set_joint_velocity_limits(
-        (plant.GetVelocityLowerLimits(), plant.GetVelocityUpperLimits())
-    )
+    parameters.set_joint_velocity_limits((plant.GetVelocityLowerLimits(), plant.GetVelocityUpperLimits()))
     V = np.array([0.0, 0.0, 0.05, 0.1, -0.05, 0.02])
 
     def call(_):
@@ -102,9 +100,7 @@ def closed_loop_realtime_factor(level: str, duration_s: float) -> float:
     station_config = StationConfig()
     diagram = make_admittance_loop(
         make_scripted_wrench(PUSH_TIMES, PUSH_WRENCHES),
-        command=GuideCommand(
-            X_WD=tool_pose("lwr4", station_config.q0), stiffness=AxisGains(0.0, 0.0)
-        ),
+        command=GuideCommand(X_WD=tool_pose("lwr4", station_config.q0), stiffness=AxisGains(0.0, 0.0)),
         station_config=station_config,
         robot_config=VirtualRobotConfig(level=level),
     )
@@ -134,8 +130,11 @@ def main() -> None:
         args.rounds,
     )
     results = {
-        "machine": {"platform": platform.platform(), "processor": platform.processor(),
-                    "python": platform.python_version()},
+        "machine": {
+            "platform": platform.platform(),
+            "processor": platform.processor(),
+            "python": platform.python_version(),
+        },
         "tick_us": ticks,
         "closed_loop_realtime_factor": {
             "velocity": closed_loop_realtime_factor("velocity", args.duration),
@@ -144,8 +143,10 @@ def main() -> None:
         "targets": {"tick_us_median_max": 60.0, "closed_loop_realtime_factor_min": 4.0},
     }
     for key, value in ticks.items():
-        print(f"tick {key:>22}: {value['median_us']:7.1f} us median "
-              f"(best round {value['best_round_median_us']:.1f} us)")
+        print(
+            f"tick {key:>22}: {value['median_us']:7.1f} us median "
+            f"(best round {value['best_round_median_us']:.1f} us)"
+        )
     for key, value in results["closed_loop_realtime_factor"].items():
         print(f"closed loop real-time factor ({key:>12}): {value:6.2f} x")
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)

@@ -20,9 +20,7 @@ def station_with_inputs(station, desired_state, wrench):
     builder = DiagramBuilder()
     builder.AddSystem(station)
     for port, value, size in [("desired_state", desired_state, 14), ("applied_wrench", wrench, 6)]:
-        source = (
-            FunctionSource(size, value) if callable(value) else ConstantVectorSource(np.asarray(value))
-        )
+        source = FunctionSource(size, value) if callable(value) else ConstantVectorSource(np.asarray(value))
         builder.AddSystem(source)
         builder.Connect(source.get_output_port(), station.GetInputPort(port))
     diagram = builder.Build()

@@ -13,8 +13,10 @@ from vg_drake.systems.virtual_robot import VirtualRobotConfig
 # Push 4 N along -W x (towards the base, away from the stretched singularity), then 4 N along W y,
 # then let go; free translation with D = 20 N s/m.
 TIMES = [0.0, 0.2, 1.0, 1.2, 2.0, 2.2, 3.0]
-PUSH = np.array([[0, 0, 0, f_x, f_y, 0] for f_x, f_y in
-                 [(0, 0), (-4, 0), (-4, 0), (0, 4), (0, 4), (0, 0), (0, 0)]], dtype=float)
+PUSH = np.array(
+    [[0, 0, 0, f_x, f_y, 0] for f_x, f_y in [(0, 0), (-4, 0), (-4, 0), (0, 4), (0, 4), (0, 0), (0, 0)]],
+    dtype=float,
+)
 
 
 def free_motion_command(arm: str, q0) -> GuideCommand:
@@ -53,7 +55,7 @@ def test_real_tool_follows_virtual_tool(level):
 
 def test_loop_rejects_mismatched_arms():
     """The virtual robot's kinematic model must be the station's arm."""
-    with pytest.raises(ValueError, match="robot_config.arm 'iiwa14' must equal station_config.arm 'lwr4'"):
+    with pytest.raises(ValueError, match=r"robot_config.arm 'iiwa14' must equal station_config.arm 'lwr4'"):
         make_admittance_loop(make_scripted_wrench(TIMES, PUSH), robot_config=VirtualRobotConfig(arm="iiwa14"))
 
 
@@ -62,7 +64,11 @@ def test_loop_rejects_mismatched_arms():
     [
         ([0.0], np.zeros((1, 6)), "times_s must be at least two increasing times"),
         ([0.0, 0.0], np.zeros((2, 6)), "times_s must be at least two increasing times"),
-        ([0.0, 1.0], np.zeros((2, 3)), r"wrenches_W must be 2 rows of six finite numbers, got shape \(2, 3\)"),
+        (
+            [0.0, 1.0],
+            np.zeros((2, 3)),
+            r"wrenches_W must be 2 rows of six finite numbers, got shape \(2, 3\)",
+        ),
     ],
 )
 def test_bad_scripted_wrench_is_rejected(times, wrenches, message):

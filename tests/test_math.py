@@ -28,8 +28,9 @@ RNG = np.random.default_rng(3)
 
 def random_rotation() -> RotationMatrix:
     q = RNG.normal(size=4)
-    return RotationMatrix(AngleAxis(2 * np.arccos(min(1.0, abs(q[0]) / np.linalg.norm(q))),
-                                    q[1:] / np.linalg.norm(q[1:])))
+    return RotationMatrix(
+        AngleAxis(2 * np.arccos(min(1.0, abs(q[0]) / np.linalg.norm(q))), q[1:] / np.linalg.norm(q[1:]))
+    )
 
 
 def test_rotation_error_is_the_rotation_vector_from_b_to_d():
@@ -37,8 +38,9 @@ def test_rotation_error_is_the_rotation_vector_from_b_to_d():
     for _ in range(50):
         R_WB, R_WD = random_rotation(), random_rotation()
         angle_axis = R_WD.multiply(R_WB.inverse()).ToAngleAxis()
-        np.testing.assert_allclose(rotation_error(R_WD, R_WB), angle_axis.angle() * angle_axis.axis(),
-                                   atol=1e-9)
+        np.testing.assert_allclose(
+            rotation_error(R_WD, R_WB), angle_axis.angle() * angle_axis.axis(), atol=1e-9
+        )
 
 
 @pytest.mark.parametrize("angle", [1e-7, 0.3, 2.0, np.pi - 1e-3, np.pi - 1e-9, np.pi])
@@ -53,8 +55,11 @@ def test_rotation_matrix_log_on_every_branch(angle, axis):
         np.testing.assert_allclose(vector, angle * axis, atol=1e-9)
     else:
         np.testing.assert_allclose(np.abs(vector @ axis), angle, atol=1e-6)
-    np.testing.assert_allclose(RotationMatrix(AngleAxis(np.linalg.norm(vector), vector / np.linalg.norm(vector)))
-                               .matrix(), R, atol=1e-8)
+    np.testing.assert_allclose(
+        RotationMatrix(AngleAxis(np.linalg.norm(vector), vector / np.linalg.norm(vector))).matrix(),
+        R,
+        atol=1e-8,
+    )
 
 
 def test_rotation_error_takes_the_short_way_and_small_angles():
@@ -72,8 +77,10 @@ def test_rotation_error_derivative_is_angular_velocity_error():
     h = 1e-6
 
     def error_at(t):
-        return rotation_error(R_WD, RotationMatrix(AngleAxis(np.linalg.norm(w) * t, w / np.linalg.norm(w)))
-                              .multiply(R_WD))
+        return rotation_error(
+            R_WD,
+            RotationMatrix(AngleAxis(np.linalg.norm(w) * t, w / np.linalg.norm(w))).multiply(R_WD),
+        )
 
     np.testing.assert_allclose((error_at(h) - error_at(-h)) / (2 * h), -w, atol=1e-6)
 
@@ -126,7 +133,7 @@ def test_damped_inverse_is_bounded_at_singularities():
 
 
 def test_damped_inverse_is_continuous_through_the_threshold():
-    """The gain sigma / (sigma^2 + lambda^2) is continuous at sigma = threshold (no jump when damping starts)."""
+    """The gain sigma / (sigma^2 + lambda^2) is continuous at the threshold: no jump when damping starts."""
     J = np.diag([1.0, 1.0, 1.0, 1.0, 1.0, 0.05])
     J = np.hstack([J, np.zeros((6, 1))])
     below = damped_inverse(J * np.r_[np.ones(5), 1 - 1e-9][:, None])
@@ -134,8 +141,7 @@ def test_damped_inverse_is_continuous_through_the_threshold():
     np.testing.assert_allclose(below.pinv, above.pinv, atol=1e-6)
 
 
-LIMITS = JointLimits(lower=-np.ones(3), upper=np.ones(3), speed=np.array([1.0, 2.0, 0.5]),
-                     position_gain=10.0)
+LIMITS = JointLimits(lower=-np.ones(3), upper=np.ones(3), speed=np.array([1.0, 2.0, 0.5]), position_gain=10.0)
 
 
 def test_limit_velocity_scales_uniformly_to_the_speed_limits():
@@ -192,8 +198,13 @@ def test_acceleration_level_command_by_hand():
     """Eq. 11 on one axis: a = a_d + (D e_v + K e_x + F) / M."""
     e = np.zeros(6)
     t_a = acceleration_level_command(
-        e_x=e + np.r_[0, 0, 0, 0, 0, 0.02], e_v=e + np.r_[0, 0, 0, 0, 0, -0.1], A_WD=e + np.r_[0, 0, 0, 0, 0, 1.0],
-        F_ext=e + np.r_[0, 0, 0, 0, 0, 4.0], R_t=np.eye(6), mass=np.full(6, 2.0), damping=np.full(6, 20.0),
+        e_x=e + np.r_[0, 0, 0, 0, 0, 0.02],
+        e_v=e + np.r_[0, 0, 0, 0, 0, -0.1],
+        A_WD=e + np.r_[0, 0, 0, 0, 0, 1.0],
+        F_ext=e + np.r_[0, 0, 0, 0, 0, 4.0],
+        R_t=np.eye(6),
+        mass=np.full(6, 2.0),
+        damping=np.full(6, 20.0),
         stiffness=np.full(6, 100.0),
     )
     np.testing.assert_allclose(t_a[5], 1.0 + (20 * -0.1 + 100 * 0.02 + 4.0) / 2.0)
@@ -209,15 +220,18 @@ def test_force_filter_step_is_the_exact_solution_of_its_ode():
     for _ in range(5):
         F_hat = force_filter_step(F, F_hat, R_t, mass, damping, 0.001)
     np.testing.assert_allclose(F_hat, F * (1 - np.exp(-5 * 0.001 * 400.0)), atol=1e-12)
-    np.testing.assert_allclose(force_filter_rate(F, np.zeros(6), R_t, mass, damping), 400.0 * F,
-                               atol=1e-12)
+    np.testing.assert_allclose(force_filter_rate(F, np.zeros(6), R_t, mass, damping), 400.0 * F, atol=1e-12)
 
 
 def test_tool_load_gyroscopic_term_matches_finite_difference_of_angular_momentum():
     """The inertial torque I alpha + w x I w equals d/dt (R I R^T w) by central differences."""
     I_S = np.diag([3e-4, 2e-4, 5e-5]) + 1e-5
     tool = ToolInertia(mass=0.3, p_SCm_S=np.zeros(3), I_Cm_S=I_S)
-    R0, w, alpha = random_rotation().matrix(), np.array([1.0, -2.0, 0.5]), np.array([3.0, 1.0, -2.0])
+    R0, w, alpha = (
+        random_rotation().matrix(),
+        np.array([1.0, -2.0, 0.5]),
+        np.array([3.0, 1.0, -2.0]),
+    )
 
     def momentum(t):
         angle_axis = AngleAxis(np.linalg.norm(w) * t + 0 * t, w / np.linalg.norm(w))

@@ -20,7 +20,12 @@ def dh_frames(q: np.ndarray, d: np.ndarray) -> list[np.ndarray]:
     for qi, di, ai in zip(q, d, ALPHA, strict=True):
         cq, sq, ca, sa = np.cos(qi), np.sin(qi), np.cos(ai), np.sin(ai)
         T = T @ np.array(
-            [[cq, -sq * ca, sq * sa, 0.0], [sq, cq * ca, -cq * sa, 0.0], [0, sa, ca, di], [0, 0, 0, 1]]
+            [
+                [cq, -sq * ca, sq * sa, 0.0],
+                [sq, cq * ca, -cq * sa, 0.0],
+                [0, sa, ca, di],
+                [0, 0, 0, 1],
+            ]
         )
         frames.append(T)
     return frames
@@ -72,14 +77,19 @@ def test_limits_are_the_published_ones(arm):
     """Position, speed and torque limits equal the KUKA data sheets (deg, deg/s, N m)."""
     name, plant, _ = arm
     expected = {
-        "lwr4": ([170, 120, 170, 120, 170, 120, 170], [110, 110, 128, 128, 204, 184, 184],
-                 [176, 176, 100, 100, 100, 38, 38]),
-        "iiwa14": ([170, 120, 170, 120, 170, 120, 175], [85, 85, 100, 75, 130, 135, 135],
-                   [320, 320, 176, 176, 110, 40, 40]),
+        "lwr4": (
+            [170, 120, 170, 120, 170, 120, 170],
+            [110, 110, 128, 128, 204, 184, 184],
+            [176, 176, 100, 100, 100, 38, 38],
+        ),
+        "iiwa14": (
+            [170, 120, 170, 120, 170, 120, 175],
+            [85, 85, 100, 75, 130, 135, 135],
+            [320, 320, 176, 176, 110, 40, 40],
+        ),
     }[name]
     np.testing.assert_allclose(np.degrees(plant.GetPositionUpperLimits()), expected[0], atol=1e-4)
-    np.testing.assert_allclose(np.degrees(plant.GetPositionLowerLimits()), -np.array(expected[0]),
-                               atol=1e-4)
+    np.testing.assert_allclose(np.degrees(plant.GetPositionLowerLimits()), -np.array(expected[0]), atol=1e-4)
     np.testing.assert_allclose(np.degrees(plant.GetVelocityUpperLimits()), expected[1], atol=1e-4)
     np.testing.assert_allclose(plant.GetEffortUpperLimits(), expected[2])
 

@@ -30,7 +30,7 @@ def tool_geometry(station, station_context):
 
 def expected_reading_S(station, station_context, F_T_W):
     """The hand wrench F_T_W moved to S and expressed in S, at the arm's actual pose."""
-    plant, plant_context, sensor, tool = tool_geometry(station, station_context)
+    _, plant_context, sensor, tool = tool_geometry(station, station_context)
     R_WS = sensor.CalcPoseInWorld(plant_context).rotation().matrix()
     p_ST_S = tool.CalcPose(plant_context, sensor).translation()
     F_T_S = np.concatenate([R_WS.T @ F_T_W[:3], R_WS.T @ F_T_W[3:]])
@@ -43,8 +43,12 @@ def test_ports_and_sizes():
     assert station.get_name() == "arm_station"
     assert station.GetInputPort("desired_state").size() == 14
     assert station.GetInputPort("applied_wrench").size() == 6
-    for name, size in [("measured_state", 14), ("V_WT", 6), ("measured_wrench", 6),
-                       ("external_torque", 7)]:
+    for name, size in [
+        ("measured_state", 14),
+        ("V_WT", 6),
+        ("measured_wrench", 6),
+        ("external_torque", 7),
+    ]:
         assert station.GetOutputPort(name).size() == size
     station.GetOutputPort("X_WT")
     station.GetOutputPort("query_object")
@@ -70,15 +74,14 @@ def test_raw_reading_without_hand_is_tool_weight():
     station = make_arm_station(StationConfig(ft_compensation="none"))
     simulator, context = station_with_inputs(station, hold(), np.zeros(6))
     simulator.AdvanceTo(0.5)
-    plant, plant_context, sensor, _ = tool_geometry(station, context)
+    _, plant_context, sensor, _ = tool_geometry(station, context)
     body = sensor.body()
     mass = body.default_mass()
     p_SCm = body.default_com()
     R_WS = sensor.CalcPoseInWorld(plant_context).rotation().matrix()
     f_S = R_WS.T @ (mass * GRAVITY)
     expected = np.concatenate([np.cross(p_SCm, f_S), f_S])
-    np.testing.assert_allclose(station.GetOutputPort("measured_wrench").Eval(context), expected,
-                               atol=1e-6)
+    np.testing.assert_allclose(station.GetOutputPort("measured_wrench").Eval(context), expected, atol=1e-6)
     assert mass == pytest.approx(0.30)
 
 
@@ -89,14 +92,20 @@ def test_compensated_reading_at_rest_is_the_hand_wrench(compensation):
     station = make_arm_station(StationConfig(ft_compensation=compensation))
     simulator, context = station_with_inputs(station, hold(), F_T_W)
     simulator.AdvanceTo(1.0)
-    np.testing.assert_allclose(station.GetOutputPort("measured_wrench").Eval(context),
-                               expected_reading_S(station, context, F_T_W), atol=1e-6)
+    np.testing.assert_allclose(
+        station.GetOutputPort("measured_wrench").Eval(context),
+        expected_reading_S(station, context, F_T_W),
+        atol=1e-6,
+    )
 
 
 def test_inertia_compensation_removes_the_tool_inertial_wrench():
     """Shaking the arm without a hand: the inertia-compensated reading stays near zero while the
     gravity-only one shows the tool's m*a (the inertia term is what removes it)."""
-    amplitude, omega = 0.3, 2 * np.pi * 2.0  # rad, rad/s on joints 2, 4, 6: tool accelerations ~ m/s^2
+    amplitude, omega = (
+        0.3,
+        2 * np.pi * 2.0,
+    )  # rad, rad/s on joints 2, 4, 6: tool accelerations ~ m/s^2
 
     def desired(t):
         wave = np.zeros(7)
@@ -125,10 +134,15 @@ def test_external_torque_at_rest_is_jacobian_transpose_of_the_push():
     simulator, context = station_with_inputs(station, hold(), F_T_W)
     simulator.AdvanceTo(1.0)
     plant, plant_context, _, tool = tool_geometry(station, context)
-    J = plant.CalcJacobianSpatialVelocity(plant_context, JacobianWrtVariable.kV, tool, np.zeros(3),
-                                          plant.world_frame(), plant.world_frame())
-    np.testing.assert_allclose(station.GetOutputPort("external_torque").Eval(context), J.T @ F_T_W,
-                               atol=1e-3)
+    J = plant.CalcJacobianSpatialVelocity(
+        plant_context,
+        JacobianWrtVariable.kV,
+        tool,
+        np.zeros(3),
+        plant.world_frame(),
+        plant.world_frame(),
+    )
+    np.testing.assert_allclose(station.GetOutputPort("external_torque").Eval(context), J.T @ F_T_W, atol=1e-3)
     assert np.linalg.norm(J.T @ F_T_W) > 1.0
 
 

@@ -200,8 +200,9 @@ def test_push_through_singularity_stays_bounded():
 def test_commands_never_exceed_speed_or_position_limits(level):
     """A huge push drives joints against their limits: speeds never exceed the (1 rad/s) bound and
     positions never leave [lower, upper]."""
-    config = VirtualRobotConfig(level=level, time_step=0.001, wrench_frame="world",
-                                joint_speed_limit=[1.0] * 7)
+    config = VirtualRobotConfig(
+        level=level, time_step=0.001, wrench_frame="world", joint_speed_limit=[1.0] * 7
+    )
     X0 = tool_pose(Q0)
     command = command_at(X0, stiffness=AxisGains(0.0, 0.0), damping=AxisGains(2.0, 0.05))
     _, _, states, robot = run(config, command, [3.0, 0, 2.0, 0, 400.0, -300.0], duration=3.0)
@@ -214,7 +215,9 @@ def test_commands_never_exceed_speed_or_position_limits(level):
 
 def test_non_finite_wrench_holds_and_warns(caplog):
     """A NaN wrench commands zero joint velocity and logs a warning naming the cause."""
-    robot = AdmittanceVirtualRobot(VirtualRobotConfig(time_step=0.0), q0=Q0, command=command_at(tool_pose(Q0)))
+    robot = AdmittanceVirtualRobot(
+        VirtualRobotConfig(time_step=0.0), q0=Q0, command=command_at(tool_pose(Q0))
+    )
     context = robot.CreateDefaultContext()
     robot.GetInputPort("measured_wrench").FixValue(context, np.full(6, np.nan))
     with caplog.at_level(logging.WARNING):
@@ -230,7 +233,10 @@ def test_non_finite_wrench_holds_and_warns(caplog):
         (dict(mass=AxisGains(-1.0, 0.1)), "mass must be positive"),
         (dict(damping=AxisGains(-1.0, 1.0)), "damping must be non-negative"),
         (dict(stiffness=AxisGains([1.0, -2.0, 1.0], 1.0)), "stiffness must be non-negative"),
-        (dict(R_WK_translation=np.diag([1.0, 1.0, 2.0])), "R_WK_translation must be a proper rotation"),
+        (
+            dict(R_WK_translation=np.diag([1.0, 1.0, 2.0])),
+            "R_WK_translation must be a proper rotation",
+        ),
     ],
 )
 def test_bad_guide_command_is_rejected(kwargs, message):
@@ -242,7 +248,10 @@ def test_bad_guide_command_is_rejected(kwargs, message):
 @pytest.mark.parametrize(
     "make, message",
     [
-        (lambda: AxisGains([1.0, 2.0], 1.0), r"translational must be three finite numbers, got \[1.0, 2.0\]"),
+        (
+            lambda: AxisGains([1.0, 2.0], 1.0),
+            r"translational must be three finite numbers, got \[1.0, 2.0\]",
+        ),
         (lambda: AxisGains(np.nan, 1.0), "translational must be three finite numbers, got nan"),
         (lambda: GuideCommand(X_WD=RigidTransform([np.nan, 0, 0])), "X_WD must be a finite"),
     ],
@@ -260,16 +269,31 @@ def test_bad_gain_values_are_rejected(make, message):
         (VirtualRobotConfig(arm="ur5"), {}, "arm must be one of .*'ur5'"),
         (VirtualRobotConfig(time_step=-0.001), {}, "time_step must be >= 0, got -0.001"),
         (VirtualRobotConfig(level="acceleration", force_filter=True), {}, "velocity level only"),
-        (VirtualRobotConfig(joint_speed_limit=[1.0] * 6), {}, "joint_speed_limit must have 7 entries"),
-        (VirtualRobotConfig(time_step=0.01, joint_limit_gain=200.0), {}, "joint_limit_gain \\* time_step"),
+        (
+            VirtualRobotConfig(joint_speed_limit=[1.0] * 6),
+            {},
+            "joint_speed_limit must have 7 entries",
+        ),
+        (
+            VirtualRobotConfig(time_step=0.01, joint_limit_gain=200.0),
+            {},
+            "joint_limit_gain \\* time_step",
+        ),
         (VirtualRobotConfig(max_damping=0.0), {}, "max_damping must be positive, got 0.0"),
         (VirtualRobotConfig(wrench_frame="tool"), {}, "wrench_frame must be one of .*'tool'"),
         (VirtualRobotConfig(), {"q0": np.zeros(6)}, "q0 must be 7 finite joint positions"),
         (VirtualRobotConfig(), {"q0": np.r_[np.nan, np.zeros(6)]}, "q0 must be 7 finite"),
-        (VirtualRobotConfig(), {"q0": np.r_[3.1, np.zeros(6)]}, "q0 must lie within the joint limits"),
+        (
+            VirtualRobotConfig(),
+            {"q0": np.r_[3.1, np.zeros(6)]},
+            "q0 must lie within the joint limits",
+        ),
         (VirtualRobotConfig(), {"command": "hold"}, "command must be a GuideCommand, got 'hold'"),
-        (VirtualRobotConfig(), {"command": command_at(RigidTransform(), damping=AxisGains(0.0, 1.0))},
-         "damping must be positive"),
+        (
+            VirtualRobotConfig(),
+            {"command": command_at(RigidTransform(), damping=AxisGains(0.0, 1.0))},
+            "damping must be positive",
+        ),
     ],
 )
 def test_bad_configuration_is_rejected(config, kwargs, message):
@@ -285,8 +309,9 @@ def test_guide_command_input_overrides_default():
     robot = AdmittanceVirtualRobot(VirtualRobotConfig(time_step=0.0), q0=Q0, command=command_at(X0))
     context = robot.CreateDefaultContext()
     robot.GetInputPort("measured_wrench").FixValue(context, np.zeros(6))
-    shifted = RigidTransform(X0.rotation(), X0.translation() + [0.0, 0.0, 0.01])
+    shifted = RigidTransform(X0.rotation(), X0.translation() + np.array([0.0, 0.0, 0.01]))
     robot.GetInputPort("guide_command").FixValue(context, command_at(shifted))
     # Eq. 15 with F = 0: v = D^-1 K e_x, so 0.01 m * K / D upward.
-    np.testing.assert_allclose(robot.GetOutputPort("V_WV").Eval(context), [0, 0, 0, 0, 0, 0.01 * K / D],
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        robot.GetOutputPort("V_WV").Eval(context), [0, 0, 0, 0, 0, 0.01 * K / D], atol=1e-9
+    )

@@ -34,9 +34,7 @@ PUSH_WRENCHES = [
 def run_push(arm: str, level: str, duration_s: float, force_filter: bool) -> dict:
     """Fig. 1 without guides: the scripted push moves the arm through the virtual robot; returns metrics."""
     station_config = StationConfig(arm=arm)
-    command = GuideCommand(
-        X_WD=tool_pose(arm, station_config.q0), stiffness=AxisGains(0.0, 0.0)
-    )
+    command = GuideCommand(X_WD=tool_pose(arm, station_config.q0), stiffness=AxisGains(0.0, 0.0))
     diagram = make_admittance_loop(
         make_scripted_wrench(PUSH_TIMES, PUSH_WRENCHES),
         command=command,
@@ -47,7 +45,7 @@ def run_push(arm: str, level: str, duration_s: float, force_filter: bool) -> dic
     context = simulator.get_mutable_context()
     start = diagram.GetOutputPort("X_WT").Eval(context).translation().copy()
     tracking, travelled, peak_speed = 0.0, 0.0, 0.0
-    steps = max(1, int(round(duration_s / 0.01)))
+    steps = max(1, round(duration_s / 0.01))
     wall_start = time.perf_counter()
     for k in range(1, steps + 1):
         simulator.AdvanceTo(k * duration_s / steps)
@@ -58,8 +56,11 @@ def run_push(arm: str, level: str, duration_s: float, force_filter: bool) -> dic
         v = diagram.GetOutputPort("desired_state").Eval(context)[7:]
         peak_speed = max(peak_speed, float(np.max(np.abs(v))))
         if sys.stderr.isatty():
-            print(f"\r  simulated {k * duration_s / steps:5.2f} / {duration_s:.2f} s", end="",
-                  file=sys.stderr)
+            print(
+                f"\r  simulated {k * duration_s / steps:5.2f} / {duration_s:.2f} s",
+                end="",
+                file=sys.stderr,
+            )
     wall = time.perf_counter() - wall_start
     if sys.stderr.isatty():
         print(file=sys.stderr)

@@ -94,9 +94,7 @@ class GuideCommand:
     stiffness: AxisGains = PAPER_STIFFNESS
 
     def __post_init__(self):
-        if not isinstance(self.X_WD, RigidTransform) or not np.all(
-            np.isfinite(self.X_WD.GetAsMatrix34())
-        ):
+        if not isinstance(self.X_WD, RigidTransform) or not np.all(np.isfinite(self.X_WD.GetAsMatrix34())):
             raise ValueError(f"X_WD must be a finite RigidTransform, got {self.X_WD!r}")
         for name in ("V_WD", "A_WD"):
             value = getattr(self, name)

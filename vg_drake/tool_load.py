@@ -42,6 +42,6 @@ def tool_load_wrench_S(
         return np.concatenate((cross3(tool.p_SCm_S, f_S), f_S))
     g_S, w_S, alpha_S, a_S = (R_SW @ np.array((gravity_W, w_WS_W, alpha_WS_W, a_WCm_W)).T).T
     f_S = tool.mass * (g_S - a_S)
-    I = tool.I_Cm_S
-    tau_S = cross3(tool.p_SCm_S, f_S) - I @ alpha_S - cross3(w_S, I @ w_S)
+    inertia = tool.I_Cm_S
+    tau_S = cross3(tool.p_SCm_S, f_S) - inertia @ alpha_S - cross3(w_S, inertia @ w_S)
     return np.concatenate((tau_S, f_S))

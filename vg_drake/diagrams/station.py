@@ -81,9 +81,7 @@ class StationConfig:
                 f"time_step={self.time_step!r}: 2 pi f h = {omega_h:.2f} must be <= 0.5"
             )
         if self.ft_compensation not in COMPENSATIONS:
-            raise ValueError(
-                f"ft_compensation must be one of {COMPENSATIONS}, got {self.ft_compensation!r}"
-            )
+            raise ValueError(f"ft_compensation must be one of {COMPENSATIONS}, got {self.ft_compensation!r}")
         if len(self.q0) != 7 or not np.all(np.isfinite(self.q0)):
             raise ValueError(f"q0 must be 7 finite joint positions [rad], got {self.q0!r}")
 

@@ -41,8 +41,6 @@ class ExternalTorqueEstimator(LeafSystem):
     def _calc(self, context, output) -> None:
         plant = self._probe.plant
         plant_context = self._probe.load(self._state.Eval(context))
-        tau_id = plant.CalcInverseDynamics(
-            plant_context, self._acceleration.Eval(context), self._no_forces
-        )
+        tau_id = plant.CalcInverseDynamics(plant_context, self._acceleration.Eval(context), self._no_forces)
         tau_g = plant.CalcGravityGeneralizedForces(plant_context)
         output.SetFromVector(tau_id - tau_g - self._B @ self._actuation.Eval(context))

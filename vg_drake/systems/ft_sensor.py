@@ -20,7 +20,6 @@ body). Compensation (``compensation``):
     - measured_wrench
 """
 
-import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
@@ -95,8 +94,6 @@ class ForceTorqueSensor(LeafSystem):
                 ).get_coeffs()
                 A_WCm = J_Cm @ vdot + bias
                 w_WS = J_Cm[:3] @ x[self._num_positions :]  # a body's angular velocity, any point
-                load = tool_load_wrench_S(
-                    self._tool, R_WS, self._gravity, w_WS, A_WCm[:3], A_WCm[3:]
-                )
+                load = tool_load_wrench_S(self._tool, R_WS, self._gravity, w_WS, A_WCm[:3], A_WCm[3:])
             reading = reading - load
         output.SetFromVector(reading)

@@ -29,9 +29,7 @@ class FrameKinematics(LeafSystem):
         self._probe = PlantProbe(plant)
         self._frame = frame
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
-        self.DeclareAbstractOutputPort(
-            "X_WT", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose
-        )
+        self.DeclareAbstractOutputPort("X_WT", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose)
         self.DeclareVectorOutputPort("V_WT", 6, self._calc_velocity)
 
     def _calc_pose(self, context, output) -> None:

@@ -49,7 +49,7 @@ zero-order-hold step).
 ``measured_wrench`` is the compensated F/T reading F_S_S (the hand wrench at the sensor frame S, in S,
 ``[tau; f]``), or F_T_W directly when ``wrench_frame="world"``. ``guide_command`` is an abstract
 :class:`GuideCommand`; unconnected, the constructor's ``command`` holds. ``desired_state`` is
-``[q_v; v_v]`` for the station, ``X_WV`` the virtual tool pose (RigidTransform), ``V_WV`` its spatial velocity.
+``[q_v; v_v]`` for the station, ``X_WV`` the virtual tool pose (RigidTransform), ``V_WV`` its velocity.
 """
 
 import logging
@@ -227,9 +227,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._discrete_update)
 
         self._wrench_port = self.DeclareVectorInputPort("measured_wrench", 6)
-        self._command_port = self.DeclareAbstractInputPort(
-            "guide_command", AbstractValue.Make(command)
-        )
+        self._command_port = self.DeclareAbstractInputPort("guide_command", AbstractValue.Make(command))
         self._kinematics_cache = self.DeclareCacheEntry(
             "tool kinematics at q_v",
             ValueProducer(
@@ -249,9 +247,7 @@ class AdmittanceVirtualRobot(LeafSystem):
                 "desired_state", 2 * n, self._calc_desired_state, {state_ticket, output_ticket}
             )
         else:
-            self._desired_state_port = self.DeclareStateOutputPort(
-                "desired_state", self._motion_group
-            )
+            self._desired_state_port = self.DeclareStateOutputPort("desired_state", self._motion_group)
         self._pose_port = self.DeclareAbstractOutputPort(
             "X_WV",
             lambda: AbstractValue.Make(RigidTransform()),
@@ -402,9 +398,7 @@ class AdmittanceVirtualRobot(LeafSystem):
                 v_next = np.zeros(self._n)
             rate = (self._limits.limit_velocity(q, v_next) - v) / step
         else:
-            t_v_c = velocity_level_command(
-                e_x, command.desired_velocity(), F, R_t, damping, stiffness
-            )
+            t_v_c = velocity_level_command(e_x, command.desired_velocity(), F, R_t, damping, stiffness)
             qdot = inverse.pinv @ t_v_c
             if not math.isfinite(qdot.sum()):
                 self._warn(context, "the velocity-level law is not finite", F)
@@ -418,7 +412,9 @@ class AdmittanceVirtualRobot(LeafSystem):
         if not self._warned:
             _LOG.warning(
                 "AdmittanceVirtualRobot at t=%.4f s: %s (wrench %s); holding the arm.",
-                context.get_time(), what, F,
+                context.get_time(),
+                what,
+                F,
             )
             self._warned = True
 
