@@ -10,8 +10,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vg_drake.spatial import cross3
-
 
 @dataclass(frozen=True)
 class ToolInertia:
@@ -34,14 +32,25 @@ def tool_load_wrench_S(
 
     Without the rates (``None``) only the weight is counted (a static compensation). Everything is worked
     out in S, where the tool's inertia is constant: ``f = m (g - a_Cm)``,
-    ``tau_Cm = -(I alpha + w x I w)``, then ``tau_S = tau_Cm + p_SCm x f``.
+    ``tau_Cm = -(I alpha + w x I w)``, then ``tau_S = tau_Cm + p_SCm x f``. The sensor evaluates this at
+    every plant step, so the 3-vector algebra is done on floats (several times faster than NumPy on
+    vectors this small).
     """
     R_SW = R_WS.T
     if w_WS_W is None:
-        f_S = tool.mass * (R_SW @ gravity_W)
-        return np.concatenate((cross3(tool.p_SCm_S, f_S), f_S))
-    g_S, w_S, alpha_S, a_S = (R_SW @ np.array((gravity_W, w_WS_W, alpha_WS_W, a_WCm_W)).T).T
-    f_S = tool.mass * (g_S - a_S)
-    inertia = tool.I_Cm_S
-    tau_S = cross3(tool.p_SCm_S, f_S) - inertia @ alpha_S - cross3(w_S, inertia @ w_S)
-    return np.concatenate((tau_S, f_S))
+        f = (tool.mass * (R_SW @ gravity_W)).tolist()
+        return np.array((*_cross(tool.p_SCm_S.tolist(), f), *f))
+    g, w, alpha, a = (R_SW @ np.array((gravity_W, w_WS_W, alpha_WS_W, a_WCm_W)).T).T.tolist()
+    m = tool.mass
+    f = [m * (g[i] - a[i]) for i in range(3)]
+    I = tool.I_Cm_S.tolist()  # noqa: E741 (the inertia matrix)
+    I_alpha = [I[i][0] * alpha[0] + I[i][1] * alpha[1] + I[i][2] * alpha[2] for i in range(3)]
+    I_w = [I[i][0] * w[0] + I[i][1] * w[1] + I[i][2] * w[2] for i in range(3)]
+    moment = _cross(tool.p_SCm_S.tolist(), f)
+    gyroscopic = _cross(w, I_w)
+    tau = [moment[i] - I_alpha[i] - gyroscopic[i] for i in range(3)]
+    return np.array((*tau, *f))
+
+
+def _cross(a: list[float], b: list[float]) -> tuple[float, float, float]:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
