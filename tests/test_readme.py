@@ -1,0 +1,18 @@
+"""The Python examples in README.md run as written."""
+
+import re
+from pathlib import Path
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def test_readme_python_examples_run(capsys):
+    """Every ```python block of the README executes without error and prints what it says it prints."""
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+    assert blocks, "README.md has no Python example"
+    for block in blocks:
+        exec(compile(block, str(README), "exec"), {})
+    # The example pushes 4 N towards the base for ~1.8 s at D = 20 N s/m: the printed x is well below
+    # the start (about 0.77 m).
+    x = float(capsys.readouterr().out.strip().strip("[]").split()[0])
+    assert x < 0.77 - 0.3
