@@ -183,29 +183,44 @@ def test_bad_joint_limits_are_rejected(kwargs, message):
 
 
 def test_velocity_level_command_by_hand():
-    """Eq. 21 per task axis in a task frame turned 90 deg about z: x_K = y_W, y_K = -x_W."""
+    """Eq. 48 per task axis in a task frame turned 90 deg about z: x_K = y_W, y_K = -x_W."""
     R = RotationMatrix.MakeZRotation(np.pi / 2).matrix()
     R_t = block_rotation(np.eye(3), R)
-    e_x = np.array([0, 0, 0, 0.01, 0.0, 0.0])  # 1 cm along W x = -y_K
-    F = np.array([0, 0, 0, 0.0, 3.0, 0.0])  # 3 N along W y = x_K
+    drive = np.array([0, 0, 0, -2.0, 3.0, 0.0])  # W: -2 N along x (= +2 along y_K), 3 N along y (= x_K)
     damping = np.array([1, 1, 1, 10.0, 20.0, 30.0])
-    stiffness = np.array([0, 0, 0, 100.0, 200.0, 300.0])
-    t_v = velocity_level_command(e_x, np.zeros(6), F, R_t, damping, stiffness)
-    np.testing.assert_allclose(t_v, [0, 0, 0, 3.0 / 10.0, -0.01 * 200.0 / 20.0, 0.0], atol=1e-15)
+    t_v = velocity_level_command(np.zeros(6), drive, R_t, damping)
+    np.testing.assert_allclose(t_v, [0, 0, 0, 3.0 / 10.0, 2.0 / 20.0, 0.0], atol=1e-15)
+
+
+def test_direction_dependent_damping_by_hand():
+    """Eq. 50: the damping of an axis is b1 when its drive is positive, b2 when negative."""
+    b1, b2 = np.full(6, 5.0), np.full(6, 50.0)
+    drive = np.array([0, 0, 0, 0.0, 0.0, 10.0])
+    towards = velocity_level_command(np.zeros(6), drive, np.eye(6), b1, b2)
+    away = velocity_level_command(np.zeros(6), -drive, np.eye(6), b1, b2)
+    assert towards[5] == pytest.approx(10.0 / 5.0)
+    assert away[5] == pytest.approx(-10.0 / 50.0)
+    # At the acceleration level the sign of the motion (relative to v_d) chooses: e_v = v_d - v.
+    moving_up = acceleration_level_command(
+        -np.r_[0, 0, 0, 0, 0, 0.1], np.zeros(6), np.zeros(6), np.eye(6), np.ones(6), b1, b2
+    )
+    moving_down = acceleration_level_command(
+        np.r_[0, 0, 0, 0, 0, 0.1], np.zeros(6), np.zeros(6), np.eye(6), np.ones(6), b1, b2
+    )
+    assert moving_up[5] == pytest.approx(-5.0 * 0.1)
+    assert moving_down[5] == pytest.approx(50.0 * 0.1)
 
 
 def test_acceleration_level_command_by_hand():
-    """Eq. 11 on one axis: a = a_d + (D e_v + K e_x + F) / M."""
+    """Eq. 27 on one axis: a = a_d + (D e_v + drive) / M."""
     e = np.zeros(6)
     t_a = acceleration_level_command(
-        e_x=e + np.r_[0, 0, 0, 0, 0, 0.02],
         e_v=e + np.r_[0, 0, 0, 0, 0, -0.1],
         A_WD=e + np.r_[0, 0, 0, 0, 0, 1.0],
-        F_ext=e + np.r_[0, 0, 0, 0, 0, 4.0],
+        drive=e + np.r_[0, 0, 0, 0, 0, 100 * 0.02 + 4.0],
         R_t=np.eye(6),
         mass=np.full(6, 2.0),
         damping=np.full(6, 20.0),
-        stiffness=np.full(6, 100.0),
     )
     np.testing.assert_allclose(t_a[5], 1.0 + (20 * -0.1 + 100 * 0.02 + 4.0) / 2.0)
     np.testing.assert_allclose(t_a[:5], 0.0)

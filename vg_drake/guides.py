@@ -4,6 +4,7 @@ A virtual guide, from free motion to a forbidden region, is one choice of these 
 :class:`GuideCommand` may change at every control step. Gains are given per task axis as named
 translational and rotational triples (:class:`AxisGains`), never as bare 6-vectors, and act in the task
 frame K whose rotation is ``R_WK_translation`` (the paper's R_p) and ``R_WK_rotation`` (R_o), Eq. 23.
+Ready-made guides of the paper are in :mod:`vg_drake.guide_library`.
 """
 
 from dataclasses import dataclass, field
@@ -15,12 +16,14 @@ from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 from vg_drake.spatial import block_rotation
 
 
-def _triple(name: str, value) -> np.ndarray:
+def _triple(name: str, value, *, allow_infinite: bool = False) -> np.ndarray:
     array = np.asarray(value, dtype=float)
     if array.shape == ():
         array = np.full(3, float(array))
-    if array.shape != (3,) or not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be three finite numbers, got {value!r}")
+    ok = ~np.isnan(array) if allow_infinite else np.isfinite(array)
+    if array.shape != (3,) or not np.all(ok):
+        kind = "numbers (not NaN)" if allow_infinite else "finite numbers"
+        raise ValueError(f"{name} must be three {kind}, got {value!r}")
     return array
 
 
@@ -29,7 +32,7 @@ class AxisGains:
     """A gain per task axis: ``translational`` along K's x, y, z and ``rotational`` about them.
 
     A scalar stands for the same value on all three axes. Units depend on the gain: mass [kg] / [kg m^2],
-    damping [N s/m] / [N m s/rad], stiffness [N/m] / [N m/rad].
+    damping [N s/m] / [N m s/rad], stiffness [N/m] / [N m/rad], force [N] / [N m].
     """
 
     translational: np.ndarray = field(default_factory=lambda: np.zeros(3))
@@ -53,12 +56,56 @@ class AxisGains:
             raise ValueError(f"{name} must be {sign} on every axis, got {self!r}")
 
 
-# Paper values (Sec. 4): D = 20 N s/m, K = 2000 N/m, force-filter cut-off D/M = 400 1/s. The rotational
-# values are ours (the paper gives none): stiff enough to hold the ring's orientation against a hand torque
-# of 0.1 N m to within 2 mrad, with the same D/M ratio.
-PAPER_DAMPING = AxisGains(translational=20.0, rotational=2.0)
-PAPER_STIFFNESS = AxisGains(translational=2000.0, rotational=50.0)
-PAPER_MASS = AxisGains(translational=20.0 / 400.0, rotational=2.0 / 400.0)
+@dataclass(frozen=True)
+class AxisBounds:
+    """A bound per axis, in the units of the pose error e_x [m] / [rad]; may be -inf or +inf."""
+
+    translational: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rotational: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def __post_init__(self):
+        for name in ("translational", "rotational"):
+            object.__setattr__(self, name, _triple(name, getattr(self, name), allow_infinite=True))
+        object.__setattr__(self, "_vector", np.concatenate([self.rotational, self.translational]))
+
+    def vector(self) -> np.ndarray:
+        """The six bounds in Drake order (do not modify)."""
+        return self._vector
+
+
+UNBOUNDED_BELOW = AxisBounds(-np.inf, -np.inf)
+UNBOUNDED_ABOVE = AxisBounds(np.inf, np.inf)
+
+
+@dataclass(frozen=True)
+class AxisSelection:
+    """The selection S of task DOFs (Eq. 24, 51): True where the task frame axis belongs to the task."""
+
+    translational: tuple[bool, bool, bool] = (True, True, True)
+    rotational: tuple[bool, bool, bool] = (True, True, True)
+
+    def __post_init__(self):
+        for name in ("translational", "rotational"):
+            value = getattr(self, name)
+            flags = tuple(value) if np.ndim(value) == 1 else ()
+            if len(flags) != 3 or not all(isinstance(flag, bool | np.bool_) for flag in flags):
+                raise ValueError(f"selection.{name} must be three booleans, got {value!r}")
+            object.__setattr__(self, name, tuple(bool(flag) for flag in flags))
+        if not any(self.translational + self.rotational):
+            raise ValueError(f"selection must select at least one task DOF, got {self!r}")
+        mask = np.array(self.rotational + self.translational, dtype=bool)
+        object.__setattr__(self, "_mask", mask)
+
+    def mask(self) -> np.ndarray:
+        """The six flags in Drake order (do not modify)."""
+        return self._mask
+
+    def selects_all(self) -> bool:
+        return bool(self._mask.all())
+
+
+ALL_AXES = AxisSelection()
+POSITIONS_ONLY = AxisSelection(rotational=(False, False, False))
 
 
 def _rotation(name: str, value) -> RotationMatrix:
@@ -75,13 +122,104 @@ def _rotation(name: str, value) -> RotationMatrix:
 
 
 @dataclass(frozen=True)
+class DeadZoneRegion:
+    """One stiffness term with a dead-zone, in its own region frame R (Eq. 45-47, 52-53).
+
+    The pose error e_x = [2 log(Q_d Q^-1); p_d - p] is expressed in R (``R_WR_translation``,
+    ``R_WR_rotation``), passed through the dead-zone Z of Eq. 45 per axis, and mapped back to W:
+    ``u = R_R Z(R_R^T e_x)``, with ``Z(e) = K+ (e - e_max)`` above ``upper`` (e_max), ``K- (e - e_min)`` below
+    ``lower`` (e_min), and 0 in between. An infinite bound puts no wall on that side (Eq. 53's "inf").
+    With ``distance_gain`` (kappa, Eq. 52) the bounds are ``-/+ kappa ||p_d - p||`` on every axis instead.
+    Stiffness [N/m] / [N m/rad].
+    """
+
+    stiffness_upper: AxisGains
+    stiffness_lower: AxisGains
+    lower: AxisBounds = UNBOUNDED_BELOW
+    upper: AxisBounds = UNBOUNDED_ABOVE
+    R_WR_translation: RotationMatrix = field(default_factory=RotationMatrix)
+    R_WR_rotation: RotationMatrix = field(default_factory=RotationMatrix)
+    distance_gain: AxisGains | None = None
+
+    def __post_init__(self):
+        self.stiffness_upper.require("stiffness_upper", positive=False)
+        self.stiffness_lower.require("stiffness_lower", positive=False)
+        lower, upper = self.lower.vector(), self.upper.vector()
+        if np.any(lower > upper):
+            raise ValueError(
+                f"lower (e_min) must not exceed upper (e_max), got lower={self.lower!r}, upper={self.upper!r}"
+            )
+        if np.any(lower == np.inf) or np.any(upper == -np.inf):
+            raise ValueError(
+                f"lower must be < +inf and upper > -inf (an infinite bound means no wall on that side), "
+                f"got lower={self.lower!r}, upper={self.upper!r}"
+            )
+        for name in ("R_WR_translation", "R_WR_rotation"):
+            object.__setattr__(self, name, _rotation(name, getattr(self, name)))
+        if self.distance_gain is not None:
+            self.distance_gain.require("distance_gain", positive=False)
+        object.__setattr__(
+            self, "_rotation6", block_rotation(self.R_WR_rotation.matrix(), self.R_WR_translation.matrix())
+        )
+
+    def region_rotation(self) -> np.ndarray:
+        """R_R of Eq. 47 (6x6, Drake order; do not modify)."""
+        return self._rotation6
+
+
+@dataclass(frozen=True)
+class NullSpaceTask:
+    """The secondary joint velocity of Eq. 54, ``qdot_n = K1 (q_opt - q_v) + K2 tau_body``.
+
+    ``q_opt`` [rad], ``posture_gain`` K1 [1/s], ``body_gain`` K2 [rad/(N m s)]. ``tau_body`` are the joint
+    torques that external forces on the links apply: the station's ``external_torque`` minus the share of
+    the measured tool wrench, ``J^T F``. (The paper writes ``-K2 J^T F_body`` with the sign convention of the
+    KUKA controller's reported force; here the arm yields to a push on its links.)
+    """
+
+    q_opt: np.ndarray
+    posture_gain: float = 1.0
+    body_gain: float = 0.0
+
+    def __post_init__(self):
+        q_opt = np.asarray(self.q_opt, dtype=float)
+        if q_opt.ndim != 1 or not np.all(np.isfinite(q_opt)):
+            raise ValueError(f"q_opt must be a vector of finite joint positions [rad], got {self.q_opt!r}")
+        object.__setattr__(self, "q_opt", q_opt)
+        for name in ("posture_gain", "body_gain"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be non-negative, got {value!r}")
+
+
+# Paper values (Sec. 4): D = 20 N s/m, K = 2000 N/m, force-filter cut-off D/M = 400 1/s. The rotational
+# values are ours (the paper gives none): stiff enough to hold the ring's orientation against a hand torque
+# of 0.1 N m to within 2 mrad, with the same D/M ratio.
+PAPER_DAMPING = AxisGains(translational=20.0, rotational=2.0)
+PAPER_STIFFNESS = AxisGains(translational=2000.0, rotational=50.0)
+PAPER_MASS = AxisGains(translational=20.0 / 400.0, rotational=2.0 / 400.0)
+# Virtual-force limits F_n,max (Eq. 26), ours: a tenth of a typical hand push and twist.
+DEFAULT_VIRTUAL_FORCE_LIMIT = AxisGains(translational=2.0, rotational=0.2)
+
+
+@dataclass(frozen=True)
 class GuideCommand:
-    """The unified guide parameters for one control step (paper Eq. 11, 15, 21-23, 48).
+    """The unified guide parameters for one control step (paper Eq. 11, 15, 21-28, 45-54).
 
     Desired motion of the tool frame T: ``X_WD`` pose [m], ``V_WD`` spatial velocity [rad/s; m/s] and
     ``A_WD`` spatial acceleration [rad/s^2; m/s^2], all in W. Task frame K: ``R_WK_translation`` (R_p) and
-    ``R_WK_rotation`` (R_o) map task-axis gains to W (Eq. 21-23). Admittance gains per task axis: ``mass``
-    (M, used by the acceleration level and the force filter), ``damping`` (D) and ``stiffness`` (K).
+    ``R_WK_rotation`` (R_o) map task-axis gains to W (Eq. 21-23).
+
+    Admittance gains per task axis: ``mass`` (M, acceleration level and force filter), ``damping`` (D) and
+    ``stiffness`` (K, a spring on ``R_t^T e_x`` without dead-zone). ``damping_negative``, if given, is the
+    damping used on an axis while the tool moves in that axis' negative direction relative to ``V_WD``
+    (Eq. 50: b1 on one side, b2 on the other); ``damping`` then acts in the positive direction.
+
+    ``regions`` add dead-zone stiffness terms (Eq. 45-47, 52-53). ``selection`` is S (Eq. 24, 51): on the
+    axes it leaves out, the secondary task of ``null_space`` acts through the virtual force
+    ``F_n = A J (I - J_T^# J_T) qdot_n / alpha`` (Eq. 25-26, A = ``virtual_force_scaling`` in K, defaulting to
+    D so that F_n reproduces the secondary motion; alpha keeps every component of F_n within
+    ``virtual_force_limit``). ``null_space`` (Eq. 54) also drives the intrinsic self-motion (Eq. 16, 22).
     """
 
     X_WD: RigidTransform
@@ -91,7 +229,13 @@ class GuideCommand:
     R_WK_rotation: RotationMatrix = field(default_factory=RotationMatrix)
     mass: AxisGains = PAPER_MASS
     damping: AxisGains = PAPER_DAMPING
+    damping_negative: AxisGains | None = None
     stiffness: AxisGains = PAPER_STIFFNESS
+    regions: tuple[DeadZoneRegion, ...] = ()
+    selection: AxisSelection = ALL_AXES
+    virtual_force_scaling: AxisGains | None = None
+    virtual_force_limit: AxisGains = DEFAULT_VIRTUAL_FORCE_LIMIT
+    null_space: NullSpaceTask | None = None
 
     def __post_init__(self):
         if not isinstance(self.X_WD, RigidTransform) or not np.all(np.isfinite(self.X_WD.GetAsMatrix34())):
@@ -104,7 +248,21 @@ class GuideCommand:
             object.__setattr__(self, name, _rotation(name, getattr(self, name)))
         self.mass.require("mass", positive=True)
         self.damping.require("damping", positive=False)
+        if self.damping_negative is not None:
+            self.damping_negative.require("damping_negative", positive=False)
         self.stiffness.require("stiffness", positive=False)
+        regions = tuple(self.regions)
+        for region in regions:
+            if not isinstance(region, DeadZoneRegion):
+                raise ValueError(f"regions must hold DeadZoneRegion values, got {region!r}")
+        object.__setattr__(self, "regions", regions)
+        if not isinstance(self.selection, AxisSelection):
+            raise ValueError(f"selection must be an AxisSelection, got {self.selection!r}")
+        if self.virtual_force_scaling is not None:
+            self.virtual_force_scaling.require("virtual_force_scaling", positive=False)
+        self.virtual_force_limit.require("virtual_force_limit", positive=True)
+        if self.null_space is not None and not isinstance(self.null_space, NullSpaceTask):
+            raise ValueError(f"null_space must be a NullSpaceTask, got {self.null_space!r}")
         object.__setattr__(
             self,
             "_task_rotation",
@@ -114,6 +272,10 @@ class GuideCommand:
         object.__setattr__(self, "_p_WD", self.X_WD.translation())
         object.__setattr__(self, "_V_WD", self.V_WD.get_coeffs().copy())
         object.__setattr__(self, "_A_WD", self.A_WD.get_coeffs().copy())
+
+    def task_rotation(self) -> np.ndarray:
+        """R_t of Eq. 23 (6x6, Drake order): columns are the task axes expressed in W (do not modify)."""
+        return self._task_rotation
 
     def desired_rotation(self) -> np.ndarray:
         """R_WD as a 3x3 matrix (do not modify)."""
@@ -131,6 +293,12 @@ class GuideCommand:
         """A_WD as ``[alpha; a]`` (do not modify)."""
         return self._A_WD
 
-    def task_rotation(self) -> np.ndarray:
-        """R_t of Eq. 23 (6x6, Drake order): columns are the task axes expressed in W (do not modify)."""
-        return self._task_rotation
+    def damping_towards(self, direction: np.ndarray) -> np.ndarray:
+        """Per-axis damping for motion of sign ``direction`` (task frame, Drake order) relative to V_WD."""
+        if self.damping_negative is None:
+            return self.damping.vector()
+        return np.where(direction < 0, self.damping_negative.vector(), self.damping.vector())
+
+    def virtual_force_gains(self) -> np.ndarray:
+        """A of Eq. 25 in Drake order (D when not given)."""
+        return (self.virtual_force_scaling or self.damping).vector()

@@ -1,0 +1,47 @@
+"""The stiffness term of the unified framework with dead-zones (paper Eq. 44-47, 52-53), as plain functions.
+
+All 6-vectors are in Drake order, ``[rotational; translational]``, and expressed in W unless noted.
+"""
+
+import math
+
+import numpy as np
+
+from vg_drake.guides import DeadZoneRegion, GuideCommand
+
+
+def dead_zone(
+    e: np.ndarray, k_upper: np.ndarray, k_lower: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> np.ndarray:
+    """Eq. 45 per component: ``K+ (e - e_max)`` for e > e_max, ``K- (e - e_min)`` for e < e_min, else 0.
+
+    Infinite bounds are allowed (no wall on that side): ``e - inf`` is -inf, clipped to 0 before scaling.
+    """
+    return k_upper * np.maximum(e - upper, 0.0) + k_lower * np.minimum(e - lower, 0.0)
+
+
+def region_term(e_x: np.ndarray, region: DeadZoneRegion, distance_m: float) -> np.ndarray:
+    """Eq. 47: ``R_R Z(R_R^T e_x)`` in W; with ``distance_gain`` the bounds are ``-/+ kappa d`` (Eq. 52)."""
+    R = region.region_rotation()
+    if region.distance_gain is not None:
+        upper = region.distance_gain.vector() * distance_m
+        lower = -upper
+    else:
+        lower, upper = region.lower.vector(), region.upper.vector()
+    z = dead_zone(R.T @ e_x, region.stiffness_upper.vector(), region.stiffness_lower.vector(), lower, upper)
+    return R @ z
+
+
+def stiffness_term(e_x: np.ndarray, command: GuideCommand) -> np.ndarray:
+    """u_s of Eq. 44-46 in W: the plain spring ``R_t (K * R_t^T e_x)`` plus every region term.
+
+    The distance of Eq. 52 is ``||p_d - p||``, the norm of the translational part of e_x.
+    """
+    R_t = command.task_rotation()
+    u = R_t @ (command.stiffness.vector() * (R_t.T @ e_x))
+    if command.regions:
+        t = e_x[3:]
+        distance = math.sqrt(t @ t)
+        for region in command.regions:
+            u = u + region_term(e_x, region, distance)
+    return u
