@@ -1,9 +1,15 @@
 """Shared helpers for the tests: small diagrams around the station and the virtual robot."""
 
+from types import SimpleNamespace
+
 import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
+
+from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot
 
 
 class FunctionSource(LeafSystem):
@@ -26,3 +32,72 @@ def station_with_inputs(station, desired_state, wrench):
     diagram = builder.Build()
     simulator = Simulator(diagram)
     return simulator, station.GetMyContextFromRoot(simulator.get_mutable_context())
+
+
+def simulate_virtual_robot(
+    config, command, wrench_W, duration, *, q0, samples=50, external_torque=None, schedule=None, accuracy=None
+):
+    """Simulates the virtual robot alone; ``wrench_W`` and ``external_torque`` are vectors or functions of t,
+    ``schedule`` an optional :class:`CommandSchedule` wired to ``guide_command``, ``accuracy`` the target
+    accuracy of the error-controlled integrator (continuous time).
+
+    Returns times and poses of the virtual tool at ``samples`` instants, the logged desired states (one
+    column per step) and virtual forces, and the robot.
+    """
+    builder = DiagramBuilder()
+    robot = builder.AddSystem(AdmittanceVirtualRobot(config, q0=q0, command=command))
+    inputs = [("measured_wrench", wrench_W, 6)]
+    if external_torque is not None:
+        inputs.append(("external_torque", external_torque, robot.num_joints()))
+    for port, value, size in inputs:
+        source = (
+            FunctionSource(size, value) if callable(value) else ConstantVectorSource(np.asarray(value, float))
+        )
+        builder.AddSystem(source)
+        builder.Connect(source.get_output_port(), robot.GetInputPort(port))
+    if schedule is not None:
+        builder.AddSystem(schedule)
+        builder.Connect(schedule.GetOutputPort("guide_command"), robot.GetInputPort("guide_command"))
+    state_log = builder.AddSystem(VectorLogSink(2 * robot.num_joints()))
+    builder.Connect(robot.GetOutputPort("desired_state"), state_log.get_input_port())
+    force_log = builder.AddSystem(VectorLogSink(6))
+    builder.Connect(robot.GetOutputPort("virtual_force"), force_log.get_input_port())
+    simulator = Simulator(builder.Build())
+    if accuracy is not None:
+        simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    context = robot.GetMyContextFromRoot(simulator.get_mutable_context())
+    times, poses = [], []
+    for t in np.linspace(duration / samples, duration, samples):
+        simulator.AdvanceTo(t)
+        times.append(t)
+        poses.append(RigidTransform(robot.GetOutputPort("X_WV").Eval(context)))
+    root = simulator.get_context()
+    states = state_log.FindLog(root)
+    forces = force_log.FindLog(root)
+    return SimpleNamespace(
+        times=np.array(times),
+        poses=poses,
+        states=states.data(),
+        state_times=states.sample_times(),
+        virtual_forces=forces.data(),
+        robot=robot,
+        simulator=simulator,
+        context=context,
+    )
+
+
+class CommandSchedule(LeafSystem):
+    """An abstract GuideCommand source: ``commands[i]`` from ``times[i]`` on (for switching tests)."""
+
+    def __init__(self, times, commands):
+        super().__init__()
+        self._times, self._commands = list(times), list(commands)
+        self.DeclareAbstractOutputPort(
+            "guide_command",
+            lambda: AbstractValue.Make(self._commands[0]),
+            lambda context, output: output.set_value(self._at(context.get_time())),
+        )
+
+    def _at(self, t):
+        index = max(i for i, start in enumerate(self._times) if start <= t + 1e-12)
+        return self._commands[index]

@@ -6,13 +6,12 @@ import logging
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
 
 from vg_drake import models
 from vg_drake.guides import AxisGains, GuideCommand
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+
+from .conftest import simulate_virtual_robot
 
 Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
 M, D, K = 1.0, 20.0, 200.0  # kg, N s/m, N/m: K/D = 10 1/s, so 1 kHz sampling is fine against 1 %
@@ -34,22 +33,9 @@ def command_at(X_WD, mass=None, damping=None, stiffness=None, **kwargs) -> Guide
 
 
 def run(config, command, wrench_W, duration, q0=Q0, samples=50):
-    """Simulates the virtual robot under a constant wrench; returns times, poses and desired states."""
-    builder = DiagramBuilder()
-    robot = builder.AddSystem(AdmittanceVirtualRobot(config, q0=q0, command=command))
-    source = builder.AddSystem(ConstantVectorSource(np.asarray(wrench_W, dtype=float)))
-    builder.Connect(source.get_output_port(), robot.GetInputPort("measured_wrench"))
-    log = builder.AddSystem(VectorLogSink(2 * robot.num_joints()))
-    builder.Connect(robot.GetOutputPort("desired_state"), log.get_input_port())
-    simulator = Simulator(builder.Build())
-    context = robot.GetMyContextFromRoot(simulator.get_mutable_context())
-    times, poses = [], []
-    for t in np.linspace(duration / samples, duration, samples):
-        simulator.AdvanceTo(t)
-        times.append(t)
-        poses.append(RigidTransform(robot.GetOutputPort("X_WV").Eval(context)))
-    states = log.FindLog(simulator.get_context()).data()
-    return np.array(times), poses, states, robot
+    """Simulates the virtual robot under a constant wrench; returns times, poses, desired states, robot."""
+    result = simulate_virtual_robot(config, command, wrench_W, duration, q0=q0, samples=samples)
+    return result.times, result.poses, result.states, result.robot
 
 
 def second_order_step(m, b, k, force, t):

@@ -20,8 +20,13 @@ def dead_zone(
     return k_upper * np.maximum(e - upper, 0.0) + k_lower * np.minimum(e - lower, 0.0)
 
 
-def region_term(e_x: np.ndarray, region: DeadZoneRegion, distance_m: float) -> np.ndarray:
-    """Eq. 47: ``R_R Z(R_R^T e_x)`` in W; with ``distance_gain`` the bounds are ``-/+ kappa d`` (Eq. 52)."""
+def region_term(e_x: np.ndarray, region: DeadZoneRegion, distance_m: float, p_WT: np.ndarray) -> np.ndarray:
+    """Eq. 47: ``R_R Z(R_R^T e_xi)`` in W; with ``distance_gain`` the bounds are ``-/+ kappa d`` (Eq. 52).
+
+    ``e_xi`` is e_x, or with the region's ``origin_W`` the error ``[e_rot; origin_W - p_WT]``.
+    """
+    if region.origin_W is not None:
+        e_x = np.concatenate((e_x[:3], region.origin_W - p_WT))
     R = region.region_rotation()
     if region.distance_gain is not None:
         upper = region.distance_gain.vector() * distance_m
@@ -32,10 +37,9 @@ def region_term(e_x: np.ndarray, region: DeadZoneRegion, distance_m: float) -> n
     return R @ z
 
 
-def stiffness_term(e_x: np.ndarray, command: GuideCommand) -> np.ndarray:
-    """u_s of Eq. 44-46 in W: the plain spring ``R_t (K * R_t^T e_x)`` plus every region term.
-
-    The distance of Eq. 52 is ``||p_d - p||``, the norm of the translational part of e_x.
+def stiffness_term(e_x: np.ndarray, command: GuideCommand, p_WT: np.ndarray) -> np.ndarray:
+    """u_s of Eq. 44-46 in W: the plain spring ``R_t (K * R_t^T e_x)`` plus every region term, for the
+    tool at ``p_WT``. The distance of Eq. 52 is ``||p_d - p||``, the norm of the translational part of e_x.
     """
     R_t = command.task_rotation()
     u = R_t @ (command.stiffness.vector() * (R_t.T @ e_x))
@@ -43,5 +47,5 @@ def stiffness_term(e_x: np.ndarray, command: GuideCommand) -> np.ndarray:
         t = e_x[3:]
         distance = math.sqrt(t @ t)
         for region in command.regions:
-            u = u + region_term(e_x, region, distance)
+            u = u + region_term(e_x, region, distance, p_WT)
     return u

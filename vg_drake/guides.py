@@ -126,7 +126,9 @@ class DeadZoneRegion:
     """One stiffness term with a dead-zone, in its own region frame R (Eq. 45-47, 52-53).
 
     The pose error e_x = [2 log(Q_d Q^-1); p_d - p] is expressed in R (``R_WR_translation``,
-    ``R_WR_rotation``), passed through the dead-zone Z of Eq. 45 per axis, and mapped back to W:
+    ``R_WR_rotation``), passed through the dead-zone Z of Eq. 45 per axis, and mapped back to W. With
+    ``origin_W`` the region's own error e_xi of Eq. 47 uses ``origin_W - p`` as translational part, so a
+    region can be placed by geometry alone (a point on a wall) whatever the command's p_d:
     ``u = R_R Z(R_R^T e_x)``, with ``Z(e) = K+ (e - e_max)`` above ``upper`` (e_max), ``K- (e - e_min)`` below
     ``lower`` (e_min), and 0 in between. An infinite bound puts no wall on that side (Eq. 53's "inf").
     With ``distance_gain`` (kappa, Eq. 52) the bounds are ``-/+ kappa ||p_d - p||`` on every axis instead.
@@ -140,8 +142,14 @@ class DeadZoneRegion:
     R_WR_translation: RotationMatrix = field(default_factory=RotationMatrix)
     R_WR_rotation: RotationMatrix = field(default_factory=RotationMatrix)
     distance_gain: AxisGains | None = None
+    origin_W: np.ndarray | None = None
 
     def __post_init__(self):
+        if self.origin_W is not None:
+            origin = np.asarray(self.origin_W, dtype=float)
+            if origin.shape != (3,) or not np.all(np.isfinite(origin)):
+                raise ValueError(f"origin_W must be three finite coordinates [m], got {self.origin_W!r}")
+            object.__setattr__(self, "origin_W", origin)
         self.stiffness_upper.require("stiffness_upper", positive=False)
         self.stiffness_lower.require("stiffness_lower", positive=False)
         lower, upper = self.lower.vector(), self.upper.vector()

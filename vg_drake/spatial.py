@@ -86,3 +86,16 @@ def quaternion_wxyz(R: RotationMatrix) -> np.ndarray:
     q: Quaternion = R.ToQuaternion()
     wxyz = np.array([q.w(), q.x(), q.y(), q.z()])
     return wxyz if wxyz[0] >= 0 else -wxyz
+
+
+def rotation_with_axis_along(direction: np.ndarray, axis: int) -> RotationMatrix:
+    """A rotation R_WF whose ``axis`` (0 = x, 1 = y, 2 = z) points along ``direction`` (any length > 0).
+
+    The other two axes complete a right-handed frame, as Drake's ``RotationMatrix.MakeFromOneVector`` picks
+    them.
+    """
+    direction = np.asarray(direction, dtype=float)
+    norm = float(np.linalg.norm(direction))
+    if direction.shape != (3,) or not np.isfinite(norm) or norm < 1e-12:
+        raise ValueError(f"direction must be a finite non-zero 3-vector, got {direction!r}")
+    return RotationMatrix.MakeFromOneVector(direction / norm, axis)

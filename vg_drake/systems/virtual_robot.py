@@ -430,7 +430,7 @@ class AdmittanceVirtualRobot(LeafSystem):
                 command.desired_position() - kin.p_WT,
             )
         )
-        drive = stiffness_term(e_x, command) + F_total
+        drive = stiffness_term(e_x, command, kin.p_WT) + F_total
         # The naive redundancy resolution (Eq. 16 with the task Jacobian J_T = S R_t^T J, whose rows change
         # with S) is kept to show what the virtual forces avoid.
         naive = selection is not None and config.redundancy == "null_space"

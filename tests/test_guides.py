@@ -1,0 +1,510 @@
+"""Unified virtual guides (paper Sec. 2.1-2.2, 3.1-3.2.2): dead-zones and regions, walls, corners,
+direction-dependent damping, distance-dependent orientation dead-zones, task-DOF selection with virtual
+forces and the null-space task of Eq. 54, each against a hand computation or the physics it promises."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from vg_drake.deadzone import dead_zone, region_term, stiffness_term
+from vg_drake.guide_library import (
+    box_region,
+    free_motion,
+    line_guide,
+    orientation_cone,
+    path_tangent_guide,
+    plane_wall,
+    point_attractor,
+    slab_region,
+)
+from vg_drake.guides import (
+    POSITIONS_ONLY,
+    AxisBounds,
+    AxisGains,
+    AxisSelection,
+    DeadZoneRegion,
+    GuideCommand,
+    NullSpaceTask,
+)
+from vg_drake.kinematics import damped_inverse
+from vg_drake.models import add_arm_with_tool, tool_pose
+from vg_drake.spatial import rotation_error, rotation_with_axis_along
+from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+
+from .conftest import CommandSchedule, simulate_virtual_robot
+
+Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
+X0 = tool_pose("lwr4", Q0)
+P0 = X0.translation()
+D = 20.0  # N s/m
+CONTINUOUS = VirtualRobotConfig(level="velocity", time_step=0.0, wrench_frame="world")
+DISCRETE = VirtualRobotConfig(level="velocity", time_step=0.001, wrench_frame="world")
+
+
+def push(force_W):
+    return np.r_[0.0, 0.0, 0.0, force_W]
+
+
+def position_at(result, t):
+    return result.poses[int(np.argmin(np.abs(result.times - t)))].translation()
+
+
+# -- the dead-zone function and regions, alone ------------------------------------------------------------
+
+
+def test_dead_zone_by_hand():
+    """Eq. 45: K- below e_min, K+ above e_max, zero in between."""
+    e = np.array([-0.2, 0.0, 0.3])
+    z = dead_zone(
+        e, k_upper=np.full(3, 10.0), k_lower=np.full(3, 30.0), lower=np.full(3, -0.1), upper=np.full(3, 0.1)
+    )
+    np.testing.assert_allclose(z, [30 * (-0.2 + 0.1), 0.0, 10 * (0.3 - 0.1)])
+
+
+def test_dead_zone_with_infinite_bounds_is_zero_not_nan():
+    """Infinite bounds put no wall on that side, even with zero stiffness (no inf * 0)."""
+    z = dead_zone(
+        np.array([5.0, -5.0]), np.zeros(2), np.array([1.0, 1.0]), np.full(2, -np.inf), np.full(2, np.inf)
+    )
+    np.testing.assert_array_equal(z, [0.0, 0.0])
+
+
+def test_region_term_in_a_rotated_region_frame_by_hand():
+    """Eq. 47: the error is expressed in R, dead-zoned per R axis and mapped back: a wall whose normal is W y
+    (R = z along W y) pushes back along -W y only."""
+    region = DeadZoneRegion(
+        stiffness_upper=AxisGains(0.0, 0.0),
+        stiffness_lower=AxisGains([0.0, 0.0, 100.0], 0.0),
+        lower=AxisBounds([-np.inf, -np.inf, -0.1], -np.inf),
+        R_WR_translation=rotation_with_axis_along([0.0, 1.0, 0.0], 2),
+    )
+    e_x = np.r_[0, 0, 0, 0.05, -0.3, 0.02]  # p is 0.3 m beyond p_d along W y: 0.2 m past the wall
+    np.testing.assert_allclose(
+        region_term(e_x, region, 0.0, np.zeros(3)), [0, 0, 0, 0, 100 * (-0.3 + 0.1), 0], atol=1e-12
+    )
+
+
+def test_stiffness_term_adds_the_plain_spring_and_every_region():
+    """Eq. 46: u_s is the task-frame spring plus the region sum."""
+    wall = plane_wall(P0 + np.array([0.01, 0, 0]), [1.0, 0.0, 0.0], stiffness=500.0)
+    command = GuideCommand(X_WD=X0, stiffness=AxisGains([100.0, 0.0, 0.0], 0.0), regions=(wall, wall))
+    p = P0 + np.array([0.03, 0.0, 0.0])
+    e_x = np.r_[0, 0, 0, P0 - p]
+    expected_x = 100.0 * (-0.03) + 2 * 500.0 * (-0.02)
+    np.testing.assert_allclose(stiffness_term(e_x, command, p), [0, 0, 0, expected_x, 0, 0], atol=1e-12)
+
+
+def test_distance_dependent_bounds_follow_eq_52():
+    """Eq. 52: the orientation bounds are -/+ kappa ||p_d - p||: free at 0.1 rad when 5 cm away (kappa = 4),
+    a spring on the excess when 1 cm away."""
+    cone = orientation_cone(stiffness=50.0, distance_gain=4.0)
+    e_rot = np.array([0.1, 0.0, 0.0])
+    far = region_term(np.r_[e_rot, 0.05, 0, 0], cone, 0.05, np.zeros(3))
+    near = region_term(np.r_[e_rot, 0.01, 0, 0], cone, 0.01, np.zeros(3))
+    np.testing.assert_array_equal(far, np.zeros(6))
+    np.testing.assert_allclose(near, [50.0 * (0.1 - 0.04), 0, 0, 0, 0, 0], atol=1e-12)
+
+
+# -- walls and regions in closed loop ----------------------------------------------------------------------
+
+
+def test_plane_wall_is_felt_only_at_the_wall():
+    """Inside the allowed region a 2 N push moves the tool at F/D (no spring felt); at the wall the tool
+    settles at the penetration F/K_wall."""
+    F, K_wall = 2.0, 2000.0
+    wall = plane_wall(P0 + np.array([0.03, 0, 0]), [1.0, 0.0, 0.0], stiffness=K_wall)
+    command = replace(free_motion(X0, damping=AxisGains(D, 2.0)), regions=(wall,))
+    result = simulate_virtual_robot(CONTINUOUS, command, push([F, 0, 0]), duration=1.0, q0=Q0, samples=100)
+    for t in result.times[result.times <= 0.25]:
+        np.testing.assert_allclose(position_at(result, t) - P0, [F / D * t, 0, 0], atol=1e-6)
+    np.testing.assert_allclose(result.poses[-1].translation()[0] - (P0[0] + 0.03), F / K_wall, rtol=1e-3)
+
+
+@pytest.mark.parametrize("direction, stiffness", [(+1.0, 2000.0), (-1.0, 500.0)])
+def test_slab_uses_its_own_stiffness_on_each_side(direction, stiffness):
+    """A slab |z - z_c| <= 1 cm with K- = 2000 N/m beyond the +z face and K+ = 500 N/m beyond the -z face:
+    a push of 3 N settles at 3/2000 m or 3/500 m past the face it hits."""
+    slab = slab_region(P0, [0.0, 0.0, 1.0], 0.01, stiffness_upper=500.0, stiffness_lower=2000.0)
+    command = replace(free_motion(X0), regions=(slab,))
+    result = simulate_virtual_robot(CONTINUOUS, command, push([0, 0, 3.0 * direction]), duration=1.0, q0=Q0)
+    penetration = direction * (result.poses[-1].translation()[2] - P0[2]) - 0.01
+    np.testing.assert_allclose(penetration, 3.0 / stiffness, rtol=1e-3)
+
+
+def test_wall_in_a_rotated_region_frame_stops_the_normal_and_lets_the_tangent_slide():
+    """A wall whose normal is turned 30 deg about W z: the push's normal part settles at F_n/K, its tangential
+    part slides the tool along the wall at F_t/D."""
+    normal = np.array([np.cos(np.pi / 6), np.sin(np.pi / 6), 0.0])
+    tangent = np.array([-normal[1], normal[0], 0.0])
+    wall = plane_wall(P0 + 0.01 * normal, normal, stiffness=3000.0)
+    command = replace(free_motion(X0), regions=(wall,))
+    force = 3.0 * normal + 1.0 * tangent
+    result = simulate_virtual_robot(CONTINUOUS, command, push(force), duration=0.6, q0=Q0, samples=60)
+    for t, X in zip(result.times, result.poses, strict=True):
+        if t > 0.3:  # the wall was reached at 0.067 s and the penetration settled (D/K = 7 ms)
+            offset = X.translation() - P0
+            np.testing.assert_allclose(offset @ normal - 0.01, 3.0 / 3000.0, rtol=1e-3)
+            np.testing.assert_allclose(offset @ tangent, 1.0 / D * t, atol=1e-5)
+
+
+def test_three_walls_of_fig_5_stop_a_push_in_the_corner():
+    """Walls A (normal W x) and B (normal W z), aligned, and C (normal (x + z)/sqrt 2) cutting their corner:
+    a push into the A-C corner slides along C and stops where K_A n_A n_A^T (p - a_A) + K_C n_C n_C^T
+    (p - a_C) balances the push (Eq. 53), with B untouched."""
+    n_A, n_B = np.array([1.0, 0, 0]), np.array([0, 0, 1.0])
+    n_C = np.array([1.0, 0, 1.0]) / np.sqrt(2)
+    a_A, a_B, a_C = P0 + np.array([0.02, 0, 0]), P0 + np.array([0, 0, 0.02]), P0 + np.array([0.015, 0, 0.015])
+    K_A, K_B, K_C = 4000.0, 4000.0, 6000.0
+    walls = (plane_wall(a_A, n_A, K_A), plane_wall(a_B, n_B, K_B), plane_wall(a_C, n_C, K_C))
+    command = replace(free_motion(X0), regions=walls)
+    F = np.array([6.0, 0.0, 2.0])
+    # The 1 kHz controller: its fixed point is the exact equilibrium (a variable-step integrator wanders
+    # around it by its error tolerance, about 1e-6 m here).
+    result = simulate_virtual_robot(DISCRETE, command, push(F), duration=1.5, q0=Q0)
+    # Equilibrium with A and C active, in the x-z plane: sum_i K_i n_i n_i^T (p - a_i) = F.
+    A = K_A * np.outer(n_A, n_A) + K_C * np.outer(n_C, n_C)
+    b = F + K_A * n_A * (n_A @ a_A) + K_C * n_C * (n_C @ a_C)
+    xz = np.linalg.solve(A[np.ix_([0, 2], [0, 2])], b[[0, 2]])
+    p_end = result.poses[-1].translation()
+    np.testing.assert_allclose(p_end[[0, 2]], xz, atol=1e-9)
+    assert n_A @ (p_end - a_A) > 0 and n_C @ (p_end - a_C) > 0  # both walls pressed
+    assert n_B @ (p_end - a_B) < 0  # B not reached
+
+
+def test_box_region_keeps_the_tool_inside():
+    """A 2 cm box: a 4 N push along each axis stops 4/2000 m past the face it hits."""
+    box = box_region(P0, RotationMatrix(), [0.01, 0.01, 0.01], stiffness=2000.0)
+    command = replace(free_motion(X0), regions=(box,))
+    for axis in range(3):
+        force = np.zeros(3)
+        force[axis] = -4.0
+        result = simulate_virtual_robot(CONTINUOUS, command, push(force), duration=0.6, q0=Q0, samples=5)
+        np.testing.assert_allclose(
+            P0[axis] - result.poses[-1].translation()[axis], 0.01 + 4.0 / 2000.0, rtol=1e-3
+        )
+
+
+def test_line_guide_allows_motion_along_the_line_only():
+    """Zone B (Sec. 4): K = 100 diag(0, 1, 1, 1, 1, 1) along p_A -> p_0: the push's component along the line
+    moves the tool at F/D, the lateral component only deflects it by F/K."""
+    p_to = P0 + np.array([-0.05, 0.02, 0.0])
+    direction = (p_to - P0) / np.linalg.norm(p_to - P0)
+    command = line_guide(P0, p_to, X0.rotation(), stiffness=100.0)
+    lateral = np.array([-direction[1], direction[0], 0.0])
+    result = simulate_virtual_robot(CONTINUOUS, command, push(0.5 * direction + 0.5 * lateral), 0.2, q0=Q0)
+    offset = result.poses[-1].translation() - P0
+    np.testing.assert_allclose(offset @ direction, 0.5 / D * 0.2, rtol=1e-4)
+    # First-order approach to the lateral deflection F/K with time constant D/K = 0.2 s.
+    np.testing.assert_allclose(offset @ lateral, 0.5 / 100.0 * (1 - np.exp(-1.0)), rtol=1e-3)
+
+
+def test_path_tangent_guide_is_free_along_the_tangent():
+    """On-wire guide (i): no stiffness along the tangent, the paper's K across it."""
+    tangent = np.array([0.0, 1.0, 0.0])
+    command = path_tangent_guide(X0, tangent)
+    result = simulate_virtual_robot(CONTINUOUS, command, push([1.0, 1.0, 0.0]), 0.3, q0=Q0)
+    offset = result.poses[-1].translation() - P0
+    np.testing.assert_allclose(offset[1], 1.0 / D * 0.3, rtol=1e-4)
+    np.testing.assert_allclose(offset[0], 1.0 / 2000.0, rtol=1e-3)
+
+
+# -- direction-dependent damping and distance-dependent dead-zones -----------------------------------------
+
+
+def test_direction_dependent_damping_prefers_the_way_to_p0():
+    """Eq. 50 with the task frame's z pointing at p_0: the same 2 N gives 2/b1 towards p_0, 2/b2 away."""
+    b0, b1, b2 = 20.0, 10.0, 40.0
+    p_goal = P0 + np.array([-0.2, 0.1, 0.0])
+    towards = (p_goal - P0) / np.linalg.norm(p_goal - P0)
+    command = GuideCommand(
+        X_WD=RigidTransform(X0.rotation(), p_goal),
+        R_WK_translation=rotation_with_axis_along(towards, 2),
+        stiffness=AxisGains(0.0, 50.0),
+        damping=AxisGains([b0, b0, b1], 2.0),
+        damping_negative=AxisGains([b0, b0, b2], 2.0),
+    )
+    for sign, damping in [(+1.0, b1), (-1.0, b2)]:
+        result = simulate_virtual_robot(
+            CONTINUOUS, command, push(2.0 * sign * towards), 0.2, q0=Q0, samples=4
+        )
+        velocity = result.robot.GetOutputPort("V_WV").Eval(result.context)[3:]
+        np.testing.assert_allclose(velocity, sign * 2.0 / damping * towards, atol=1e-9)
+
+
+def test_orientation_dead_zone_shrinks_with_distance():
+    """Eq. 52: a 0.2 rad orientation offset is left alone while kappa ||p_d - p|| > 0.2 rad, and removed as
+    the tool reaches p_d (K = 50 N/m pulls it there with time constant D/K = 0.4 s). The rotational spring
+    (500 N m/rad, D = 2 N m s/rad: tau = 4 ms) follows the shrinking bound (at most 1.25 rad/s) within
+    0.005 rad."""
+    kappa = 5.0
+    R_d = RotationMatrix.MakeXRotation(0.2).multiply(X0.rotation())
+    p_d = P0 + np.array([-0.1, 0.0, 0.0])
+    command = GuideCommand(
+        X_WD=RigidTransform(R_d, p_d),
+        stiffness=AxisGains(50.0, 0.0),
+        regions=(orientation_cone(stiffness=500.0, distance_gain=kappa),),
+    )
+    result = simulate_virtual_robot(CONTINUOUS, command, np.zeros(6), duration=4.0, q0=Q0, samples=80)
+    for t, X in zip(result.times, result.poses, strict=True):
+        error = np.linalg.norm(rotation_error(R_d, X.rotation()))
+        distance = np.linalg.norm(p_d - X.translation())
+        if kappa * distance > 0.2 + 1e-6:
+            assert error == pytest.approx(0.2, abs=1e-6), t  # free: nothing turns the tool
+        else:
+            assert error <= kappa * distance + 0.01, t  # held at the shrinking bound
+    assert np.linalg.norm(rotation_error(R_d, result.poses[-1].rotation())) < 1e-3
+
+
+# -- selection, virtual forces and the null space ----------------------------------------------------------
+
+Q_OPT = Q0 + np.array([0.3, 0.0, -0.4, 0.2, 0.5, 0.0, 0.4])
+
+
+def secondary_command(**overrides) -> GuideCommand:
+    """Free translation, free orientation, S = positions only, q_opt attraction (Eq. 51, 54)."""
+    fields = (
+        dict(
+            X_WD=X0,
+            stiffness=AxisGains(0.0, 0.0),
+            selection=POSITIONS_ONLY,
+            null_space=NullSpaceTask(q_opt=Q_OPT, posture_gain=2.0),
+        )
+        | overrides
+    )
+    return GuideCommand(**fields)
+
+
+def test_secondary_task_turns_the_tool_but_leaves_its_path_alone():
+    """With S = positions only, the q_opt attraction changes the orientation (through F_n) while the position
+    trajectory is the one without it (to 1e-8 m, in continuous time with a 1e-10 integrator accuracy: a
+    1 kHz Euler step departs by O(h^2) per step, about 1e-6 m here, because the two runs' joint velocities
+    differ); every component of F_n stays within F_n,max and the limiter is active."""
+    config, force = CONTINUOUS, push([1.0, -0.5, 0.5])
+    with_task = simulate_virtual_robot(
+        config, secondary_command(), force, 0.6, q0=Q0, samples=60, accuracy=1e-10
+    )
+    without = simulate_virtual_robot(
+        config, secondary_command(null_space=None), force, 0.6, q0=Q0, samples=60, accuracy=1e-10
+    )
+    for X_a, X_b in zip(with_task.poses, without.poses, strict=True):
+        np.testing.assert_allclose(X_a.translation(), X_b.translation(), atol=1e-8)
+    turned = np.linalg.norm(rotation_error(with_task.poses[-1].rotation(), X0.rotation()))
+    assert turned > 0.05
+    assert np.linalg.norm(rotation_error(without.poses[-1].rotation(), X0.rotation())) < 1e-6
+    limit = secondary_command().virtual_force_limit.vector()
+    ratio = np.abs(with_task.virtual_forces) / limit[:, None]
+    assert np.max(ratio) <= 1.0 + 1e-12
+    assert np.max(ratio) > 0.999  # the proportional limiter alpha was at work
+    np.testing.assert_array_equal(with_task.virtual_forces[3:], 0.0)  # no force on the selected axes
+
+
+def joint_velocity_jump(config, switch_time=0.3):
+    """Largest change of the commanded joint velocity over one 1 ms step at an S switch 6 -> 3 DOF."""
+    full = secondary_command(selection=AxisSelection())
+    schedule = CommandSchedule([0.0, switch_time], [full, secondary_command()])
+    result = simulate_virtual_robot(
+        config, full, push([0.5, 0.0, 0.0]), 0.5, q0=Q0, samples=10, schedule=schedule
+    )
+    qdot = result.states[7:]
+    steps = np.abs(np.diff(qdot, axis=1)).max(axis=0)
+    around = np.abs(result.state_times[1:] - switch_time) < 0.0015
+    return steps[around].max(), steps[~around].max(), result
+
+
+def test_switching_selection_keeps_joint_velocity_continuous():
+    """At a switch of S from 6 to 3 task DOFs the naive null-space scheme (Eq. 16 with J_T = S R_t^T J) jumps
+    by the whole newly released secondary velocity; with virtual forces the jump is bounded by
+    ||J^#|| ||F_n,max / D|| (velocity level) and the force filter makes it as small as any other step."""
+    naive_jump, _, _ = joint_velocity_jump(replace(DISCRETE, redundancy="null_space"))
+    virtual_jump, _, result = joint_velocity_jump(DISCRETE)
+    filtered_jump, filtered_other, _ = joint_velocity_jump(replace(DISCRETE, force_filter=True))
+    command = secondary_command()
+    bound_rotational = np.linalg.norm(command.virtual_force_limit.rotational / command.damping.rotational)
+    plant = result.robot.plant
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, Q0)
+    J = plant.CalcJacobianSpatialVelocity(
+        context,
+        JacobianWrtVariable.kV,
+        plant.GetFrameByName("tool_center"),
+        np.zeros(3),
+        plant.world_frame(),
+        plant.world_frame(),
+    )
+    bound = np.linalg.norm(damped_inverse(J).pinv, 2) * bound_rotational * 1.1  # 10 %: q moves meanwhile
+    assert naive_jump > 0.2  # rad/s in one step
+    assert virtual_jump <= bound
+    assert virtual_jump < 0.5 * naive_jump
+    assert filtered_jump < 0.05 * naive_jump
+    assert filtered_jump <= 3 * filtered_other  # no worse than an ordinary step of the motion
+
+
+def self_motion_start(q_opt, angle):
+    """A configuration on the self-motion manifold of q_opt's tool pose, ``angle`` rad of arc away."""
+    plant = MultibodyPlant(0.0)
+    model = add_arm_with_tool(plant, "lwr4")
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+    q = q_opt.copy()
+    for _ in range(int(angle / 1e-3)):
+        plant.SetPositions(context, q)
+        J = plant.CalcJacobianSpatialVelocity(
+            context,
+            JacobianWrtVariable.kV,
+            model.tool_frame,
+            np.zeros(3),
+            plant.world_frame(),
+            plant.world_frame(),
+        )
+        n = damped_inverse(J).row_space
+        null = np.linalg.svd(J)[2][-1]  # the one null-space direction of the 6 x 7 Jacobian
+        null = null if null @ (q - q_opt) >= 0 else -null
+        q = q + 1e-3 * (null - n.T @ (n @ null))
+    return q
+
+
+def elbow(robot, q):
+    context = robot.plant.CreateDefaultContext()
+    robot.plant.SetPositions(context, q)
+    return robot.plant.GetFrameByName("link_4").CalcPoseInWorld(context).translation()
+
+
+def test_null_space_posture_task_returns_the_elbow_while_the_tool_holds():
+    """Eq. 54 first term: from a configuration 0.4 rad along the self-motion manifold, the elbow returns to
+    q_opt's while the tool stays put (< 0.1 mm, < 1 mrad at every sample)."""
+    q_start = self_motion_start(Q0, 0.4)
+    X_start = tool_pose("lwr4", q_start)
+    np.testing.assert_allclose(X_start.translation(), P0, atol=1e-4)
+    command = point_attractor(X0, damping=AxisGains(D, 2.0))
+    command = replace(command, null_space=NullSpaceTask(q_opt=Q0, posture_gain=3.0))
+    result = simulate_virtual_robot(DISCRETE, command, np.zeros(6), duration=3.0, q0=q_start, samples=30)
+    for X in result.poses:
+        np.testing.assert_allclose(X.translation(), P0, atol=1e-4)
+        assert np.linalg.norm(rotation_error(X0.rotation(), X.rotation())) < 1e-3
+    q_end = result.states[:7, -1]
+    np.testing.assert_allclose(q_end, Q0, atol=2e-3)
+    assert np.linalg.norm(elbow(result.robot, q_start) - elbow(result.robot, Q0)) > 0.02  # it had moved
+
+
+def test_body_force_moves_the_elbow_through_the_null_space():
+    """Eq. 54 second term: a 10 N push on the elbow (as tau_ext = J_elbow^T F) moves the elbow along the push
+    while the tool holds its pose."""
+    plant = MultibodyPlant(0.0)
+    add_arm_with_tool(plant, "lwr4")
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, Q0)
+    J_elbow = plant.CalcJacobianTranslationalVelocity(
+        context,
+        JacobianWrtVariable.kV,
+        plant.GetFrameByName("link_4"),
+        np.zeros(3),
+        plant.world_frame(),
+        plant.world_frame(),
+    )
+    F_elbow = np.array([0.0, 10.0, 0.0])
+    command = replace(
+        point_attractor(X0), null_space=NullSpaceTask(q_opt=Q0, posture_gain=0.0, body_gain=0.2)
+    )
+    result = simulate_virtual_robot(
+        DISCRETE, command, np.zeros(6), duration=1.5, q0=Q0, samples=10, external_torque=J_elbow.T @ F_elbow
+    )
+    moved = elbow(result.robot, result.states[:7, -1]) - elbow(result.robot, Q0)
+    assert moved @ F_elbow / np.linalg.norm(F_elbow) > 0.02
+    for X in result.poses:
+        np.testing.assert_allclose(X.translation(), P0, atol=1e-4)
+
+
+# -- bad input --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (
+            lambda: DeadZoneRegion(
+                AxisGains(1.0, 1.0),
+                AxisGains(1.0, 1.0),
+                lower=AxisBounds(0.1, 0.0),
+                upper=AxisBounds(-0.1, 0.0),
+            ),
+            "lower \\(e_min\\) must not exceed upper",
+        ),
+        (
+            lambda: DeadZoneRegion(AxisGains(-1.0, 1.0), AxisGains(1.0, 1.0)),
+            "stiffness_upper must be non-negative",
+        ),
+        (
+            lambda: DeadZoneRegion(AxisGains(1.0, 1.0), AxisGains(1.0, 1.0), lower=AxisBounds(np.nan, 0.0)),
+            "translational must be three numbers \\(not NaN\\), got nan",
+        ),
+        (
+            lambda: DeadZoneRegion(
+                AxisGains(1.0, 1.0), AxisGains(1.0, 1.0), R_WR_translation=np.ones((3, 3))
+            ),
+            "R_WR_translation must be a proper rotation matrix",
+        ),
+        (
+            lambda: DeadZoneRegion(
+                AxisGains(1.0, 1.0),
+                AxisGains(1.0, 1.0),
+                lower=AxisBounds(np.inf, 0.0),
+                upper=AxisBounds(np.inf, 0.0),
+            ),
+            "lower must be < \\+inf",
+        ),
+        (
+            lambda: DeadZoneRegion(AxisGains(1.0, 1.0), AxisGains(1.0, 1.0), origin_W=[0.0, 1.0]),
+            "origin_W must be three finite coordinates",
+        ),
+        (lambda: AxisSelection((False,) * 3, (False,) * 3), "selection must select at least one task DOF"),
+        (
+            lambda: AxisSelection((1, 0, 1)),
+            "selection.translational must be three booleans, got \\(1, 0, 1\\)",
+        ),
+        (lambda: NullSpaceTask(q_opt=[0.0, np.nan]), "q_opt must be a vector of finite joint positions"),
+        (lambda: NullSpaceTask(q_opt=Q0, posture_gain=-1.0), "posture_gain must be non-negative, got -1.0"),
+        (
+            lambda: GuideCommand(X_WD=X0, damping_negative=AxisGains(-1.0, 1.0)),
+            "damping_negative must be non-negative",
+        ),
+        (
+            lambda: GuideCommand(X_WD=X0, regions=("wall",)),
+            "regions must hold DeadZoneRegion values, got 'wall'",
+        ),
+        (
+            lambda: GuideCommand(X_WD=X0, virtual_force_limit=AxisGains(0.0, 1.0)),
+            "virtual_force_limit must be positive",
+        ),
+        (
+            lambda: GuideCommand(X_WD=X0, R_WK_rotation=np.diag([1.0, 1.0, -1.0])),
+            "R_WK_rotation must be a proper",
+        ),
+        (lambda: slab_region(P0, [0, 0, 1.0], -0.01), "half_width_m must be >= 0, got -0.01"),
+        (lambda: box_region(P0, RotationMatrix(), [0.1, 0.1]), "half_extents_m must be three non-negative"),
+        (lambda: orientation_cone(), "give exactly one of half_angle_rad and distance_gain"),
+        (lambda: plane_wall(P0, [0.0, 0.0, 0.0]), "direction must be a finite non-zero 3-vector"),
+    ],
+)
+def test_bad_guides_are_rejected(make, message):
+    """Each malformed guide raises ValueError naming the field and showing the value."""
+    with pytest.raises(ValueError, match=message):
+        make()
+
+
+def test_virtual_robot_rejects_commands_that_do_not_fit_the_arm():
+    """A q_opt of the wrong size, zero damping at the velocity level, an unknown redundancy scheme."""
+    with pytest.raises(ValueError, match=r"null_space\.q_opt must have 7 joint positions"):
+        AdmittanceVirtualRobot(
+            q0=Q0, command=replace(point_attractor(X0), null_space=NullSpaceTask(q_opt=Q0[:6]))
+        )
+    with pytest.raises(ValueError, match="damping_negative must be positive"):
+        AdmittanceVirtualRobot(
+            q0=Q0, command=replace(point_attractor(X0), damping_negative=AxisGains(0.0, 1.0))
+        )
+    with pytest.raises(ValueError, match=r"redundancy must be one of .*'pinv'"):
+        AdmittanceVirtualRobot(VirtualRobotConfig(redundancy="pinv"), q0=Q0, command=point_attractor(X0))
