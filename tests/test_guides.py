@@ -112,15 +112,19 @@ def test_distance_dependent_bounds_follow_eq_52():
 # -- walls and regions in closed loop ----------------------------------------------------------------------
 
 
-def test_plane_wall_is_felt_only_at_the_wall():
-    """Inside the allowed region a 2 N push moves the tool at F/D (no spring felt); at the wall the tool
-    settles at the penetration F/K_wall."""
+@pytest.mark.parametrize("level", ["velocity", "acceleration"])
+def test_plane_wall_is_felt_only_at_the_wall(level):
+    """Inside the allowed region a 2 N push moves the tool at F/D (no spring felt; at the acceleration level
+    after the M/D = 2.5 ms rise); at the wall the tool settles at the penetration F/K_wall (Eq. 17, 13)."""
     F, K_wall = 2.0, 2000.0
     wall = plane_wall(P0 + np.array([0.03, 0, 0]), [1.0, 0.0, 0.0], stiffness=K_wall)
     command = replace(free_motion(X0, damping=AxisGains(D, 2.0)), regions=(wall,))
-    result = simulate_virtual_robot(CONTINUOUS, command, push([F, 0, 0]), duration=1.0, q0=Q0, samples=100)
+    config = replace(CONTINUOUS, level=level)
+    result = simulate_virtual_robot(config, command, push([F, 0, 0]), duration=1.0, q0=Q0, samples=100)
+    tau = 0.0 if level == "velocity" else command.mass.translational[0] / D
     for t in result.times[result.times <= 0.25]:
-        np.testing.assert_allclose(position_at(result, t) - P0, [F / D * t, 0, 0], atol=1e-6)
+        expected = F / D * (t - tau * (1 - np.exp(-t / tau))) if tau else F / D * t
+        np.testing.assert_allclose(position_at(result, t) - P0, [expected, 0, 0], atol=1e-6)
     np.testing.assert_allclose(result.poses[-1].translation()[0] - (P0[0] + 0.03), F / K_wall, rtol=1e-3)
 
 
@@ -278,12 +282,13 @@ def secondary_command(**overrides) -> GuideCommand:
     return GuideCommand(**fields)
 
 
-def test_secondary_task_turns_the_tool_but_leaves_its_path_alone():
+@pytest.mark.parametrize("level", ["velocity", "acceleration"])
+def test_secondary_task_turns_the_tool_but_leaves_its_path_alone(level):
     """With S = positions only, the q_opt attraction changes the orientation (through F_n) while the position
     trajectory is the one without it (to 1e-8 m, in continuous time with a 1e-10 integrator accuracy: a
     1 kHz Euler step departs by O(h^2) per step, about 1e-6 m here, because the two runs' joint velocities
     differ); every component of F_n stays within F_n,max and the limiter is active."""
-    config, force = CONTINUOUS, push([1.0, -0.5, 0.5])
+    config, force = replace(CONTINUOUS, level=level), push([1.0, -0.5, 0.5])
     with_task = simulate_virtual_robot(
         config, secondary_command(), force, 0.6, q0=Q0, samples=60, accuracy=1e-10
     )
