@@ -45,6 +45,25 @@ CONTINUOUS = VirtualRobotConfig(level="velocity", time_step=0.0, wrench_frame="w
 DISCRETE = VirtualRobotConfig(level="velocity", time_step=0.001, wrench_frame="world")
 
 
+_PLANT = MultibodyPlant(0.0)
+add_arm_with_tool(_PLANT, "lwr4")
+_PLANT.Finalize()
+_PLANT_CONTEXT = _PLANT.CreateDefaultContext()
+
+
+def spatial_jacobian(q, frame: str = "tool_center") -> np.ndarray:
+    """J of the origin of ``frame`` of the LWR 4+ in W (6 x 7, Drake order) at q."""
+    _PLANT.SetPositions(_PLANT_CONTEXT, q)
+    return _PLANT.CalcJacobianSpatialVelocity(
+        _PLANT_CONTEXT,
+        JacobianWrtVariable.kV,
+        _PLANT.GetFrameByName(frame),
+        np.zeros(3),
+        _PLANT.world_frame(),
+        _PLANT.world_frame(),
+    )
+
+
 def push(force_W):
     return np.r_[0.0, 0.0, 0.0, force_W]
 
@@ -317,30 +336,21 @@ def joint_velocity_jump(config, switch_time=0.3):
     qdot = result.states[7:]
     steps = np.abs(np.diff(qdot, axis=1)).max(axis=0)
     around = np.abs(result.state_times[1:] - switch_time) < 0.0015
-    return steps[around].max(), steps[~around].max(), result
+    return steps[around].max(), steps[~around].max()
 
 
 def test_switching_selection_keeps_joint_velocity_continuous():
     """At a switch of S from 6 to 3 task DOFs the naive null-space scheme (Eq. 16 with J_T = S R_t^T J) jumps
     by the whole newly released secondary velocity; with virtual forces the jump is bounded by
     ||J^#|| ||F_n,max / D|| (velocity level) and the force filter makes it as small as any other step."""
-    naive_jump, _, _ = joint_velocity_jump(replace(DISCRETE, redundancy="null_space"))
-    virtual_jump, _, result = joint_velocity_jump(DISCRETE)
-    filtered_jump, filtered_other, _ = joint_velocity_jump(replace(DISCRETE, force_filter=True))
+    naive_jump, _ = joint_velocity_jump(replace(DISCRETE, redundancy="null_space"))
+    virtual_jump, _ = joint_velocity_jump(DISCRETE)
+    filtered_jump, filtered_other = joint_velocity_jump(replace(DISCRETE, force_filter=True))
     command = secondary_command()
     bound_rotational = np.linalg.norm(command.virtual_force_limit.rotational / command.damping.rotational)
-    plant = result.robot.plant
-    context = plant.CreateDefaultContext()
-    plant.SetPositions(context, Q0)
-    J = plant.CalcJacobianSpatialVelocity(
-        context,
-        JacobianWrtVariable.kV,
-        plant.GetFrameByName("tool_center"),
-        np.zeros(3),
-        plant.world_frame(),
-        plant.world_frame(),
-    )
-    bound = np.linalg.norm(damped_inverse(J).pinv, 2) * bound_rotational * 1.1  # 10 %: q moves meanwhile
+    bound = (
+        np.linalg.norm(damped_inverse(spatial_jacobian(Q0)).pinv, 2) * bound_rotational * 1.1
+    )  # 10 %: q moves meanwhile
     assert naive_jump > 0.2  # rad/s in one step
     assert virtual_jump <= bound
     assert virtual_jump < 0.5 * naive_jump
@@ -349,26 +359,14 @@ def test_switching_selection_keeps_joint_velocity_continuous():
 
 
 def self_motion_start(q_opt, angle):
-    """A configuration on the self-motion manifold of q_opt's tool pose, ``angle`` rad of arc away."""
-    plant = MultibodyPlant(0.0)
-    model = add_arm_with_tool(plant, "lwr4")
-    plant.Finalize()
-    context = plant.CreateDefaultContext()
-    q = q_opt.copy()
+    """A configuration on the self-motion manifold of q_opt's tool pose, ``angle`` rad of arc away: steps
+    of 1 mrad along the one null-space direction of the 6 x 7 Jacobian, its sign kept continuous."""
+    q, previous = q_opt.copy(), None
     for _ in range(int(angle / 1e-3)):
-        plant.SetPositions(context, q)
-        J = plant.CalcJacobianSpatialVelocity(
-            context,
-            JacobianWrtVariable.kV,
-            model.tool_frame,
-            np.zeros(3),
-            plant.world_frame(),
-            plant.world_frame(),
-        )
-        n = damped_inverse(J).row_space
-        null = np.linalg.svd(J)[2][-1]  # the one null-space direction of the 6 x 7 Jacobian
-        null = null if null @ (q - q_opt) >= 0 else -null
-        q = q + 1e-3 * (null - n.T @ (n @ null))
+        null = np.linalg.svd(spatial_jacobian(q))[2][-1]
+        if previous is not None and null @ previous < 0:
+            null = -null
+        q, previous = q + 1e-3 * null, null
     return q
 
 
@@ -398,19 +396,7 @@ def test_null_space_posture_task_returns_the_elbow_while_the_tool_holds():
 def test_body_force_moves_the_elbow_through_the_null_space():
     """Eq. 54 second term: a 10 N push on the elbow (as tau_ext = J_elbow^T F) moves the elbow along the push
     while the tool holds its pose."""
-    plant = MultibodyPlant(0.0)
-    add_arm_with_tool(plant, "lwr4")
-    plant.Finalize()
-    context = plant.CreateDefaultContext()
-    plant.SetPositions(context, Q0)
-    J_elbow = plant.CalcJacobianTranslationalVelocity(
-        context,
-        JacobianWrtVariable.kV,
-        plant.GetFrameByName("link_4"),
-        np.zeros(3),
-        plant.world_frame(),
-        plant.world_frame(),
-    )
+    J_elbow = spatial_jacobian(Q0, "link_4")[3:]
     F_elbow = np.array([0.0, 10.0, 0.0])
     command = replace(
         point_attractor(X0), null_space=NullSpaceTask(q_opt=Q0, posture_gain=0.0, body_gain=0.2)
