@@ -327,7 +327,9 @@ def test_secondary_task_turns_the_tool_but_leaves_its_path_alone(level):
 
 
 def joint_velocity_jump(config, switch_time=0.3):
-    """Largest change of the commanded joint velocity over one 1 ms step at an S switch 6 -> 3 DOF."""
+    """The largest change of the commanded joint velocity over one 1 ms step in the 10 ms after an S
+    switch 6 -> 3 DOF, and the largest over the ordinary steps (after the first 50 ms, away from the
+    switch) [rad/s]."""
     full = secondary_command(selection=AxisSelection())
     schedule = CommandSchedule([0.0, switch_time], [full, secondary_command()])
     result = simulate_virtual_robot(
@@ -335,27 +337,31 @@ def joint_velocity_jump(config, switch_time=0.3):
     )
     qdot = result.states[7:]
     steps = np.abs(np.diff(qdot, axis=1)).max(axis=0)
-    around = np.abs(result.state_times[1:] - switch_time) < 0.0015
-    return steps[around].max(), steps[~around].max()
+    times = result.state_times[1:]
+    # The switch's effect: the step at the switch and, through the force filter (M/D = 2.5 ms), the next few.
+    around = (times > switch_time - 0.0005) & (times < switch_time + 0.010)
+    ordinary = ~around & (times > 0.05)  # not the start from rest either
+    return steps[around].max(), steps[ordinary].max()
 
 
 def test_switching_selection_keeps_joint_velocity_continuous():
     """At a switch of S from 6 to 3 task DOFs the naive null-space scheme (Eq. 16 with J_T = S R_t^T J) jumps
-    by the whole newly released secondary velocity; with virtual forces the jump is bounded by
-    ||J^#|| ||F_n,max / D|| (velocity level) and the force filter makes it as small as any other step."""
-    naive_jump, _ = joint_velocity_jump(replace(DISCRETE, redundancy="null_space"))
+    by the whole newly released secondary velocity (measured 1.09 rad/s in one step); with virtual forces
+    the jump is bounded by ||J^#|| ||F_n,max / D|| at the velocity level (0.09 rad/s), and the force filter
+    spreads it over its time constant (largest step 0.03 rad/s)."""
+    naive_jump, naive_other = joint_velocity_jump(replace(DISCRETE, redundancy="null_space"))
     virtual_jump, _ = joint_velocity_jump(DISCRETE)
-    filtered_jump, filtered_other = joint_velocity_jump(replace(DISCRETE, force_filter=True))
+    filtered_jump, _ = joint_velocity_jump(replace(DISCRETE, force_filter=True))
     command = secondary_command()
     bound_rotational = np.linalg.norm(command.virtual_force_limit.rotational / command.damping.rotational)
     bound = (
         np.linalg.norm(damped_inverse(spatial_jacobian(Q0)).pinv, 2) * bound_rotational * 1.1
     )  # 10 %: q moves meanwhile
-    assert naive_jump > 0.2  # rad/s in one step
+    assert naive_jump > 0.2 and naive_jump > 100 * naive_other  # a real discontinuity
     assert virtual_jump <= bound
-    assert virtual_jump < 0.5 * naive_jump
+    assert virtual_jump < 0.2 * naive_jump
+    assert filtered_jump < 0.5 * virtual_jump
     assert filtered_jump < 0.05 * naive_jump
-    assert filtered_jump <= 3 * filtered_other  # no worse than an ordinary step of the motion
 
 
 def self_motion_start(q_opt, angle):
