@@ -10,9 +10,13 @@ def test_readme_python_examples_run(capsys):
     """Every ```python block of the README executes without error and prints what it says it prints."""
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
     assert blocks, "README.md has no Python example"
+    namespace = {}  # one session: later examples build on earlier ones
     for block in blocks:
-        exec(compile(block, str(README), "exec"), {})
+        exec(compile(block, str(README), "exec"), namespace)
     # The example pushes 4 N towards the base for ~1.8 s at D = 20 N s/m: the printed x is well below
     # the start (about 0.77 m).
-    x = float(capsys.readouterr().out.strip().strip("[]").split()[0])
+    x = float(capsys.readouterr().out.splitlines()[0].strip().strip("[]").split()[0])
     assert x < 0.77 - 0.3
+    # The guide example builds a valid command with its two regions and the secondary task.
+    approach = namespace["approach"]
+    assert len(approach.regions) == 2 and approach.null_space is not None
