@@ -92,23 +92,30 @@ class JointLimits:
         object.__setattr__(self, "_k_upper", self.position_gain * self.upper)
         object.__setattr__(self, "_inverse_speed", 1.0 / self.speed)
 
-    def velocity_bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def velocity_bounds(
+        self, q: np.ndarray, speed: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The admissible joint velocity interval at q: speed limits and the position-limit damper.
 
-        For q within the limits (which the damper keeps it), ``-speed <= lo <= 0 <= hi <= speed``.
+        ``speed`` replaces the speed limits for this call (for bounds that change with the state, as the
+        path-velocity bound does). For q within the limits (which the damper keeps it),
+        ``-speed <= lo <= 0 <= hi <= speed``.
         """
+        speed = self.speed if speed is None else speed
         kq = self.position_gain * q
-        return np.maximum(self._k_lower - kq, -self.speed), np.minimum(self._k_upper - kq, self.speed)
+        return np.maximum(self._k_lower - kq, -speed), np.minimum(self._k_upper - kq, speed)
 
-    def limit_velocity(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+    def limit_velocity(self, q: np.ndarray, qdot: np.ndarray, speed: np.ndarray | None = None) -> np.ndarray:
         """The commanded joint velocity made admissible.
 
         First the whole vector is scaled by ``1 / max(1, max_i |qdot_i| / speed_i)``, which keeps the
         direction (and so the task-space path) and meets every speed limit; then each joint is clipped to
-        its position-limit damper bound, which only acts on joints near a limit.
+        its position-limit damper bound, which only acts on joints near a limit. ``speed`` replaces the
+        speed limits for this call.
         """
-        scale = np.abs(qdot * self._inverse_speed).max()
+        inverse_speed = self._inverse_speed if speed is None else 1.0 / speed
+        scale = np.abs(qdot * inverse_speed).max()
         if scale > 1.0:
             qdot = qdot / scale
-        lo, hi = self.velocity_bounds(q)
+        lo, hi = self.velocity_bounds(q, speed)
         return np.minimum(np.maximum(qdot, lo), hi)

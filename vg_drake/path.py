@@ -1,0 +1,361 @@
+"""Paths in SE(3) encoded with normalized radial basis functions (paper Eq. 29-36).
+
+``f(s) = Phi(s) w`` (Eq. 35) with ``Phi_i = Psi_i / sum_j Psi_j`` (Eq. 34) and
+``Psi_i = exp(-(s - c_i)^2 / (2 h_i))`` (Eq. 33); the weights are the least-squares solution of Eq. 36.
+
+- Kernels: ``num_kernels`` centres spread evenly on [0, s_max] as in the paper, plus two more at the same
+  spacing beyond each end. Without them the normalized basis flattens near the ends (|dp/ds| fell 12 %
+  short of 1 there on a circle); with them the fit is as good at the ends as inside. Widths are
+  ``h = (width_factor * spacing)^2``.
+- Positions are three RBF components. Orientations are the four components of the unit quaternion,
+  fitted after making the samples' signs continuous and normalized on evaluation: every evaluation is a
+  unit quaternion, and unlike a logarithm taken relative to one fixed reference (singular once the path
+  turns more than pi away from it, as a curly wire's tangent frame does) it has no singular orientation.
+- The parameter is the arc length s [m]. A first fit uses the normalized chord length of the samples
+  (one or several demonstrations, each mapped to [0, 1]). Its arc length is integrated on a dense grid
+  (trapezoids on 200 points per kernel). The first fit, resampled at known arc lengths, is then fitted
+  again with s as parameter, so ``|dp/ds| = 1`` up to the refit error, which :meth:`RbfPath.speed_error`
+  reports.
+- J_s (Eq. 30) is ``[w_s; p']`` in Drake order (rotational first): the angular rate per unit s,
+  ``w_s = 2 vec(q' q*)``, and the tangent p'. ``dJ_s/ds`` is its analytic derivative, so that
+  ``V = J_s s_dot`` and ``A = J_s s_ddot + dJ_s/ds s_dot^2`` (Eq. 30-31).
+"""
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RigidTransform, RotationMatrix
+
+from vg_drake.spatial import cross3
+
+_ARC_SAMPLES_PER_KERNEL = 200
+_REFIT_SAMPLES_PER_KERNEL = 20
+# Kernels added beyond each end (see the module doc).
+END_KERNELS = 2
+
+
+@dataclass(frozen=True)
+class PathPoint:
+    """The path at one s: pose X_WP, J_s = [w_s; p'] and dJ_s/ds (Drake order, per metre of s)."""
+
+    s: float
+    X_WP: RigidTransform
+    J_s: np.ndarray
+    dJ_s: np.ndarray
+
+
+@dataclass(frozen=True)
+class Projection:
+    """The closest path point to a query: its s, the distance [m] and whether the global search ran."""
+
+    s: float
+    distance_m: float
+    global_search: bool
+
+
+def _kernels(length: float, num_kernels: int, width_factor: float) -> tuple[np.ndarray, np.ndarray]:
+    """num_kernels centres evenly on [0, length], END_KERNELS more at the same spacing beyond each end."""
+    spacing = length / (num_kernels - 1)
+    margin = END_KERNELS * spacing
+    centers = np.linspace(-margin, length + margin, num_kernels + 2 * END_KERNELS)
+    return centers, np.full(len(centers), (width_factor * spacing) ** 2)
+
+
+def _basis(s: np.ndarray, centers: np.ndarray, widths: np.ndarray, derivatives: int = 0):
+    """Phi (k x m) and, on request, its first and second derivatives in s (Eq. 33-34)."""
+    d = s[:, None] - centers[None, :]
+    # Shift the exponents by their row maximum: the normalization cancels it and nothing underflows.
+    exponent = -(d**2) / (2.0 * widths)
+    psi = np.exp(exponent - exponent.max(axis=1, keepdims=True))
+    total = psi.sum(axis=1, keepdims=True)
+    phi = psi / total
+    if derivatives == 0:
+        return (phi,)
+    dpsi = -d / widths * psi
+    dtotal = dpsi.sum(axis=1, keepdims=True)
+    dphi = (dpsi - phi * dtotal) / total
+    if derivatives == 1:
+        return phi, dphi
+    ddpsi = (d**2 / widths**2 - 1.0 / widths) * psi
+    ddtotal = ddpsi.sum(axis=1, keepdims=True)
+    ddphi = (ddpsi - 2.0 * dphi * dtotal - phi * ddtotal) / total
+    return phi, dphi, ddphi
+
+
+def _fit(parameter: np.ndarray, values: np.ndarray, centers, widths) -> np.ndarray:
+    """Eq. 36 by a least-squares solve (better conditioned than forming (Phi^T Phi)^-1)."""
+    (phi,) = _basis(parameter, centers, widths)
+    weights, *_ = np.linalg.lstsq(phi, values, rcond=None)
+    return weights
+
+
+def _continuous_quaternions(quaternions: np.ndarray, name: str) -> np.ndarray:
+    q = np.asarray(quaternions, dtype=float)
+    if q.ndim != 2 or q.shape[1] != 4 or not np.all(np.isfinite(q)):
+        raise ValueError(f"{name} must be rows of four finite numbers [w, x, y, z], got shape {q.shape}")
+    norms = np.linalg.norm(q, axis=1)
+    if np.any(np.abs(norms - 1.0) > 1e-6):
+        worst = int(np.argmax(np.abs(norms - 1.0)))
+        raise ValueError(f"{name} must be unit quaternions, row {worst} has norm {norms[worst]!r}")
+    q = q.copy()
+    for k in range(1, len(q)):
+        if q[k] @ q[k - 1] < 0.0:
+            q[k] = -q[k]
+    return q
+
+
+def tangent_frame_quaternions(positions: np.ndarray, normal_W: np.ndarray) -> np.ndarray:
+    """Unit quaternions [w, x, y, z] of frames whose x axis is the sampled tangent and whose z axis is
+    ``normal_W`` made orthogonal to it (a planar wire's plane normal): the ring frame of Buzz-Wire."""
+    p = np.asarray(positions, dtype=float)
+    tangents = np.gradient(p, axis=0)
+    normal = np.asarray(normal_W, dtype=float)
+    rows = []
+    for t in tangents:
+        x = t / np.linalg.norm(t)
+        z = normal - (normal @ x) * x
+        norm = np.linalg.norm(z)
+        if norm < 1e-9:
+            raise ValueError(f"normal_W {normal_W!r} is parallel to the path tangent {x!r}")
+        z /= norm
+        R = RotationMatrix(np.column_stack([x, np.cross(z, x), z]))
+        q = R.ToQuaternion()
+        rows.append([q.w(), q.x(), q.y(), q.z()])
+    return np.array(rows)
+
+
+@dataclass(frozen=True)
+class RbfPath:
+    """A path ``{p, Q} = f(s)``, s in [0, length] metres of arc (Eq. 29-36). Build it with :meth:`fit` or
+    :meth:`from_csv`; evaluate with :meth:`point`, project with :meth:`project`."""
+
+    centers: np.ndarray
+    widths: np.ndarray
+    position_weights: np.ndarray
+    quaternion_weights: np.ndarray
+    length: float
+
+    @staticmethod
+    def fit(
+        positions,
+        quaternions=None,
+        *,
+        parameter=None,
+        num_kernels: int = 40,
+        width_factor: float = 1.0,
+    ) -> "RbfPath":
+        """Fits a path to one demonstration (an r x 3 array of positions [m] and optional r x 4 unit
+        quaternions [w, x, y, z]) or to several (lists of such arrays; each is parametrized by its own
+        normalized chord length, so they need not have the same number of samples).
+
+        ``parameter`` optionally gives each sample's path parameter (one strictly increasing array per
+        demonstration, e.g. time stamps) for the first fit instead of the chord length.
+        Without quaternions the orientation is constant (identity). ``num_kernels`` is m of Eq. 32 (two
+        more kernels sit beyond each end) and ``h = (width_factor * spacing)^2``.
+        """
+        demos = positions if isinstance(positions, list | tuple) else [positions]
+        if quaternions is None:
+            quaternion_demos = [None] * len(demos)
+        else:
+            quaternion_demos = quaternions if isinstance(quaternions, list | tuple) else [quaternions]
+            if len(quaternion_demos) != len(demos):
+                raise ValueError(
+                    f"quaternions must give one array per demonstration: {len(demos)} position arrays, "
+                    f"{len(quaternion_demos)} quaternion arrays"
+                )
+        if parameter is None:
+            parameter_demos = [None] * len(demos)
+        else:
+            parameter_demos = parameter if isinstance(parameter, list | tuple) else [parameter]
+            if len(parameter_demos) != len(demos):
+                raise ValueError(
+                    f"parameter must give one array per demonstration, got {len(parameter_demos)} for "
+                    f"{len(demos)}"
+                )
+        if not (isinstance(num_kernels, int) and num_kernels >= 3):
+            raise ValueError(f"num_kernels must be an integer >= 3, got {num_kernels!r}")
+        if not (np.isfinite(width_factor) and width_factor > 0):
+            raise ValueError(
+                f"width_factor must be positive (zero widths have no kernels), got {width_factor!r}"
+            )
+        taus, points, rotations = [], [], []
+        for index, (p, q, u) in enumerate(zip(demos, quaternion_demos, parameter_demos, strict=True)):
+            p = np.asarray(p, dtype=float)
+            if p.ndim != 2 or p.shape[1] != 3 or not np.all(np.isfinite(p)):
+                raise ValueError(
+                    f"positions[{index}] must be rows of three finite numbers, got shape {p.shape}"
+                )
+            if len(p) < num_kernels + 2 * END_KERNELS:
+                kernels = num_kernels + 2 * END_KERNELS
+                raise ValueError(
+                    f"positions[{index}] has {len(p)} samples, fewer than the {kernels} kernels of "
+                    f"num_kernels={num_kernels}: Eq. 36 would be under-determined"
+                )
+            if u is None:
+                u = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+                if np.any(np.diff(u) <= 0):
+                    raise ValueError(f"positions[{index}] repeats a sample: the chord length must increase")
+            else:
+                u = np.asarray(u, dtype=float)
+                if u.shape != (len(p),) or not np.all(np.isfinite(u)) or np.any(np.diff(u) <= 0):
+                    raise ValueError(
+                        f"parameter[{index}] must be {len(p)} strictly increasing finite values, got {u!r}"
+                    )
+            taus.append((u - u[0]) / (u[-1] - u[0]))
+            points.append(p)
+            if q is None:
+                rotations.append(np.tile([1.0, 0.0, 0.0, 0.0], (len(p), 1)))
+            else:
+                q = _continuous_quaternions(q, f"quaternions[{index}]")
+                if len(q) != len(p):
+                    raise ValueError(f"quaternions[{index}] has {len(q)} rows for {len(p)} positions")
+                if rotations and q[0] @ rotations[0][0] < 0:
+                    q = -q
+                rotations.append(q)
+        tau = np.concatenate(taus)
+        centers_tau, widths_tau = _kernels(1.0, num_kernels, width_factor)
+        w_p = _fit(tau, np.concatenate(points), centers_tau, widths_tau)
+        w_q = _fit(tau, np.concatenate(rotations), centers_tau, widths_tau)
+        # Arc length of the first fit, then the refit in s.
+        dense = np.linspace(0.0, 1.0, _ARC_SAMPLES_PER_KERNEL * num_kernels)
+        _, dphi = _basis(dense, centers_tau, widths_tau, derivatives=1)
+        speed = np.linalg.norm(dphi @ w_p, axis=1)
+        arc = np.r_[0.0, np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(dense))]
+        length = float(arc[-1])
+        s_samples = np.linspace(0.0, length, _REFIT_SAMPLES_PER_KERNEL * num_kernels)
+        tau_samples = np.interp(s_samples, arc, dense)
+        (phi_tau,) = _basis(tau_samples, centers_tau, widths_tau)
+        centers, widths = _kernels(length, num_kernels, width_factor)
+        return RbfPath(
+            centers=centers,
+            widths=widths,
+            position_weights=_fit(s_samples, phi_tau @ w_p, centers, widths),
+            quaternion_weights=_fit(s_samples, phi_tau @ w_q, centers, widths),
+            length=length,
+        )
+
+    @staticmethod
+    def from_csv(file, *, num_kernels: int = 40, width_factor: float = 1.0, plane_normal_W=None) -> "RbfPath":
+        """Reads ``x, y, z`` [m] and optionally ``qw, qx, qy, qz`` columns (a header line names them).
+
+        Without quaternion columns and with ``plane_normal_W``, the orientation is the tangent frame of
+        :func:`tangent_frame_quaternions`; without either, it is constant.
+        """
+        with Path(file).open(newline="") as stream:
+            rows = list(csv.DictReader(stream))
+        if not rows:
+            raise ValueError(f"{file}: no samples")
+        columns = set(rows[0])
+        missing = {"x", "y", "z"} - columns
+        if missing:
+            raise ValueError(f"{file}: missing column(s) {sorted(missing)}; found {sorted(columns)}")
+        try:
+            positions = np.array([[float(row[k]) for k in "xyz"] for row in rows])
+            quaternions = (
+                np.array([[float(row[k]) for k in ("qw", "qx", "qy", "qz")] for row in rows])
+                if {"qw", "qx", "qy", "qz"} <= columns
+                else None
+            )
+        except (TypeError, ValueError) as error:
+            raise ValueError(f"{file}: a value is not a number ({error})") from error
+        if quaternions is None and plane_normal_W is not None:
+            quaternions = tangent_frame_quaternions(positions, plane_normal_W)
+        return RbfPath.fit(positions, quaternions, num_kernels=num_kernels, width_factor=width_factor)
+
+    # -- evaluation -------------------------------------------------------------------------------------
+
+    def _check(self, s: float) -> float:
+        s = float(s)
+        if not (-1e-9 <= s <= self.length + 1e-9):
+            raise ValueError(f"s must lie on the path, in [0, {self.length!r}] m, got {s!r}")
+        return min(max(s, 0.0), self.length)
+
+    def positions(self, s: np.ndarray) -> np.ndarray:
+        """p(s) for an array of s (k x 3)."""
+        (phi,) = _basis(np.asarray(s, dtype=float), self.centers, self.widths)
+        return phi @ self.position_weights
+
+    def point(self, s: float) -> PathPoint:
+        """Pose, J_s and dJ_s/ds at s (Eq. 29-31)."""
+        s = self._check(s)
+        phi, dphi, ddphi = _basis(np.array([s]), self.centers, self.widths, derivatives=2)
+        p, dp, ddp = (basis[0] @ self.position_weights for basis in (phi, dphi, ddphi))
+        g, dg, ddg = (basis[0] @ self.quaternion_weights for basis in (phi, dphi, ddphi))
+        # q = g / |g| and its first two derivatives.
+        n = math.sqrt(g @ g)
+        q = g / n
+        gdg = g @ dg
+        dq = dg / n - g * gdg / n**3
+        ddq = ddg / n - 2.0 * dg * gdg / n**3 - g * ((dg @ dg + g @ ddg) / n**3 - 3.0 * gdg**2 / n**5)
+        w_s = 2.0 * _vector_part(dq, _conjugate(q))
+        dw_s = 2.0 * (_vector_part(ddq, _conjugate(q)) + _vector_part(dq, _conjugate(dq)))
+        X_WP = RigidTransform(Quaternion(q), p)
+        return PathPoint(s=s, X_WP=X_WP, J_s=np.concatenate([w_s, dp]), dJ_s=np.concatenate([dw_s, ddp]))
+
+    def speed_error(self, samples: int = 2000) -> float:
+        """max over s of | |dp/ds| - 1 |: how far the refit is from an exact arc-length parametrization."""
+        s = np.linspace(0.0, self.length, samples)
+        _, dphi = _basis(s, self.centers, self.widths, derivatives=1)
+        return float(np.max(np.abs(np.linalg.norm(dphi @ self.position_weights, axis=1) - 1.0)))
+
+    # -- closest point --------------------------------------------------------------------------------
+
+    def project(
+        self,
+        p_W: np.ndarray,
+        s_guess: float | None = None,
+        *,
+        lost_distance_m: float = 0.02,
+        max_step_m: float | None = None,
+        grid_m: float = 0.002,
+    ) -> Projection:
+        """The s minimizing ``|p(s) - p_W|``.
+
+        With ``s_guess`` (the previous projection of a moving point) a Newton search on
+        ``g(s) = (p(s) - p_W) . p'(s) = 0`` starts there with steps of at most ``max_step_m`` (default: a
+        kernel spacing), so it stays on the branch it tracks where a curly path comes back near itself. If
+        it ends farther than ``lost_distance_m`` from p_W, or without ``s_guess``, a global search on a
+        ``grid_m`` grid picks the nearest sample, which Newton then refines.
+        """
+        p_W = np.asarray(p_W, dtype=float)
+        if p_W.shape != (3,) or not np.all(np.isfinite(p_W)):
+            raise ValueError(f"p_W must be three finite coordinates [m], got {p_W!r}")
+        step = max_step_m if max_step_m is not None else self.centers[1] - self.centers[0]
+        if s_guess is not None:
+            s = self._newton(p_W, self._check(s_guess), step)
+            distance = float(np.linalg.norm(self.positions([s])[0] - p_W))
+            if distance <= lost_distance_m:
+                return Projection(s, distance, False)
+        grid = np.linspace(0.0, self.length, max(2, math.ceil(self.length / grid_m) + 1))
+        distances = np.linalg.norm(self.positions(grid) - p_W, axis=1)
+        s = self._newton(p_W, float(grid[int(np.argmin(distances))]), grid[1] - grid[0])
+        return Projection(s, float(np.linalg.norm(self.positions([s])[0] - p_W)), True)
+
+    def _newton(self, p_W: np.ndarray, s: float, max_step: float, iterations: int = 30) -> float:
+        for _ in range(iterations):
+            phi, dphi, ddphi = _basis(np.array([s]), self.centers, self.widths, derivatives=2)
+            p, dp, ddp = (basis[0] @ self.position_weights for basis in (phi, dphi, ddphi))
+            r = p - p_W
+            gradient = r @ dp
+            curvature = dp @ dp + r @ ddp
+            # Where the distance is locally concave, Newton would climb: step downhill instead.
+            delta = -gradient / curvature if curvature > 1e-9 else -math.copysign(max_step, gradient)
+            delta = max(-max_step, min(max_step, delta))
+            s_next = min(max(s + delta, 0.0), self.length)
+            if abs(s_next - s) < 1e-12:
+                return s_next
+            s = s_next
+        return s
+
+
+def _conjugate(q: np.ndarray) -> np.ndarray:
+    return np.array([q[0], -q[1], -q[2], -q[3]])
+
+
+def _vector_part(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The vector part of the quaternion product a b ([w, x, y, z])."""
+    return a[0] * b[1:] + b[0] * a[1:] + cross3(a[1:], b[1:])

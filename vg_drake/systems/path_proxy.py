@@ -1,0 +1,254 @@
+"""The path proxy (paper Eq. 49): a one-dimensional admittance on the path parameter s, driven by the hand
+wrench projected on the path tangent, whose pose on the path is the virtual robot's desired motion.
+
+Law::
+
+    s_ddot = (b_s (s_dot_d - s_dot) + k_s J_s^T F) / m_s                            Eq. 49
+    |s_dot| <= s_dot_max = min(s_dot_max^t, s_dot_max^v)                            Eq. 37-42
+    X_WP = f(s),  V_WP = J_s s_dot,  A_WP = J_s s_ddot + dJ_s/ds s_dot^2           Eq. 29-31
+
+Symbols: s the arc length along the :class:`RbfPath` [m], m_s the proxy inertia [kg], b_s its damping
+[N s/m], k_s the force scaling [-], s_dot_d the desired path speed [m/s], F = F_T_W the hand wrench on the
+tool [N m; N] (Drake order), J_s = [w_s; p'] the path Jacobian, so ``J_s^T F`` is the wrench's power per
+unit path speed (the tangential force plus the torque about the path's rotation axis). The bound is
+Eq. 38 from ``linear_speed_max`` and ``angular_speed_max``, and, when the virtual robot's joint positions
+are connected, Eq. 41 with the arm's damped inverse at those positions.
+
+The bound acts on the speed reached after one step (``time_step``, or ``braking_time`` in continuous time),
+so ``|s_dot| <= s_dot_max`` at every step; near the ends the speed towards them is also capped at
+``end_gain * distance``, so s never leaves [0, s_max] (with ``end_gain * time_step <= 1``). These are the
+bounds of :class:`vg_drake.kinematics.JointLimits` applied to the one coordinate s.
+
+.. pydrake_system::
+
+    name: PathProxy
+    input_ports:
+    - wrench
+    - joint_positions (optional)
+    output_ports:
+    - X_WP
+    - V_WP
+    - A_WP
+    - s
+    - s_dot
+    - s_dot_max
+"""
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+
+from vg_drake.kinematics import JointLimits, damped_inverse
+from vg_drake.models import ARM_URLS, add_arm_with_tool
+from vg_drake.path import PathPoint, RbfPath
+from vg_drake.path_bounds import path_speed_bound
+
+
+@dataclass
+class PathProxyConfig:
+    """Settings of :class:`PathProxy`.
+
+    Attributes:
+        mass: m_s [kg]. damping: b_s [N s/m]. force_gain: k_s [-]. desired_speed: s_dot_d [m/s].
+        linear_speed_max: p_dot_max of Eq. 37 [m/s] (the paper's Fig. 9 bound: 0.25 m/s).
+        angular_speed_max: w_max of Eq. 37 [rad/s].
+        joint_speed_limit: q_dot_max of Eq. 39 [rad/s]; empty for the arm model's limits (used only when
+            ``joint_positions`` is connected).
+        arm: the arm whose kinematics give J^# for Eq. 40.
+        time_step: update period [s]; 0 for continuous time.
+        end_gain: speed cap towards a path end per metre of distance [1/s].
+        braking_time: continuous time: time within which an excess speed is removed [s].
+        s0: initial s [m].
+    """
+
+    mass: float = 0.5
+    damping: float = 20.0
+    force_gain: float = 1.0
+    desired_speed: float = 0.0
+    linear_speed_max: float = 0.25
+    angular_speed_max: float = 2.0
+    joint_speed_limit: list[float] = field(default_factory=list)
+    arm: str = "lwr4"
+    time_step: float = 0.001
+    end_gain: float = 50.0
+    braking_time: float = 0.001
+    s0: float = 0.0
+
+    def validate(self, path: RbfPath) -> None:
+        """Raises ValueError naming the first bad field and its value."""
+        for name in ("mass", "damping", "linear_speed_max", "angular_speed_max", "end_gain", "braking_time"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be positive, got {value!r}")
+        for name in ("force_gain", "desired_speed"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")
+        if self.arm not in ARM_URLS:
+            raise ValueError(f"arm must be one of {sorted(ARM_URLS)}, got {self.arm!r}")
+        if not (math.isfinite(self.time_step) and self.time_step >= 0):
+            raise ValueError(f"time_step must be >= 0, got {self.time_step!r}")
+        if self.time_step * self.end_gain > 1.0:
+            raise ValueError(
+                "end_gain * time_step must be <= 1 so s never passes an end, got "
+                f"end_gain={self.end_gain!r}, time_step={self.time_step!r}"
+            )
+        if not (0.0 <= self.s0 <= path.length):
+            raise ValueError(f"s0 must lie on the path, in [0, {path.length!r}] m, got {self.s0!r}")
+
+
+class _Control(NamedTuple):
+    point: PathPoint
+    bound: float
+    s_ddot: float  # after the bounds
+
+
+class PathProxy(LeafSystem):
+    """Eq. 49 on an :class:`RbfPath`; the law and the ports are in the module doc."""
+
+    def __init__(self, path: RbfPath, config: PathProxyConfig | None = None):
+        super().__init__()
+        self._config = config = config if config is not None else PathProxyConfig()
+        if not isinstance(path, RbfPath):
+            raise ValueError(f"path must be an RbfPath, got {path!r}")
+        config.validate(path)
+        self._path = path
+        self._plant = MultibodyPlant(time_step=0.0)
+        self._model = add_arm_with_tool(self._plant, config.arm)
+        self._plant.Finalize()
+        self._plant_context = self._plant.CreateDefaultContext()
+        n = self._plant.num_positions()
+        speed = (
+            np.asarray(config.joint_speed_limit, dtype=float)
+            if len(config.joint_speed_limit) > 0
+            else self._plant.GetVelocityUpperLimits()
+        )
+        if speed.shape != (n,) or np.any(speed <= 0):
+            raise ValueError(
+                f"joint_speed_limit must be {n} positive speeds [rad/s] (or none), "
+                f"got {config.joint_speed_limit!r}"
+            )
+        self._joint_speed = speed
+        self._ends = JointLimits(
+            lower=np.zeros(1), upper=np.array([path.length]), speed=np.ones(1), position_gain=config.end_gain
+        )
+        self._continuous = config.time_step == 0.0
+        if self._continuous:
+            self.DeclareContinuousState(BasicVector([config.s0, 0.0]))
+            state_ticket = self.all_state_ticket()
+        else:
+            # [s, s_dot, s_ddot]: the last acceleration is kept so that every output depends on state only.
+            self.DeclareDiscreteState([config.s0, 0.0, 0.0])
+            self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._discrete_update)
+            state_ticket = self.xd_ticket()
+        self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
+        self._joints_port = self.DeclareVectorInputPort("joint_positions", n)
+        self._point_cache = self.DeclareCacheEntry(
+            "path point at s",
+            ValueProducer(allocate=lambda: AbstractValue.Make(None), calc=self._calc_point),
+            {state_ticket},
+        )
+        self._control_cache = self.DeclareCacheEntry(
+            "proxy law",
+            ValueProducer(allocate=lambda: AbstractValue.Make(None), calc=self._calc_control),
+            {self.all_sources_ticket()},
+        )
+        acceleration_ticket = self._control_cache.ticket() if self._continuous else state_ticket
+        self.DeclareAbstractOutputPort(
+            "X_WP",
+            lambda: AbstractValue.Make(RigidTransform()),
+            lambda context, output: output.set_value(self._point_cache.Eval(context).X_WP),
+            {self._point_cache.ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "V_WP",
+            6,
+            lambda context, output: output.SetFromVector(
+                self._point_cache.Eval(context).J_s * self._s_dot(context)
+            ),
+            {self._point_cache.ticket(), state_ticket},
+        )
+        self.DeclareVectorOutputPort(
+            "A_WP", 6, self._calc_acceleration, {self._point_cache.ticket(), acceleration_ticket}
+        )
+        self.DeclareVectorOutputPort(
+            "s", 1, lambda context, output: output.SetFromVector([self._state(context)[0]]), {state_ticket}
+        )
+        self.DeclareVectorOutputPort(
+            "s_dot", 1, lambda context, output: output.SetFromVector([self._s_dot(context)]), {state_ticket}
+        )
+        self.DeclareVectorOutputPort(
+            "s_dot_max",
+            1,
+            lambda context, output: output.SetFromVector([self._control_cache.Eval(context).bound]),
+            {self._control_cache.ticket()},
+        )
+
+    @property
+    def path(self) -> RbfPath:
+        return self._path
+
+    def _state(self, context) -> np.ndarray:
+        if self._continuous:
+            return context.get_continuous_state_vector().CopyToVector()
+        return context.get_discrete_state_vector().value()
+
+    def _s_dot(self, context) -> float:
+        return float(self._state(context)[1])
+
+    def _calc_point(self, context, value) -> None:
+        value.set_value(self._path.point(self._state(context)[0]))
+
+    def _bound(self, context, point: PathPoint) -> float:
+        config = self._config
+        J_pinv = None
+        if self._joints_port.HasValue(context):
+            plant, plant_context, world = self._plant, self._plant_context, self._plant.world_frame()
+            plant.SetPositions(plant_context, self._joints_port.Eval(context))
+            J = plant.CalcJacobianSpatialVelocity(
+                plant_context, JacobianWrtVariable.kV, self._model.tool_frame, np.zeros(3), world, world
+            )
+            J_pinv = damped_inverse(J).pinv
+        return path_speed_bound(
+            point.J_s, config.linear_speed_max, config.angular_speed_max, J_pinv, self._joint_speed
+        )
+
+    def _calc_control(self, context, value) -> None:
+        config = self._config
+        s, s_dot = self._state(context)[:2]
+        point: PathPoint = self._point_cache.Eval(context)
+        bound = self._bound(context, point)
+        F = self._wrench_port.Eval(context)
+        push = float(point.J_s @ F) if math.isfinite(F.sum()) else 0.0  # a NaN wrench pushes nothing
+        s_ddot = (config.damping * (config.desired_speed - s_dot) + config.force_gain * push) / config.mass
+        step = config.time_step if config.time_step > 0 else config.braking_time
+        s_dot_next = self._ends.limit_velocity(
+            np.array([s]), np.array([s_dot + step * s_ddot]), speed=np.array([bound])
+        )[0]
+        value.set_value(_Control(point, bound, (s_dot_next - s_dot) / step))
+
+    def _discrete_update(self, context, discrete_state) -> None:
+        s, s_dot, _ = self._state(context)
+        control: _Control = self._control_cache.Eval(context)
+        h = self._config.time_step
+        s_dot_next = s_dot + h * control.s_ddot
+        s_next = min(max(s + h * s_dot_next, 0.0), self._path.length)
+        discrete_state.set_value([s_next, s_dot_next, control.s_ddot])
+
+    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
+        if not self._continuous:
+            return
+        control: _Control = self._control_cache.Eval(context)
+        derivatives.get_mutable_vector().SetFromVector([self._s_dot(context), control.s_ddot])
+
+    def _calc_acceleration(self, context, output) -> None:
+        point: PathPoint = self._point_cache.Eval(context)
+        s_dot = self._s_dot(context)
+        s_ddot = self._control_cache.Eval(context).s_ddot if self._continuous else self._state(context)[2]
+        output.SetFromVector(point.J_s * s_ddot + point.dJ_s * s_dot**2)
