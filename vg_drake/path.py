@@ -112,7 +112,7 @@ def tangent_frame_quaternions(positions: np.ndarray, normal_W: np.ndarray) -> np
     """Unit quaternions [w, x, y, z] of frames whose x axis is the sampled tangent and whose z axis is
     ``normal_W`` made orthogonal to it (a planar wire's plane normal): the ring frame of Buzz-Wire."""
     p = np.asarray(positions, dtype=float)
-    tangents = np.gradient(p, axis=0)
+    tangents = np.gradient(p, axis=0, edge_order=2)
     normal = np.asarray(normal_W, dtype=float)
     rows = []
     for t in tangents:
@@ -201,9 +201,16 @@ class RbfPath:
                     raise ValueError(f"positions[{index}] repeats a sample: the chord length must increase")
             else:
                 u = np.asarray(u, dtype=float)
-                if u.shape != (len(p),) or not np.all(np.isfinite(u)) or np.any(np.diff(u) <= 0):
+                if u.shape != (len(p),) or not np.all(np.isfinite(u)):
                     raise ValueError(
-                        f"parameter[{index}] must be {len(p)} strictly increasing finite values, got {u!r}"
+                        f"parameter[{index}] must be {len(p)} finite values, got shape {u.shape}"
+                    )
+                steps = np.diff(u)
+                if np.any(steps <= 0):
+                    k = int(np.argmax(steps <= 0))
+                    raise ValueError(
+                        f"parameter[{index}] must increase strictly; it goes from {float(u[k])!r} to "
+                        f"{float(u[k + 1])!r} at sample {k}"
                     )
             taus.append((u - u[0]) / (u[-1] - u[0]))
             points.append(p)
