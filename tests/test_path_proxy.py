@@ -1,0 +1,165 @@
+"""PathProxy (paper Eq. 49): terminal speed, saturation at the Eq. 42 bound, end stops, the joint bound,
+outputs consistent with the path kinematics, and bad configuration."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
+
+from vg_drake.kinematics import damped_inverse
+from vg_drake.models import add_arm_with_tool
+from vg_drake.path import RbfPath
+from vg_drake.path_bounds import path_speed_bound
+from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
+
+LINE = RbfPath.fit(np.c_[np.linspace(0.5, 1.0, 200), np.zeros(200), np.full(200, 0.4)], num_kernels=10)
+ARC_U = np.linspace(0.0, 1.0, 300)
+ARC = RbfPath.fit(
+    np.c_[0.6 + 0.15 * np.cos(np.pi * ARC_U), 0.15 * np.sin(np.pi * ARC_U), np.full(300, 0.4)], num_kernels=20
+)
+CONFIGS = {
+    "continuous": PathProxyConfig(time_step=0.0),
+    "1kHz": PathProxyConfig(time_step=0.001),
+}
+
+
+def run(path, config, wrench_W, duration, joint_positions=None):
+    builder = DiagramBuilder()
+    proxy = builder.AddSystem(PathProxy(path, config))
+    wrench = builder.AddSystem(ConstantVectorSource(np.asarray(wrench_W, dtype=float)))
+    builder.Connect(wrench.get_output_port(), proxy.GetInputPort("wrench"))
+    if joint_positions is not None:
+        joints = builder.AddSystem(ConstantVectorSource(np.asarray(joint_positions, dtype=float)))
+        builder.Connect(joints.get_output_port(), proxy.GetInputPort("joint_positions"))
+    logs = {}
+    for name in ("s", "s_dot", "s_dot_max"):
+        logs[name] = builder.AddSystem(VectorLogSink(1))
+        builder.Connect(proxy.GetOutputPort(name), logs[name].get_input_port())
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(duration)
+    root = simulator.get_context()
+    data = {name: log.FindLog(root).data()[0] for name, log in logs.items()}
+    data["t"] = logs["s"].FindLog(root).sample_times()
+    return data, proxy, proxy.GetMyContextFromRoot(root)
+
+
+def test_ports():
+    """The documented ports with their sizes."""
+    proxy = PathProxy(LINE)
+    assert proxy.GetInputPort("wrench").size() == 6
+    assert proxy.GetInputPort("joint_positions").size() == 7
+    for name, size in [("V_WP", 6), ("A_WP", 6), ("s", 1), ("s_dot", 1), ("s_dot_max", 1)]:
+        assert proxy.GetOutputPort(name).size() == size
+    proxy.GetOutputPort("X_WP")
+
+
+@pytest.mark.parametrize("name", sorted(CONFIGS))
+def test_constant_push_reaches_the_terminal_speed(name):
+    """Eq. 49 under a 2 N tangential push: s_dot(t) = k_s F / b_s (1 - exp(-b_s t / m_s)) = 0.1 m/s
+    (below the 0.25 m/s bound), within 1 % of 0.1 m/s along the whole run."""
+    config = CONFIGS[name]
+    data, _, _ = run(LINE, config, [0, 0, 0, 2.0, 0, 0], duration=0.3)
+    terminal = config.force_gain * 2.0 / config.damping
+    expected = terminal * (1 - np.exp(-config.damping * data["t"] / config.mass))
+    np.testing.assert_allclose(data["s_dot"], expected, atol=0.01 * terminal)
+    assert data["s_dot"][-1] == pytest.approx(terminal, rel=1e-3)
+
+
+@pytest.mark.parametrize("name", sorted(CONFIGS))
+def test_hard_push_saturates_at_the_bound(name):
+    """A 20 N push would give 1 m/s; s_dot climbs to the 0.25 m/s bound of Eq. 38 and never exceeds it."""
+    data, _, _ = run(LINE, CONFIGS[name], [0, 0, 0, 20.0, 0, 0], duration=0.5)
+    np.testing.assert_allclose(data["s_dot_max"], 0.25, rtol=1e-3)  # |J_sp| = 1 on the line
+    assert np.max(data["s_dot"]) <= data["s_dot_max"].max() * (1 + 1e-9) + 1e-6
+    assert data["s_dot"][-1] == pytest.approx(0.25, rel=2e-3)
+
+
+@pytest.mark.parametrize("direction", [+1.0, -1.0])
+def test_proxy_stops_at_both_ends_without_overshoot(direction):
+    """Pushed into an end, s stays within [0, s_max] at every step and comes to rest at the end."""
+    config = replace(CONFIGS["1kHz"], s0=LINE.length / 2)
+    data, _, _ = run(LINE, config, [0, 0, 0, 5.0 * direction, 0, 0], duration=2.5)
+    assert np.all(data["s"] >= 0.0) and np.all(data["s"] <= LINE.length)
+    end = LINE.length if direction > 0 else 0.0
+    assert data["s"][-1] == pytest.approx(end, abs=1e-6)
+    assert abs(data["s_dot"][-1]) < 1e-6
+
+
+def test_joint_bound_uses_the_connected_configuration():
+    """With the virtual robot's q connected, s_dot_max is Eq. 42 with J^# at that q (here the joints bind:
+    1 rad/s per joint, Fig. 9)."""
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    q = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
+    config = replace(CONFIGS["1kHz"], joint_speed_limit=[0.2] * 7, linear_speed_max=1.0)
+    _, proxy, context = run(ARC, config, [0, 0, 0, 1.0, 0, 0], duration=0.05, joint_positions=q)
+    plant = MultibodyPlant(0.0)
+    model = add_arm_with_tool(plant, "lwr4")
+    plant.Finalize()
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositions(plant_context, q)
+    J = plant.CalcJacobianSpatialVelocity(
+        plant_context,
+        JacobianWrtVariable.kV,
+        model.tool_frame,
+        np.zeros(3),
+        plant.world_frame(),
+        plant.world_frame(),
+    )
+    point = ARC.point(proxy.GetOutputPort("s").Eval(context)[0])
+    expected = path_speed_bound(point.J_s, 1.0, 2.0, damped_inverse(J).pinv, np.full(7, 0.2))
+    assert proxy.GetOutputPort("s_dot_max").Eval(context)[0] == pytest.approx(expected, rel=1e-9)
+    assert expected < path_speed_bound(point.J_s, 1.0, 2.0)  # the joints are what binds here
+
+
+def test_outputs_follow_the_path_kinematics():
+    """X_WP = f(s), V_WP = J_s s_dot and A_WP = J_s s_ddot + dJ_s/ds s_dot^2 (Eq. 29-31) on an arc."""
+    data, proxy, context = run(ARC, CONFIGS["1kHz"], [0, 0, 0, 0.0, 3.0, 0], duration=0.2)
+    s, s_dot = data["s"][-1], data["s_dot"][-1]
+    point = ARC.point(s)
+    np.testing.assert_allclose(
+        proxy.GetOutputPort("X_WP").Eval(context).GetAsMatrix4(), point.X_WP.GetAsMatrix4(), atol=1e-12
+    )
+    np.testing.assert_allclose(proxy.GetOutputPort("V_WP").Eval(context), point.J_s * s_dot, atol=1e-12)
+    s_ddot = context.get_discrete_state_vector().value()[2]
+    np.testing.assert_allclose(
+        proxy.GetOutputPort("A_WP").Eval(context), point.J_s * s_ddot + point.dJ_s * s_dot**2, atol=1e-12
+    )
+    assert s_dot > 0.05  # it was moving, on the curved part
+
+
+def test_nan_wrench_pushes_nothing():
+    """A NaN wrench is ignored: s stays put and nothing becomes NaN."""
+    data, _, _ = run(LINE, replace(CONFIGS["1kHz"], s0=0.2), [np.nan] * 6, duration=0.1)
+    assert np.all(np.isfinite(data["s"]))
+    np.testing.assert_allclose(data["s"], 0.2)
+
+
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("mass", 0.0, "mass must be positive, got 0.0"),
+        ("damping", -1.0, "damping must be positive, got -1.0"),
+        ("linear_speed_max", np.nan, "linear_speed_max must be positive, got nan"),
+        ("force_gain", np.inf, "force_gain must be finite, got inf"),
+        ("time_step", -0.001, "time_step must be >= 0, got -0.001"),
+        ("end_gain", 2000.0, "end_gain \\* time_step must be <= 1"),
+        ("s0", 10.0, "s0 must lie on the path, in \\[0, .*\\] m, got 10.0"),
+        ("arm", "ur5", "arm must be one of .*'ur5'"),
+        ("joint_speed_limit", [1.0] * 3, "joint_speed_limit must be 7 positive speeds"),
+    ],
+)
+def test_bad_configuration_is_rejected(field, value, message):
+    """Each bad PathProxyConfig field raises ValueError naming it and showing the value."""
+    with pytest.raises(ValueError, match=message):
+        PathProxy(LINE, replace(PathProxyConfig(), **{field: value}))
+
+
+def test_path_must_be_an_rbf_path():
+    """Anything but an RbfPath is refused."""
+    with pytest.raises(ValueError, match=r"path must be an RbfPath, got 'wire\.csv'"):
+        PathProxy("wire.csv")
