@@ -7,18 +7,11 @@ import pytest
 from scipy.spatial import cKDTree
 
 from vg_drake.path import RbfPath, tangent_frame_quaternions
+from vg_drake.path_quality import REFERENCE_CURVES, REFERENCE_NORMAL, fit_deviation, reference_samples
 from vg_drake.spatial import rotation_matrix_log
 
-CURVES = {
-    # 0.9 turns of a 0.2 m circle: the tangent frame turns by 324 deg.
-    "circle": lambda u: np.c_[0.2 * np.cos(1.8 * np.pi * u), 0.2 * np.sin(1.8 * np.pi * u), 0 * u],
-    "helix": lambda u: np.c_[
-        0.1 * np.cos(3.6 * np.pi * u), 0.1 * np.sin(3.6 * np.pi * u), 0.05 * 1.8 * np.pi * u
-    ],
-    # A planar wiggle whose curvature grows along it (1 to 3 cycles per unit).
-    "wiggle": lambda u: np.c_[0.5 * u, 0.03 * np.sin(2 * np.pi * (u + u**2)), 0 * u],
-}
-NORMAL = np.array([0.0, 0.0, 1.0])
+CURVES = REFERENCE_CURVES
+NORMAL = REFERENCE_NORMAL
 # Tolerances at m = 40 kernels (the measured values are in README.md's table).
 POSITION_TOLERANCE_M = {"circle": 5e-5, "helix": 5e-5, "wiggle": 1e-4}
 ORIENTATION_TOLERANCE_RAD = np.radians(1.0)
@@ -26,29 +19,11 @@ SPEED_TOLERANCE = 2e-3
 
 
 def samples(name, count=400):
-    points = CURVES[name](np.linspace(0.0, 1.0, count))
-    return points, tangent_frame_quaternions(points, NORMAL)
+    return reference_samples(CURVES[name], count)
 
 
 def fit_errors(path: RbfPath, name: str) -> tuple[float, float]:
-    """Largest position error (distance to a 2e5-point sampling of the true curve) and orientation error
-    (angle to the true tangent frame at the nearest true point) along the fitted path."""
-    truth = CURVES[name](np.linspace(0.0, 1.0, 200001))
-    tree = cKDTree(truth)
-    s = np.linspace(0.0, path.length, 2000)
-    distances, nearest = tree.query(path.positions(s))
-    truth_frames = tangent_frame_quaternions(truth[::20], NORMAL)
-    worst_angle = 0.0
-    for k in range(0, len(s), 10):
-        from pydrake.common.eigen_geometry import Quaternion
-        from pydrake.math import RotationMatrix
-
-        R_true = RotationMatrix(Quaternion(truth_frames[min(nearest[k] // 20, len(truth_frames) - 1)]))
-        R_fit = path.point(s[k]).X_WP.rotation()
-        worst_angle = max(
-            worst_angle, np.linalg.norm(rotation_matrix_log(R_fit.matrix() @ R_true.matrix().T))
-        )
-    return float(distances.max()), worst_angle
+    return fit_deviation(path, CURVES[name])
 
 
 @pytest.mark.parametrize("name", sorted(CURVES))
@@ -103,12 +78,9 @@ def test_orientation_turns_through_more_than_pi_without_a_singularity():
         np.testing.assert_allclose(point.J_s[:3], [0.0, 0.0, 5.0], atol=0.02)
 
 
-def interior_position_error(path: RbfPath, name: str, trim: float = 0.03) -> float:
-    """Largest distance from the fitted path to the true curve, leaving out ``trim`` of the length at each
-    end (where the fit follows the noisy first and last samples)."""
-    truth = CURVES[name](np.linspace(0.0, 1.0, 200001))
-    s = np.linspace(trim * path.length, (1 - trim) * path.length, 2000)
-    return float(cKDTree(truth).query(path.positions(s))[0].max())
+def interior_position_error(path: RbfPath, name: str) -> float:
+    """The position error leaving out 3 % at each end (where the fit follows the first and last samples)."""
+    return fit_deviation(path, CURVES[name], trim=0.03)[0]
 
 
 def test_several_demonstrations_are_averaged():
