@@ -157,25 +157,9 @@ class RbfPath:
         Without quaternions the orientation is constant (identity). ``num_kernels`` is m of Eq. 32 (two
         more kernels sit beyond each end) and ``h = (width_factor * spacing)^2``.
         """
-        demos = positions if isinstance(positions, list | tuple) else [positions]
-        if quaternions is None:
-            quaternion_demos = [None] * len(demos)
-        else:
-            quaternion_demos = quaternions if isinstance(quaternions, list | tuple) else [quaternions]
-            if len(quaternion_demos) != len(demos):
-                raise ValueError(
-                    f"quaternions must give one array per demonstration: {len(demos)} position arrays, "
-                    f"{len(quaternion_demos)} quaternion arrays"
-                )
-        if parameter is None:
-            parameter_demos = [None] * len(demos)
-        else:
-            parameter_demos = parameter if isinstance(parameter, list | tuple) else [parameter]
-            if len(parameter_demos) != len(demos):
-                raise ValueError(
-                    f"parameter must give one array per demonstration, got {len(parameter_demos)} for "
-                    f"{len(demos)}"
-                )
+        demos = _per_demonstration("positions", positions, None)
+        quaternion_demos = _per_demonstration("quaternions", quaternions, len(demos))
+        parameter_demos = _per_demonstration("parameter", parameter, len(demos))
         if not (isinstance(num_kernels, int) and num_kernels >= 3):
             raise ValueError(f"num_kernels must be an integer >= 3, got {num_kernels!r}")
         if not (np.isfinite(width_factor) and width_factor > 0):
@@ -357,6 +341,19 @@ class RbfPath:
                 return s_next
             s = s_next
         return s
+
+
+def _per_demonstration(name: str, value, count: int | None) -> list:
+    """``value`` as one entry per demonstration: a list or tuple as given, one array as a list of one, None
+    as ``count`` Nones; ``count`` (when given) is the number of demonstrations it must match."""
+    if value is None:
+        return [None] * count
+    entries = list(value) if isinstance(value, list | tuple) else [value]
+    if count is not None and len(entries) != count:
+        raise ValueError(
+            f"{name} must give one array per demonstration: {count} expected, got {len(entries)}"
+        )
+    return entries
 
 
 def _conjugate(q: np.ndarray) -> np.ndarray:
