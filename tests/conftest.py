@@ -87,15 +87,17 @@ def simulate_virtual_robot(
 
 
 class CommandSchedule(LeafSystem):
-    """An abstract GuideCommand source: ``commands[i]`` from ``times[i]`` on (for switching tests)."""
+    """An abstract GuideCommand source for switching tests: ``commands[i]`` from ``times[i]`` on, or, with
+    ``function``, ``function(t)``."""
 
-    def __init__(self, times, commands):
+    def __init__(self, times=(), commands=(), function=None):
         super().__init__()
         self._times, self._commands = list(times), list(commands)
+        self._function = function if function is not None else self._at
         self.DeclareAbstractOutputPort(
             "guide_command",
-            lambda: AbstractValue.Make(self._commands[0]),
-            lambda context, output: output.set_value(self._at(context.get_time())),
+            lambda: AbstractValue.Make(self._function(0.0)),
+            lambda context, output: output.set_value(self._function(context.get_time())),
         )
 
     def _at(self, t):

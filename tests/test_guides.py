@@ -416,6 +416,47 @@ def test_body_force_moves_the_elbow_through_the_null_space():
         np.testing.assert_allclose(X.translation(), P0, atol=1e-4)
 
 
+# -- blending ---------------------------------------------------------------------------------------------
+
+
+def commanded_speed_steps(blend_time_s):
+    """Per-step changes of the virtual tool's commanded speed when free motion switches at 0.2 s to an
+    attractor 1 cm away (K e / D = 2000 * 0.01 / 20 = 1 m/s), blended over ``blend_time_s`` (0: abrupt)."""
+    free = free_motion(X0)
+    attractor = point_attractor(RigidTransform(X0.rotation(), P0 + np.array([0.0, 0.01, 0.0])))
+
+    def command(t):
+        if t < 0.2:
+            return free
+        if blend_time_s == 0:
+            return attractor
+        return replace(attractor, blend_from=free, blend=min(1.0, (t - 0.2) / blend_time_s))
+
+    schedule = CommandSchedule(function=command)
+    result = simulate_virtual_robot(DISCRETE, free, np.zeros(6), 0.5, q0=Q0, samples=5, schedule=schedule)
+    qdot = result.states[7:]
+    speeds = np.array(
+        [
+            np.linalg.norm(spatial_jacobian(q)[3:] @ v)
+            for q, v in zip(result.states[:7].T, qdot.T, strict=True)
+        ]
+    )
+    return np.abs(np.diff(speeds))
+
+
+def test_blending_makes_a_guide_switch_smooth():
+    """An abrupt switch jumps the tool speed by about 1 m/s in one step (the joint speed limits cut it); a
+    0.15 s blend spreads it to at most 1 m/s * h / T = 6.7 mm/s per step (10 % margin)."""
+    abrupt = commanded_speed_steps(0.0).max()
+    blended = commanded_speed_steps(0.15).max()
+    assert abrupt > 0.3
+    assert blended <= 1.0 * 0.001 / 0.15 * 1.1
+    with pytest.raises(ValueError, match=r"blend must be in \[0, 1\], got 1.5"):
+        GuideCommand(X_WD=X0, blend=1.5)
+    with pytest.raises(ValueError, match="blend_from must not blend itself"):
+        GuideCommand(X_WD=X0, blend_from=GuideCommand(X_WD=X0, blend_from=GuideCommand(X_WD=X0)))
+
+
 # -- bad input --------------------------------------------------------------------------------------------
 
 

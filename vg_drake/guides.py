@@ -228,6 +228,10 @@ class GuideCommand:
     ``F_n = A J (I - J_T^# J_T) qdot_n / alpha`` (Eq. 25-26, A = ``virtual_force_scaling`` in K, defaulting to
     D so that F_n reproduces the secondary motion; alpha keeps every component of F_n within
     ``virtual_force_limit``). ``null_space`` (Eq. 54) also drives the intrinsic self-motion (Eq. 16, 22).
+
+    ``blend_from`` and ``blend`` make zone switches smooth: the virtual robot mixes the task-space motion of
+    this command (weight ``blend``) with that of ``blend_from`` (weight ``1 - blend``); a guide selector
+    ramps ``blend`` from 0 to 1 after a switch.
     """
 
     X_WD: RigidTransform
@@ -244,6 +248,8 @@ class GuideCommand:
     virtual_force_scaling: AxisGains | None = None
     virtual_force_limit: AxisGains = DEFAULT_VIRTUAL_FORCE_LIMIT
     null_space: NullSpaceTask | None = None
+    blend_from: "GuideCommand | None" = None
+    blend: float = 1.0
 
     def __post_init__(self):
         if not isinstance(self.X_WD, RigidTransform) or not np.all(np.isfinite(self.X_WD.GetAsMatrix34())):
@@ -271,6 +277,13 @@ class GuideCommand:
         self.virtual_force_limit.require("virtual_force_limit", positive=True)
         if self.null_space is not None and not isinstance(self.null_space, NullSpaceTask):
             raise ValueError(f"null_space must be a NullSpaceTask, got {self.null_space!r}")
+        if not (isinstance(self.blend, int | float) and 0.0 <= self.blend <= 1.0):
+            raise ValueError(f"blend must be in [0, 1], got {self.blend!r}")
+        if self.blend_from is not None:
+            if not isinstance(self.blend_from, GuideCommand):
+                raise ValueError(f"blend_from must be a GuideCommand, got {self.blend_from!r}")
+            if self.blend_from.blend_from is not None:
+                raise ValueError("blend_from must not blend itself (blend one command into the next only)")
         object.__setattr__(
             self,
             "_task_rotation",
@@ -306,6 +319,12 @@ class GuideCommand:
         if self.damping_negative is None:
             return self.damping.vector()
         return np.where(direction < 0, self.damping_negative.vector(), self.damping.vector())
+
+    def blended(self) -> list[tuple["GuideCommand", float]]:
+        """The commands to mix and their weights (one command, weight 1, when not blending)."""
+        if self.blend_from is None or self.blend >= 1.0:
+            return [(self, 1.0)]
+        return [(self, self.blend), (self.blend_from, 1.0 - self.blend)]
 
     def virtual_force_gains(self) -> np.ndarray:
         """A of Eq. 25 in Drake order (D when not given)."""

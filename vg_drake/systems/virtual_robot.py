@@ -176,6 +176,14 @@ class _Control(NamedTuple):
 _ZERO6 = np.zeros(6)
 
 
+def _mix(parts: list, values: list):
+    """The weighted sum of ``values`` (None counts as zero; all None gives None)."""
+    if len(parts) == 1:
+        return values[0]
+    present = [(weight, value) for (_, weight), value in zip(parts, values, strict=True) if value is not None]
+    return sum(weight * value for weight, value in present) if present else None
+
+
 class AdmittanceVirtualRobot(LeafSystem):
     """The admittance-controlled virtual robot (paper Eq. 8-22); the law and ports are in the module doc."""
 
@@ -320,6 +328,8 @@ class AdmittanceVirtualRobot(LeafSystem):
     # -- internals ------------------------------------------------------------------------------
 
     def _check_command(self, command: GuideCommand) -> None:
+        if command.blend_from is not None:
+            self._check_command(command.blend_from)
         if self._config.level == "velocity":
             command.damping.require("damping", positive=True)
             if command.damping_negative is not None:
@@ -388,68 +398,62 @@ class AdmittanceVirtualRobot(LeafSystem):
         value.set_value(self._control(context, self._state(context)))
 
     def _control(self, context, x: np.ndarray) -> _Control:
-        """The admittance law at this context and state ``x`` (the discrete update calls it directly)."""
+        """The admittance law at this context and state ``x`` (the discrete update calls it directly).
+
+        Each command's task-space motion is formed in W and the commands of a blend are mixed there; one
+        damped inverse of J serves all of them, since ``(R_t^T J)^# = J^# R_t`` (R_t is orthogonal, so
+        R_t^T J has J's singular values and the same damping).
+        """
         config = self._config
         q = x[self._q]
         kin: _Kinematics = self._kinematics_cache.Eval(context)
         command = self._command(context)
         F = self._wrench_W(context, kin.R_WT)
-        R_t = command.task_rotation()
-        mass, damping = command.mass.vector(), command.damping.vector()
-        damping_negative = command.damping_negative.vector() if command.damping_negative else None
-        t_J = R_t.T @ kin.J
-        inverse = damped_inverse(t_J, config.singular_value_threshold, config.max_damping)
-        selection = None if command.selection.selects_all() else command.selection.mask()
-        qdot_n = self._secondary_velocity(context, command, q, kin.J, F)
+        parts = command.blended()
+        secondary = [self._secondary_velocity(context, c, q, kin.J, F) for c, _ in parts]
         F_n = _ZERO6
-        if selection is not None and qdot_n is not None:
-            t_F_n = virtual_force(
-                t_J,
-                selection,
-                qdot_n,
-                command.virtual_force_gains(),
-                command.virtual_force_limit.vector(),
-                config.singular_value_threshold,
-                config.max_damping,
-            )
-            F_n = R_t @ t_F_n
+        for (c, weight), qdot_n in zip(parts, secondary, strict=True):
+            if qdot_n is not None and not c.selection.selects_all():
+                t_F_n = virtual_force(
+                    c.task_rotation().T @ kin.J,
+                    c.selection.mask(),
+                    qdot_n,
+                    c.virtual_force_gains(),
+                    c.virtual_force_limit.vector(),
+                    config.singular_value_threshold,
+                    config.max_damping,
+                )
+                F_n = F_n + weight * (c.task_rotation() @ t_F_n)
+        qdot_n = secondary[0] if len(parts) == 1 else _mix(parts, secondary)
         # The force filter (Eq. 18) smooths the whole external force of Eq. 27-28, virtual force included,
         # so a change of S is continuous at the velocity level too.
         F_total = F + F_n
         filtered_next = None
         if self._f is not None:
+            R_t, mass, damping = command.task_rotation(), command.mass.vector(), command.damping.vector()
             F_hat = x[self._f]
             if self._continuous:
                 filtered_next = force_filter_rate(F_total, F_hat, R_t, mass, damping)
             else:
                 filtered_next = force_filter_step(F_total, F_hat, R_t, mass, damping, config.time_step)
             F_total = F_hat
-        e_x = np.concatenate(
-            (
-                rotation_matrix_log(command.desired_rotation() @ kin.R_WT.T),
-                command.desired_position() - kin.p_WT,
-            )
-        )
-        drive = stiffness_term(e_x, command, kin.p_WT) + F_total
+        inverse = damped_inverse(kin.J, config.singular_value_threshold, config.max_damping)
         # The naive redundancy resolution (Eq. 16 with the task Jacobian J_T = S R_t^T J, whose rows change
-        # with S) is kept to show what the virtual forces avoid.
-        naive = selection is not None and config.redundancy == "null_space"
+        # with S) is kept to show what the virtual forces avoid; it uses the current command alone.
+        naive = config.redundancy == "null_space" and not command.selection.selects_all()
         if naive:
-            task = damped_inverse(t_J[selection], config.singular_value_threshold, config.max_damping)
+            selection, R_t = command.selection.mask(), command.task_rotation()
+            task = damped_inverse(
+                (R_t.T @ kin.J)[selection], config.singular_value_threshold, config.max_damping
+            )
         if self._acceleration:
             v = x[self._v]
-            e_v = command.desired_velocity() - kin.J @ v
-            t_a = (
-                acceleration_level_command(
-                    e_v, command.desired_acceleration(), drive, R_t, mass, damping, damping_negative
-                )
-                - R_t.T @ kin.bias
-            )
+            a_W = _mix(parts, [self._task_acceleration(c, kin, v, F_total) for c, _ in parts])
             qddot_n = config.self_motion_damping * ((qdot_n if qdot_n is not None else 0.0) - v)
             if naive:
-                qddot = task.pinv @ t_a[selection] + task.null_space() @ qddot_n
+                qddot = task.pinv @ (R_t.T @ a_W)[selection] + task.null_space() @ qddot_n
             else:
-                qddot = inverse.pinv @ t_a + inverse.null_space() @ qddot_n
+                qddot = inverse.pinv @ a_W + inverse.null_space() @ qddot_n
             step = config.time_step if config.time_step > 0 else config.braking_time
             v_next = v + step * qddot
             if not math.isfinite(v_next.sum()):
@@ -457,13 +461,13 @@ class AdmittanceVirtualRobot(LeafSystem):
                 v_next = np.zeros(self._n)
             rate = (self._limits.limit_velocity(q, v_next) - v) / step
         else:
-            t_v_c = velocity_level_command(command.desired_velocity(), drive, R_t, damping, damping_negative)
+            v_W = _mix(parts, [self._task_velocity(c, kin, F_total) for c, _ in parts])
             if naive:
-                qdot = task.pinv @ t_v_c[selection]
+                qdot = task.pinv @ (R_t.T @ v_W)[selection]
                 if qdot_n is not None:
                     qdot = qdot + task.null_space() @ qdot_n
             else:
-                qdot = inverse.pinv @ t_v_c
+                qdot = inverse.pinv @ v_W
                 if qdot_n is not None:
                     qdot = qdot + inverse.null_space() @ qdot_n
             if not math.isfinite(qdot.sum()):
@@ -473,6 +477,43 @@ class AdmittanceVirtualRobot(LeafSystem):
                     filtered_next = np.zeros(6)
             rate = self._limits.limit_velocity(q, qdot)
         return _Control(rate, filtered_next, F_n)
+
+    @staticmethod
+    def _pose_error(command: GuideCommand, kin: _Kinematics) -> np.ndarray:
+        return np.concatenate(
+            (
+                rotation_matrix_log(command.desired_rotation() @ kin.R_WT.T),
+                command.desired_position() - kin.p_WT,
+            )
+        )
+
+    def _task_velocity(self, command: GuideCommand, kin: _Kinematics, F_total: np.ndarray) -> np.ndarray:
+        """Eq. 48 for one command, mapped to W: ``R_t t_v_c``."""
+        drive = stiffness_term(self._pose_error(command, kin), command, kin.p_WT) + F_total
+        damping_negative = command.damping_negative.vector() if command.damping_negative else None
+        R_t = command.task_rotation()
+        return R_t @ velocity_level_command(
+            command.desired_velocity(), drive, R_t, command.damping.vector(), damping_negative
+        )
+
+    def _task_acceleration(
+        self, command: GuideCommand, kin: _Kinematics, v: np.ndarray, F_total: np.ndarray
+    ) -> np.ndarray:
+        """Eq. 27 for one command, mapped to W, less the bias acceleration: ``R_t t_a_c - Jdot v``."""
+        drive = stiffness_term(self._pose_error(command, kin), command, kin.p_WT) + F_total
+        damping_negative = command.damping_negative.vector() if command.damping_negative else None
+        R_t = command.task_rotation()
+        e_v = command.desired_velocity() - kin.J @ v
+        t_a = acceleration_level_command(
+            e_v,
+            command.desired_acceleration(),
+            drive,
+            R_t,
+            command.mass.vector(),
+            command.damping.vector(),
+            damping_negative,
+        )
+        return R_t @ t_a - kin.bias
 
     def _secondary_velocity(
         self, context, command: GuideCommand, q: np.ndarray, J: np.ndarray, F: np.ndarray

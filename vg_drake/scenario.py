@@ -1,0 +1,242 @@
+"""The Buzz-Wire scenario (paper Sec. 4) as documented dataclasses, read from YAML with Drake's
+``yaml_load_typed``; ``models/buzzwire/default.yaml`` holds the paper's values.
+
+The wire is planar. Its CSV gives points in the wire frame F (x along the wire's start tangent, y across,
+z the plane normal); ``WireConfig`` places F in the world. The ring frame on the wire has its x axis
+along the tangent and its z axis along ``stem_direction_W`` (the ring hangs from the stem).
+"""
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.math import RigidTransform, RotationMatrix
+
+from vg_drake.models import models_dir
+from vg_drake.path import END_KERNELS, RbfPath, tangent_frame_quaternions
+
+GUIDE_MODES = ("none", "admittance", "proxy")
+DEFAULT_SCENARIO = "package://vg_drake/buzzwire/default.yaml"
+
+
+def resolve(url: str) -> Path:
+    """A ``package://vg_drake/...`` URL or a file path, as a path."""
+    prefix = "package://vg_drake/"
+    return models_dir() / url[len(prefix) :] if url.startswith(prefix) else Path(url)
+
+
+def _positive(owner: str, name: str, value) -> None:
+    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+        raise ValueError(f"{owner}.{name} must be a positive number, got {value!r}")
+
+
+def _vector3(owner: str, name: str, value) -> np.ndarray:
+    array = np.asarray(value, dtype=float)
+    if array.shape != (3,) or not np.all(np.isfinite(array)):
+        raise ValueError(f"{owner}.{name} must be three finite numbers, got {value!r}")
+    return array
+
+
+@dataclass
+class WireConfig:
+    """The wire and the ring.
+
+    Attributes:
+        csv: points of the wire in its frame F [m] (``x,y,z`` columns, z = 0), file or package URL.
+        start_W: where F's origin, the wire's start p_0, sits in W [m].
+        yaw_rad: F's x axis is W x (made perpendicular to ``normal_W``; W y if they are parallel) turned by
+            this about ``normal_W``; F z is ``normal_W`` [rad].
+        normal_W: the wire plane's normal in W (unit length after normalization).
+        stem_direction_W: the ring frame's z axis on the wire (its stem), perpendicular to the tangent.
+        wire_radius_m: radius of the wire [m].
+        ring_inner_radius_m: inner radius of the ring [m]; the clearance is ring - wire.
+        num_kernels: RBF kernels of the path (Eq. 32).
+    """
+
+    csv: str = "package://vg_drake/buzzwire/wire_default.csv"
+    start_W: list[float] = field(default_factory=lambda: [0.55, -0.2, 0.35])
+    yaw_rad: float = math.pi / 2
+    normal_W: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])
+    stem_direction_W: list[float] = field(default_factory=lambda: [0.0, 0.0, -1.0])
+    wire_radius_m: float = 0.0015
+    ring_inner_radius_m: float = 0.008
+    num_kernels: int = 40
+
+    def validate(self) -> None:
+        if not resolve(self.csv).is_file():
+            raise ValueError(f"wire.csv {self.csv!r} is not a file")
+        _vector3("wire", "start_W", self.start_W)
+        normal = _vector3("wire", "normal_W", self.normal_W)
+        _vector3("wire", "stem_direction_W", self.stem_direction_W)
+        if np.linalg.norm(normal) < 1e-9:
+            raise ValueError(f"wire.normal_W must not be zero, got {self.normal_W!r}")
+        if not math.isfinite(self.yaw_rad):
+            raise ValueError(f"wire.yaw_rad must be finite, got {self.yaw_rad!r}")
+        _positive("wire", "wire_radius_m", self.wire_radius_m)
+        _positive("wire", "ring_inner_radius_m", self.ring_inner_radius_m)
+        if self.clearance_m() <= 0:
+            raise ValueError(
+                f"wire clearance must be positive: ring_inner_radius_m={self.ring_inner_radius_m!r} "
+                f"<= wire_radius_m={self.wire_radius_m!r}"
+            )
+        if not (isinstance(self.num_kernels, int) and self.num_kernels >= 3):
+            raise ValueError(f"wire.num_kernels must be an integer >= 3, got {self.num_kernels!r}")
+
+    def clearance_m(self) -> float:
+        """How far the ring centre may leave the wire's axis before they touch [m]."""
+        return self.ring_inner_radius_m - self.wire_radius_m
+
+    def X_WF(self) -> RigidTransform:
+        """The wire frame F in W."""
+        z = np.asarray(self.normal_W, dtype=float)
+        z = z / np.linalg.norm(z)
+        reference = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        x0 = reference - (reference @ z) * z
+        x0 /= np.linalg.norm(x0)
+        R_plane = RotationMatrix(np.column_stack([x0, np.cross(z, x0), z]))
+        R_WF = R_plane.multiply(RotationMatrix.MakeZRotation(self.yaw_rad))
+        return RigidTransform(R_WF, np.asarray(self.start_W, dtype=float))
+
+    def make_path(self) -> RbfPath:
+        """The wire as an RbfPath in W, with the ring frame as its orientation."""
+        points_F = np.loadtxt(resolve(self.csv), delimiter=",", skiprows=1, ndmin=2)
+        if points_F.ndim != 2 or points_F.shape[1] != 3:
+            raise ValueError(f"wire.csv {self.csv!r} must have three columns x, y, z")
+        if len(points_F) < self.num_kernels + 2 * END_KERNELS:
+            raise ValueError(
+                f"wire.csv {self.csv!r} has {len(points_F)} points, too few for "
+                f"num_kernels={self.num_kernels}"
+            )
+        X_WF = self.X_WF()
+        points_W = (X_WF.rotation().matrix() @ points_F.T).T + X_WF.translation()
+        quaternions = tangent_frame_quaternions(points_W, self.stem_direction_W)
+        return RbfPath.fit(points_W, quaternions, num_kernels=self.num_kernels)
+
+
+@dataclass
+class ZoneConfig:
+    """The Buzz-Wire zones (Sec. 4) and how the guide switches between them.
+
+    Attributes:
+        approach_distance_m: zone B is within this of p_0, and p_A = p_0 - this * t_0 (paper: 0.02 m).
+        hysteresis_m: a zone boundary is crossed only this far past it, both ways [m].
+        blend_time_s: after a switch the old command fades into the new one over this time [s].
+        orientation_gain_rad_per_m: k_phi of zone A's orientation dead-zones, d = k_phi |p_d - p| [rad/m].
+        roll_gain_rad_per_m: k_alpha of the on-wire roll dead-zone, a = k_alpha s [rad/m].
+        approach_stiffness: zone B's K = this * diag(0, 1, 1, 1, 1, 1) [N/m, N m/rad] (paper: 100).
+        wall_stiffness: the zone-A wall's spring [N/m].
+        approach_damping_towards / approach_damping_away: zone A's damping along the direction to p_A
+            (Eq. 50: b1 towards, b2 away) [N s/m]; across it the admittance damping holds.
+    """
+
+    approach_distance_m: float = 0.02
+    hysteresis_m: float = 0.003
+    blend_time_s: float = 0.15
+    orientation_gain_rad_per_m: float = 5.0
+    roll_gain_rad_per_m: float = 2.0
+    approach_stiffness: float = 100.0
+    wall_stiffness: float = 2000.0
+    approach_damping_towards: float = 14.0
+    approach_damping_away: float = 30.0
+
+    def validate(self) -> None:
+        for name in (
+            "approach_distance_m",
+            "blend_time_s",
+            "orientation_gain_rad_per_m",
+            "roll_gain_rad_per_m",
+            "approach_stiffness",
+            "wall_stiffness",
+            "approach_damping_towards",
+            "approach_damping_away",
+        ):
+            _positive("zones", name, getattr(self, name))
+        if not (0 <= self.hysteresis_m < self.approach_distance_m):
+            raise ValueError(
+                f"zones.hysteresis_m must be in [0, approach_distance_m), got {self.hysteresis_m!r}"
+            )
+
+
+@dataclass
+class AdmittanceSettings:
+    """The virtual robot's dynamics and the speed bounds (paper Sec. 4 and Fig. 9).
+
+    Attributes:
+        damping: D along positions [N s/m] (paper: 20). stiffness: K across the wire [N/m] (paper: 2000).
+        filter_cutoff_per_s: D/M of the force filter [1/s] (paper: 400).
+        rotational_damping [N m s/rad], rotational_stiffness [N m/rad]: the same for orientations.
+        path_speed_max_m_per_s: the path-speed bound of Eq. 37 (paper: 0.25 m/s).
+        joint_speed_max_rad_per_s: the joint bound of Eq. 39 (paper: 1 rad/s).
+        enforce_joint_speed: also cap the virtual robot's whole joint velocity at the joint bound (the
+            paper's Eq. 41 bounds only the task part, so null-space motion can exceed it).
+    """
+
+    damping: float = 20.0
+    stiffness: float = 2000.0
+    filter_cutoff_per_s: float = 400.0
+    rotational_damping: float = 2.0
+    rotational_stiffness: float = 50.0
+    path_speed_max_m_per_s: float = 0.25
+    joint_speed_max_rad_per_s: float = 1.0
+    enforce_joint_speed: bool = False
+
+    def validate(self) -> None:
+        for name in (
+            "damping",
+            "stiffness",
+            "filter_cutoff_per_s",
+            "rotational_damping",
+            "rotational_stiffness",
+            "path_speed_max_m_per_s",
+            "joint_speed_max_rad_per_s",
+        ):
+            _positive("admittance", name, getattr(self, name))
+
+
+@dataclass
+class BuzzWireScenario:
+    """One Buzz-Wire run.
+
+    Attributes:
+        guides: "none" (free motion; the ring's orientation kept along the wire), "admittance" (zones A, B,
+            C with the on-wire task-frame guide) or "proxy" (zones A, B and the path proxy on the wire).
+        duration_s: simulated time [s].
+        arm: "lwr4" or "iiwa14".
+        wire, zones, admittance: see their classes.
+    """
+
+    guides: str = "proxy"
+    duration_s: float = 30.0
+    arm: str = "lwr4"
+    wire: WireConfig = field(default_factory=WireConfig)
+    zones: ZoneConfig = field(default_factory=ZoneConfig)
+    admittance: AdmittanceSettings = field(default_factory=AdmittanceSettings)
+
+    def validate(self) -> None:
+        """Raises ValueError naming the first bad field and its value."""
+        if self.guides not in GUIDE_MODES:
+            raise ValueError(f"guides must be one of {GUIDE_MODES}, got {self.guides!r}")
+        _positive("scenario", "duration_s", self.duration_s)
+        self.wire.validate()
+        self.zones.validate()
+        self.admittance.validate()
+
+
+def load_scenario(file: str = DEFAULT_SCENARIO, **overrides) -> BuzzWireScenario:
+    """Reads a scenario YAML (missing keys keep their defaults; unknown keys are an error) and validates it;
+    ``overrides`` replace top-level fields (e.g. ``guides="none"``)."""
+    path = resolve(file)
+    if not path.is_file():
+        raise ValueError(f"scenario file {file!r} does not exist")
+    try:
+        scenario = yaml_load_typed(schema=BuzzWireScenario, filename=str(path))
+    except RuntimeError as error:
+        raise ValueError(f"scenario file {file!r}: {error}") from error
+    for name, value in overrides.items():
+        if not hasattr(scenario, name):
+            raise ValueError(f"unknown scenario field {name!r}")
+        setattr(scenario, name, value)
+    scenario.validate()
+    return scenario
