@@ -1,0 +1,205 @@
+"""The Buzz-Wire guide policy (paper Sec. 4): which zone the ring is in, and the GuideCommand of each zone.
+
+Zones, with p_0 the wire's start, t_0 its start tangent, r = ``approach_distance_m``, h the hysteresis:
+
+- A, far away: ``|p - p_0| >= r``. A wall in the wire's plane through p_A = p_0 - r t_0 keeps the tool on
+  the robot's side (dead-zone [0, inf] along the plane normal); no position spring, damping lower towards
+  p_A than away from it (Eq. 50, task z pointing at p_A); orientation free within
+  ``+-k_phi |p_A - p|`` on each axis (Eq. 52), S = positions with the secondary posture task (Eq. 51, 54).
+- B, approach: ``|p - p_0| < r``: motion along the line p_A -> p_0 only,
+  ``K = K_B diag(0, 1, 1, 1, 1, 1)`` in a task frame whose x axis is t_0, the orientation of p_0 held.
+- C, on the wire (entered when the ring passes p_0 along t_0, left only backwards over the start):
+  ``admittance``: the path-tangent guide at the ring's projection on the wire (task x along the tangent,
+  no stiffness along it, K across); ``proxy``: stiff tracking of the path proxy's pose, velocity and
+  acceleration. In both, the roll about the wire's axis is free within ``+-k_alpha s`` (zero at the start,
+  so the ring has the required orientation where it enters and leaves).
+
+Each boundary is crossed only h past it (A->B at r - h, B->A at r + h, B->C at h along t_0 past p_0, C->B
+at h before it), so a ring hovering at a boundary does not chatter. ``guides="none"`` gives free motion in
+every zone with the ring's orientation kept along the wire (the zones are still tracked, for the metrics).
+"""
+
+from dataclasses import dataclass, replace
+from enum import IntEnum
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
+
+from vg_drake.guide_library import orientation_cone, plane_wall
+from vg_drake.guides import (
+    POSITIONS_ONLY,
+    AxisBounds,
+    AxisGains,
+    DeadZoneRegion,
+    GuideCommand,
+    NullSpaceTask,
+)
+from vg_drake.path import RbfPath
+from vg_drake.scenario import BuzzWireScenario
+from vg_drake.spatial import rotation_with_axis_along
+
+
+class Zone(IntEnum):
+    A = 0
+    B = 1
+    C = 2
+
+
+@dataclass(frozen=True)
+class ProxyState:
+    """The path proxy's outputs the on-wire proxy guide needs."""
+
+    X_WP: RigidTransform
+    V_WP: np.ndarray
+    A_WP: np.ndarray
+    s: float
+
+
+class BuzzWirePolicy:
+    """Zone logic and zone commands for one scenario and wire; pure (no Drake system)."""
+
+    def __init__(self, scenario: BuzzWireScenario, path: RbfPath, q_opt: np.ndarray):
+        self.scenario = scenario
+        self.path = path
+        start = path.point(0.0)
+        self.p_0 = start.X_WP.translation()
+        self.t_0 = start.J_s[3:] / np.linalg.norm(start.J_s[3:])
+        self.R_0 = start.X_WP.rotation()
+        zones, admittance = scenario.zones, scenario.admittance
+        self.p_A = self.p_0 - zones.approach_distance_m * self.t_0
+        normal = np.asarray(scenario.wire.normal_W, dtype=float)
+        self.normal = normal / np.linalg.norm(normal)
+        # The ring hangs from its stem, so the arm is on the side of the wire's plane the stem comes from.
+        stem = np.asarray(scenario.wire.stem_direction_W, dtype=float)
+        robot_side = -self.normal if stem @ self.normal > 0 else self.normal
+        self.wall = plane_wall(self.p_A, -robot_side, stiffness=zones.wall_stiffness)
+        D, R_D = admittance.damping, admittance.rotational_damping
+        self.damping = AxisGains(D, R_D)
+        self.mass = AxisGains(D / admittance.filter_cutoff_per_s, R_D / admittance.filter_cutoff_per_s)
+        self.orientation_zone = orientation_cone(
+            stiffness=admittance.rotational_stiffness, distance_gain=zones.orientation_gain_rad_per_m
+        )
+        self.null_space = NullSpaceTask(q_opt=np.asarray(q_opt, dtype=float), posture_gain=0.5)
+
+    # -- zones ---------------------------------------------------------------------------------------
+
+    def next_zone(self, zone: Zone, p_WT: np.ndarray, leaving: bool = False) -> Zone:
+        """The zone after this step, with hysteresis. ``leaving``: the ring is at the wire's start and the
+        hand pushes it back off (how it leaves in proxy mode, where the proxy holds it at s >= 0)."""
+        r, h = self.scenario.zones.approach_distance_m, self.scenario.zones.hysteresis_m
+        distance = float(np.linalg.norm(p_WT - self.p_0))
+        along = float((p_WT - self.p_0) @ self.t_0)
+        if zone == Zone.A and distance < r - h:
+            return Zone.B
+        if zone == Zone.B:
+            if distance > r + h:
+                return Zone.A
+            if along > h:
+                return Zone.C
+        if zone == Zone.C and distance < r and (along < -h or leaving):
+            return Zone.B
+        return zone
+
+    # -- commands ------------------------------------------------------------------------------------
+
+    def command(
+        self, zone: Zone, X_WT: RigidTransform, s_projection: float, proxy: ProxyState | None = None
+    ) -> GuideCommand:
+        """The zone's command for the ring at X_WT, whose projection on the wire is at s_projection."""
+        if self.scenario.guides == "none":
+            return self._free(s_projection)
+        if zone == Zone.A:
+            return self._far(X_WT.translation())
+        if zone == Zone.B:
+            return self._approach()
+        if self.scenario.guides == "proxy":
+            if proxy is None:
+                raise ValueError("guides='proxy' needs the path proxy's state on the wire")
+            return self._on_proxy(proxy)
+        return self._on_tangent(s_projection)
+
+    def _free(self, s: float) -> GuideCommand:
+        point = self.path.point(min(max(s, 0.0), self.path.length))
+        return GuideCommand(
+            X_WD=RigidTransform(point.X_WP.rotation(), self.p_0),
+            stiffness=AxisGains(0.0, self.scenario.admittance.rotational_stiffness),
+            damping=self.damping,
+            mass=self.mass,
+        )
+
+    def _far(self, p_WT: np.ndarray) -> GuideCommand:
+        zones = self.scenario.zones
+        towards = self.p_A - p_WT
+        R_p = rotation_with_axis_along(towards, 2) if np.linalg.norm(towards) > 1e-6 else RotationMatrix()
+        D = self.scenario.admittance.damping
+        return GuideCommand(
+            X_WD=RigidTransform(self.R_0, self.p_A),
+            R_WK_translation=R_p,
+            stiffness=AxisGains(0.0, 0.0),
+            damping=AxisGains([D, D, zones.approach_damping_towards], self.damping.rotational),
+            damping_negative=AxisGains([D, D, zones.approach_damping_away], self.damping.rotational),
+            mass=self.mass,
+            regions=(self.wall, self.orientation_zone),
+            selection=POSITIONS_ONLY,
+            null_space=self.null_space,
+        )
+
+    def _approach(self) -> GuideCommand:
+        K = self.scenario.zones.approach_stiffness
+        return GuideCommand(
+            X_WD=RigidTransform(self.R_0, self.p_0),
+            R_WK_translation=rotation_with_axis_along(self.t_0, 0),
+            stiffness=AxisGains([0.0, K, K], K),
+            damping=self.damping,
+            mass=self.mass,
+        )
+
+    def _roll_zone(self, R_WP: RotationMatrix, s: float) -> DeadZoneRegion:
+        """The roll about the wire's axis (the ring frame's x) free within +-k_alpha s."""
+        a = self.scenario.zones.roll_gain_rad_per_m * max(s, 0.0)
+        K = self.scenario.admittance.rotational_stiffness
+        return DeadZoneRegion(
+            stiffness_upper=AxisGains(0.0, [K, 0.0, 0.0]),
+            stiffness_lower=AxisGains(0.0, [K, 0.0, 0.0]),
+            lower=AxisBounds(-np.inf, [-a, -np.inf, -np.inf]),
+            upper=AxisBounds(np.inf, [a, np.inf, np.inf]),
+            R_WR_rotation=R_WP,
+        )
+
+    def _on_tangent(self, s: float) -> GuideCommand:
+        point = self.path.point(min(max(s, 0.0), self.path.length))
+        R_WP = point.X_WP.rotation()
+        admittance = self.scenario.admittance
+        K, K_rot = admittance.stiffness, admittance.rotational_stiffness
+        return GuideCommand(
+            X_WD=point.X_WP,
+            R_WK_translation=R_WP,
+            R_WK_rotation=R_WP,
+            stiffness=AxisGains([0.0, K, K], [0.0, K_rot, K_rot]),
+            damping=self.damping,
+            mass=self.mass,
+            regions=(self._roll_zone(R_WP, s),),
+        )
+
+    def _on_proxy(self, proxy: ProxyState) -> GuideCommand:
+        R_WP = proxy.X_WP.rotation()
+        admittance = self.scenario.admittance
+        K, K_rot = admittance.stiffness, admittance.rotational_stiffness
+        return GuideCommand(
+            X_WD=proxy.X_WP,
+            V_WD=SpatialVelocity(proxy.V_WP),
+            A_WD=SpatialAcceleration(proxy.A_WP),
+            R_WK_rotation=R_WP,
+            stiffness=AxisGains(K, [0.0, K_rot, K_rot]),
+            damping=self.damping,
+            mass=self.mass,
+            regions=(self._roll_zone(R_WP, proxy.s),),
+        )
+
+    def blend(self, new: GuideCommand, old: GuideCommand, elapsed_s: float) -> GuideCommand:
+        """The command ``elapsed_s`` after a switch from ``old``'s zone to ``new``'s."""
+        weight = elapsed_s / self.scenario.zones.blend_time_s
+        if weight >= 1.0:
+            return new
+        return replace(new, blend_from=old, blend=max(0.0, weight))

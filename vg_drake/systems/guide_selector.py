@@ -1,0 +1,121 @@
+"""The guide selector of Fig. 1: evaluates a guide policy on the virtual tool's pose (and the path proxy's
+state) and outputs the GuideCommand for the virtual robot and the current zone.
+
+Per tick (period ``time_step``): the zone advances by the policy's hysteretic rule, the ring's projection on
+the wire is tracked by a warm-started search, and after a zone change the old zone's command (evaluated at
+the current state) fades into the new one over the policy's blend time, so the tool is not jerked.
+
+.. pydrake_system::
+
+    name: GuideSelector
+    input_ports:
+    - X_WV
+    - wrench
+    - proxy_X_WP (optional)
+    - proxy_V_WP (optional)
+    - proxy_A_WP (optional)
+    - proxy_s (optional)
+    output_ports:
+    - guide_command
+    - zone
+    - s_projection
+
+``X_WV`` is the virtual tool pose, ``wrench`` the hand wrench F_T_W [N m; N] (read only to let the ring
+leave the wire in proxy mode), the ``proxy_*`` inputs the :class:`PathProxy` outputs of the same name.
+``zone`` is 0, 1, 2 for A, B, C; ``s_projection`` the ring's projection on the wire [m].
+"""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem
+
+from vg_drake.buzzwire_policy import BuzzWirePolicy, ProxyState, Zone
+
+# A backward push above this [N] at the wire's start takes the ring off the wire in proxy mode.
+LEAVING_FORCE_N = 1.0
+
+
+class GuideSelector(LeafSystem):
+    """Zone tracking, command selection and blending for a :class:`BuzzWirePolicy`."""
+
+    def __init__(self, policy: BuzzWirePolicy, *, time_step: float = 0.001, initial_zone: Zone = Zone.A):
+        super().__init__()
+        if not (np.isfinite(time_step) and time_step > 0):
+            raise ValueError(f"time_step must be positive, got {time_step!r}")
+        self._policy = policy
+        # [zone, previous zone, time of the last switch, projection s]
+        self._state_index = self.DeclareDiscreteState([float(initial_zone), float(initial_zone), -1e9, 0.0])
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        self._pose_port = self.DeclareAbstractInputPort("X_WV", AbstractValue.Make(RigidTransform()))
+        self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
+        self._proxy_pose_port = self.DeclareAbstractInputPort(
+            "proxy_X_WP", AbstractValue.Make(RigidTransform())
+        )
+        self._proxy_velocity_port = self.DeclareVectorInputPort("proxy_V_WP", 6)
+        self._proxy_acceleration_port = self.DeclareVectorInputPort("proxy_A_WP", 6)
+        self._proxy_s_port = self.DeclareVectorInputPort("proxy_s", 1)
+        self.DeclareAbstractOutputPort(
+            "guide_command",
+            lambda: AbstractValue.Make(
+                policy.command(initial_zone, RigidTransform(policy.p_A), 0.0, None)
+                if policy.scenario.guides != "proxy" or initial_zone != Zone.C
+                else None
+            ),
+            self._calc_command,
+        )
+        self.DeclareVectorOutputPort(
+            "zone",
+            1,
+            lambda context, output: output.SetFromVector([self._state(context)[0]]),
+            {self.xd_ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "s_projection",
+            1,
+            lambda context, output: output.SetFromVector([self._state(context)[3]]),
+            {self.xd_ticket()},
+        )
+
+    @property
+    def policy(self) -> BuzzWirePolicy:
+        return self._policy
+
+    def _state(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._state_index).value()
+
+    def _proxy(self, context) -> ProxyState | None:
+        if not self._proxy_pose_port.HasValue(context):
+            return None
+        return ProxyState(
+            X_WP=self._proxy_pose_port.Eval(context),
+            V_WP=self._proxy_velocity_port.Eval(context),
+            A_WP=self._proxy_acceleration_port.Eval(context),
+            s=float(self._proxy_s_port.Eval(context)[0]),
+        )
+
+    def _leaving(self, context) -> bool:
+        proxy = self._proxy(context)
+        if proxy is None or proxy.s > self._policy.scenario.zones.hysteresis_m:
+            return False
+        return float(self._wrench_port.Eval(context)[3:] @ self._policy.t_0) < -LEAVING_FORCE_N
+
+    def _update(self, context, discrete_state) -> None:
+        zone, previous, switched_at, s = self._state(context)
+        p = self._pose_port.Eval(context).translation()
+        s_next = self._policy.path.project(p, s).s
+        zone_next = self._policy.next_zone(Zone(int(zone)), p, self._leaving(context))
+        if zone_next != zone:
+            previous, switched_at = zone, context.get_time()
+        discrete_state.set_value(self._state_index, [float(zone_next), previous, switched_at, s_next])
+
+    def _calc_command(self, context, output) -> None:
+        zone, previous, switched_at, s = self._state(context)
+        X_WV = self._pose_port.Eval(context)
+        proxy = self._proxy(context)
+        command = self._policy.command(Zone(int(zone)), X_WV, s, proxy)
+        elapsed = context.get_time() - switched_at
+        if previous != zone and elapsed < self._policy.scenario.zones.blend_time_s:
+            old = self._policy.command(Zone(int(previous)), X_WV, s, proxy)
+            command = self._policy.blend(command, old, elapsed)
+        output.set_value(command)
