@@ -81,6 +81,23 @@ class BuzzWirePolicy:
             stiffness=admittance.rotational_stiffness, distance_gain=zones.orientation_gain_rad_per_m
         )
         self.null_space = NullSpaceTask(q_opt=np.asarray(q_opt, dtype=float), posture_gain=0.5)
+        # The parts that do not change from step to step, built once.
+        K, K_rot = admittance.stiffness, admittance.rotational_stiffness
+        self._free_stiffness = AxisGains(0.0, K_rot)
+        self._no_stiffness = AxisGains(0.0, 0.0)
+        self._far_damping = AxisGains([D, D, zones.approach_damping_towards], R_D)
+        self._far_damping_away = AxisGains([D, D, zones.approach_damping_away], R_D)
+        self._tangent_stiffness = AxisGains([0.0, K, K], [0.0, K_rot, K_rot])
+        self._proxy_stiffness = AxisGains(K, [0.0, K_rot, K_rot])
+        self._roll_stiffness = AxisGains(0.0, [K_rot, 0.0, 0.0])
+        K_B = zones.approach_stiffness
+        self._approach_command = GuideCommand(
+            X_WD=RigidTransform(self.R_0, self.p_0),
+            R_WK_translation=rotation_with_axis_along(self.t_0, 0),
+            stiffness=AxisGains([0.0, K_B, K_B], K_B),
+            damping=self.damping,
+            mass=self.mass,
+        )
 
     # -- zones ---------------------------------------------------------------------------------------
 
@@ -123,22 +140,20 @@ class BuzzWirePolicy:
         point = self.path.point(min(max(s, 0.0), self.path.length))
         return GuideCommand(
             X_WD=RigidTransform(point.X_WP.rotation(), self.p_0),
-            stiffness=AxisGains(0.0, self.scenario.admittance.rotational_stiffness),
+            stiffness=self._free_stiffness,
             damping=self.damping,
             mass=self.mass,
         )
 
     def _far(self, p_WT: np.ndarray) -> GuideCommand:
-        zones = self.scenario.zones
         towards = self.p_A - p_WT
         R_p = rotation_with_axis_along(towards, 2) if np.linalg.norm(towards) > 1e-6 else RotationMatrix()
-        D = self.scenario.admittance.damping
         return GuideCommand(
             X_WD=RigidTransform(self.R_0, self.p_A),
             R_WK_translation=R_p,
-            stiffness=AxisGains(0.0, 0.0),
-            damping=AxisGains([D, D, zones.approach_damping_towards], self.damping.rotational),
-            damping_negative=AxisGains([D, D, zones.approach_damping_away], self.damping.rotational),
+            stiffness=self._no_stiffness,
+            damping=self._far_damping,
+            damping_negative=self._far_damping_away,
             mass=self.mass,
             regions=(self.wall, self.orientation_zone),
             selection=POSITIONS_ONLY,
@@ -146,22 +161,14 @@ class BuzzWirePolicy:
         )
 
     def _approach(self) -> GuideCommand:
-        K = self.scenario.zones.approach_stiffness
-        return GuideCommand(
-            X_WD=RigidTransform(self.R_0, self.p_0),
-            R_WK_translation=rotation_with_axis_along(self.t_0, 0),
-            stiffness=AxisGains([0.0, K, K], K),
-            damping=self.damping,
-            mass=self.mass,
-        )
+        return self._approach_command
 
     def _roll_zone(self, R_WP: RotationMatrix, s: float) -> DeadZoneRegion:
         """The roll about the wire's axis (the ring frame's x) free within +-k_alpha s."""
         a = self.scenario.zones.roll_gain_rad_per_m * max(s, 0.0)
-        K = self.scenario.admittance.rotational_stiffness
         return DeadZoneRegion(
-            stiffness_upper=AxisGains(0.0, [K, 0.0, 0.0]),
-            stiffness_lower=AxisGains(0.0, [K, 0.0, 0.0]),
+            stiffness_upper=self._roll_stiffness,
+            stiffness_lower=self._roll_stiffness,
             lower=AxisBounds(-np.inf, [-a, -np.inf, -np.inf]),
             upper=AxisBounds(np.inf, [a, np.inf, np.inf]),
             R_WR_rotation=R_WP,
@@ -170,13 +177,11 @@ class BuzzWirePolicy:
     def _on_tangent(self, s: float) -> GuideCommand:
         point = self.path.point(min(max(s, 0.0), self.path.length))
         R_WP = point.X_WP.rotation()
-        admittance = self.scenario.admittance
-        K, K_rot = admittance.stiffness, admittance.rotational_stiffness
         return GuideCommand(
             X_WD=point.X_WP,
             R_WK_translation=R_WP,
             R_WK_rotation=R_WP,
-            stiffness=AxisGains([0.0, K, K], [0.0, K_rot, K_rot]),
+            stiffness=self._tangent_stiffness,
             damping=self.damping,
             mass=self.mass,
             regions=(self._roll_zone(R_WP, s),),
@@ -184,14 +189,12 @@ class BuzzWirePolicy:
 
     def _on_proxy(self, proxy: ProxyState) -> GuideCommand:
         R_WP = proxy.X_WP.rotation()
-        admittance = self.scenario.admittance
-        K, K_rot = admittance.stiffness, admittance.rotational_stiffness
         return GuideCommand(
             X_WD=proxy.X_WP,
             V_WD=SpatialVelocity(proxy.V_WP),
             A_WD=SpatialAcceleration(proxy.A_WP),
             R_WK_rotation=R_WP,
-            stiffness=AxisGains(K, [0.0, K_rot, K_rot]),
+            stiffness=self._proxy_stiffness,
             damping=self.damping,
             mass=self.mass,
             regions=(self._roll_zone(R_WP, proxy.s),),

@@ -7,6 +7,7 @@ frame K whose rotation is ``R_WK_translation`` (the paper's R_p) and ``R_WK_rota
 Ready-made guides of the paper are in :mod:`vg_drake.guide_library`.
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -49,9 +50,8 @@ class AxisGains:
 
     def require(self, name: str, *, positive: bool) -> None:
         """Raises ValueError naming ``name`` unless every gain is > 0 (``positive``) or >= 0."""
-        values = self.vector()
-        bad = values <= 0 if positive else values < 0
-        if np.any(bad):
+        smallest = self._vector.min()
+        if smallest <= 0 if positive else smallest < 0:
             sign = "positive" if positive else "non-negative"
             raise ValueError(f"{name} must be {sign} on every axis, got {self!r}")
 
@@ -108,15 +108,24 @@ ALL_AXES = AxisSelection()
 POSITIONS_ONLY = AxisSelection(rotational=(False, False, False))
 
 
+def _is_proper_rotation(matrix: np.ndarray) -> bool:
+    """Orthonormal to 1e-9 with determinant +1 (checked on floats: commands are built at every step)."""
+    if matrix.shape != (3, 3):
+        return False
+    deviation = matrix @ matrix.T - _IDENTITY
+    if not (math.isfinite(deviation.sum()) and abs(deviation).max() <= 1e-9):
+        return False
+    (a, b, c), (d, e, f), (g, h, i) = matrix.tolist()
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0
+
+
+_IDENTITY = np.eye(3)
+
+
 def _rotation(name: str, value) -> RotationMatrix:
     R = value if isinstance(value, RotationMatrix) else None
     matrix = R.matrix() if R is not None else np.asarray(value, dtype=float)
-    if (
-        matrix.shape != (3, 3)
-        or not np.all(np.isfinite(matrix))
-        or not np.allclose(matrix @ matrix.T, np.eye(3), atol=1e-9)
-        or np.linalg.det(matrix) < 0
-    ):
+    if not _is_proper_rotation(matrix):
         raise ValueError(f"{name} must be a proper rotation matrix, got {value!r}")
     return R if R is not None else RotationMatrix(matrix)
 
@@ -252,11 +261,11 @@ class GuideCommand:
     blend: float = 1.0
 
     def __post_init__(self):
-        if not isinstance(self.X_WD, RigidTransform) or not np.all(np.isfinite(self.X_WD.GetAsMatrix34())):
+        if not isinstance(self.X_WD, RigidTransform) or not math.isfinite(self.X_WD.GetAsMatrix34().sum()):
             raise ValueError(f"X_WD must be a finite RigidTransform, got {self.X_WD!r}")
         for name in ("V_WD", "A_WD"):
             value = getattr(self, name)
-            if not np.all(np.isfinite(value.get_coeffs())):
+            if not math.isfinite(value.get_coeffs().sum()):
                 raise ValueError(f"{name} must be finite, got {value!r}")
         for name in ("R_WK_translation", "R_WK_rotation"):
             object.__setattr__(self, name, _rotation(name, getattr(self, name)))

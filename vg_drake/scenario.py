@@ -15,6 +15,7 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform, RotationMatrix
 
 from vg_drake.models import models_dir
+from vg_drake.operator_model import ImperfectionSettings
 from vg_drake.path import END_KERNELS, RbfPath, tangent_frame_quaternions
 
 GUIDE_MODES = ("none", "admittance", "proxy")
@@ -196,6 +197,58 @@ class AdmittanceSettings:
 
 
 @dataclass
+class OperatorConfig:
+    """The simulated operator (see :class:`vg_drake.systems.human.HumanOperator`).
+
+    Attributes:
+        seed: seeds the imperfections.
+        preferred_speed_m_per_s: the speed the operator means to move the ring at [m/s].
+        hand_stiffness: K_h of the hand impedance [N/m] (relaxed grasp: 200-800 N/m, Tsumugiwa et al. 2002).
+        hand_damping: B_h [N s/m] (5-30 N s/m, Rahman et al. 2002).
+        lead_m: the intended point slows down as it leads the ring by up to this much [m].
+        visual_delay_s: delay of the visual correction [s] (about 150 ms of visuomotor latency).
+        correction_gain_per_s: gain of the visual correction of the ring's lateral error [1/s].
+        correction_limit_m: largest correction [m].
+        start_offset_m: where the operator starts the ring, from p_A, along the plane normal (towards the
+            arm) and towards the arm's base [m].
+        imperfections: lateral tracking error and tremor.
+    """
+
+    seed: int = 0
+    preferred_speed_m_per_s: float = 0.08
+    hand_stiffness: float = 300.0
+    hand_damping: float = 15.0
+    lead_m: float = 0.02
+    visual_delay_s: float = 0.15
+    correction_gain_per_s: float = 2.0
+    correction_limit_m: float = 0.01
+    start_offset_m: list[float] = field(default_factory=lambda: [0.06, 0.05])
+    imperfections: ImperfectionSettings = field(default_factory=ImperfectionSettings)
+
+    def validate(self) -> None:
+        if not isinstance(self.seed, int):
+            raise ValueError(f"operator.seed must be an integer, got {self.seed!r}")
+        for name in (
+            "preferred_speed_m_per_s",
+            "hand_stiffness",
+            "hand_damping",
+            "lead_m",
+            "visual_delay_s",
+            "correction_gain_per_s",
+            "correction_limit_m",
+        ):
+            _positive("operator", name, getattr(self, name))
+        if len(self.start_offset_m) != 2 or not np.all(np.isfinite(self.start_offset_m)):
+            raise ValueError(
+                f"operator.start_offset_m must be two finite numbers, got {self.start_offset_m!r}"
+            )
+        for name in ("tracking_error_m", "tracking_error_time_s", "tremor_amplitude_m"):
+            value = getattr(self.imperfections, name)
+            if not (math.isfinite(value) and value >= 0) or (name == "tracking_error_time_s" and value == 0):
+                raise ValueError(f"operator.imperfections.{name} must be non-negative, got {value!r}")
+
+
+@dataclass
 class BuzzWireScenario:
     """One Buzz-Wire run.
 
@@ -204,15 +257,16 @@ class BuzzWireScenario:
             C with the on-wire task-frame guide) or "proxy" (zones A, B and the path proxy on the wire).
         duration_s: simulated time [s].
         arm: "lwr4" or "iiwa14".
-        wire, zones, admittance: see their classes.
+        wire, zones, admittance, operator: see their classes.
     """
 
     guides: str = "proxy"
-    duration_s: float = 30.0
+    duration_s: float = 25.0
     arm: str = "lwr4"
     wire: WireConfig = field(default_factory=WireConfig)
     zones: ZoneConfig = field(default_factory=ZoneConfig)
     admittance: AdmittanceSettings = field(default_factory=AdmittanceSettings)
+    operator: OperatorConfig = field(default_factory=OperatorConfig)
 
     def validate(self) -> None:
         """Raises ValueError naming the first bad field and its value."""
@@ -222,6 +276,7 @@ class BuzzWireScenario:
         self.wire.validate()
         self.zones.validate()
         self.admittance.validate()
+        self.operator.validate()
 
 
 def load_scenario(file: str = DEFAULT_SCENARIO, **overrides) -> BuzzWireScenario:

@@ -1,6 +1,6 @@
 # The Buzz-Wire scenario of the paper (Sec. 4). Units: SI; see vg_drake/scenario.py for every field.
 guides: proxy
-duration_s: 30.0
+duration_s: 25.0
 arm: lwr4
 wire:
   csv: package://vg_drake/buzzwire/wire_default.csv
@@ -30,3 +30,17 @@ admittance:
   path_speed_max_m_per_s: 0.25
   joint_speed_max_rad_per_s: 1.0
   enforce_joint_speed: false
+operator:
+  seed: 0
+  preferred_speed_m_per_s: 0.08
+  hand_stiffness: 300.0       # K_h [N/m]
+  hand_damping: 15.0          # B_h [N s/m]
+  lead_m: 0.02
+  visual_delay_s: 0.15
+  correction_gain_per_s: 2.0
+  correction_limit_m: 0.01
+  start_offset_m: [0.06, 0.05]
+  imperfections:
+    tracking_error_m: 0.003
+    tracking_error_time_s: 0.5
+    tremor_amplitude_m: 0.0003

@@ -18,11 +18,13 @@ the current state) fades into the new one over the policy's blend time, so the t
     output_ports:
     - guide_command
     - zone
+    - on_wire
     - s_projection
 
 ``X_WV`` is the virtual tool pose, ``wrench`` the hand wrench F_T_W [N m; N] (read only to let the ring
 leave the wire in proxy mode), the ``proxy_*`` inputs the :class:`PathProxy` outputs of the same name.
-``zone`` is 0, 1, 2 for A, B, C; ``s_projection`` the ring's projection on the wire [m].
+``zone`` is 0, 1, 2 for A, B, C; ``on_wire`` 1 in zone C, else 0 (the proxy's ``active``);
+``s_projection`` the ring's projection on the wire [m].
 """
 
 import numpy as np
@@ -68,6 +70,12 @@ class GuideSelector(LeafSystem):
             "zone",
             1,
             lambda context, output: output.SetFromVector([self._state(context)[0]]),
+            {self.xd_ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "on_wire",
+            1,
+            lambda context, output: output.SetFromVector([float(self._state(context)[0] == Zone.C)]),
             {self.xd_ticket()},
         )
         self.DeclareVectorOutputPort(

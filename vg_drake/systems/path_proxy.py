@@ -14,7 +14,9 @@ unit path speed (the tangential force plus the torque about the path's rotation 
 Eq. 38 from ``linear_speed_max`` and ``angular_speed_max``, and, when the virtual robot's joint positions
 are connected, Eq. 41 with the arm's damped inverse at those positions.
 
-The bound acts on the speed reached after one step (``time_step``, or ``braking_time`` in continuous time),
+With ``active`` connected and below 0.5 the proxy stops and ignores the wrench (the Buzz-Wire selector
+keeps it at the wire's start until the ring is on the wire). The bound acts on the speed reached after one
+step (``time_step``, or ``braking_time`` in continuous time),
 so ``|s_dot| <= s_dot_max`` at every step; near the ends the speed towards them is also capped at
 ``end_gain * distance``, so s never leaves [0, s_max] (with ``end_gain * time_step <= 1``). These are the
 bounds of :class:`vg_drake.kinematics.JointLimits` applied to the one coordinate s.
@@ -25,6 +27,7 @@ bounds of :class:`vg_drake.kinematics.JointLimits` applied to the one coordinate
     input_ports:
     - wrench
     - joint_positions (optional)
+    - active (optional)
     output_ports:
     - X_WP
     - V_WP
@@ -149,6 +152,7 @@ class PathProxy(LeafSystem):
             state_ticket = self.xd_ticket()
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
         self._joints_port = self.DeclareVectorInputPort("joint_positions", n)
+        self._active_port = self.DeclareVectorInputPort("active", 1)
         self._point_cache = self.DeclareCacheEntry(
             "path point at s",
             ValueProducer(allocate=lambda: AbstractValue.Make(None), calc=self._calc_point),
@@ -228,6 +232,8 @@ class PathProxy(LeafSystem):
         push = float(point.J_s @ F) if math.isfinite(F.sum()) else 0.0  # a NaN wrench pushes nothing
         s_ddot = (config.damping * (config.desired_speed - s_dot) + config.force_gain * push) / config.mass
         step = config.time_step if config.time_step > 0 else config.braking_time
+        if self._active_port.HasValue(context) and self._active_port.Eval(context)[0] < 0.5:
+            s_ddot = -s_dot / step  # inactive: stop where it is
         s_dot_next = self._ends.limit_velocity(
             np.array([s]), np.array([s_dot + step * s_ddot]), speed=np.array([bound])
         )[0]

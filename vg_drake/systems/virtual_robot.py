@@ -52,13 +52,15 @@ zero-order-hold step).
     - desired_state
     - X_WV
     - V_WV
+    - wrench_W
     - virtual_force
 
 ``measured_wrench`` is the compensated F/T reading F_S_S (the hand wrench at the sensor frame S, in S,
 ``[tau; f]``), or F_T_W directly when ``wrench_frame="world"``. ``guide_command`` is an abstract
 :class:`GuideCommand`; unconnected, the constructor's ``command`` holds. ``external_torque`` is the
 station's tau_ext [N m] for Eq. 54's second term. ``desired_state`` is ``[q_v; v_v]`` for the station,
-``X_WV`` the virtual tool pose (RigidTransform), ``V_WV`` its velocity, ``virtual_force`` F_n in W.
+``X_WV`` the virtual tool pose (RigidTransform), ``V_WV`` its velocity, ``wrench_W`` the hand wrench F_T_W
+the law uses (for the path proxy and the guide selector), ``virtual_force`` F_n in W.
 """
 
 import logging
@@ -287,6 +289,14 @@ class AdmittanceVirtualRobot(LeafSystem):
         )
         self._velocity_port = self.DeclareVectorOutputPort(
             "V_WV", 6, self._calc_spatial_velocity, {state_ticket, output_ticket}
+        )
+        self.DeclareVectorOutputPort(
+            "wrench_W",
+            6,
+            lambda context, output: output.SetFromVector(
+                self._wrench_W(context, self._kinematics_cache.Eval(context).R_WT)
+            ),
+            {self._kinematics_cache.ticket(), self.input_port_ticket(self._wrench_port.get_index())},
         )
         self.DeclareVectorOutputPort(
             "virtual_force",

@@ -1,0 +1,257 @@
+"""The Buzz-Wire experiment (paper Sec. 4) as one Diagram: the simulated operator pushes the ring tool of
+the stiff arm, the F/T sensor measures it, the guide selector picks the zone's guide, the path proxy runs
+along the wire, and the admittance virtual robot drives the arm (the paper's Fig. 1).
+
+:func:`make_buzzwire` builds it (named "buzzwire") with a recorder; :func:`run_buzzwire` simulates it and
+returns the metrics of ../shared/DESIGN.md section 4 and the recorded signals.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import Demultiplexer
+
+from vg_drake.buzzwire_policy import BuzzWirePolicy, Zone
+from vg_drake.diagrams.station import StationConfig, make_arm_station
+from vg_drake.ik import tool_pose_configuration
+from vg_drake.operator_model import TaskRoute
+from vg_drake.path import RbfPath
+from vg_drake.scenario import BuzzWireScenario
+from vg_drake.systems.guide_selector import GuideSelector
+from vg_drake.systems.human import HumanOperator
+from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
+from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+
+CONTROL_PERIOD_S = 0.001
+RECORD_PERIOD_S = 0.01
+
+
+@dataclass
+class BuzzWireSetup:
+    """What the diagram was built from: the wire path, the policy, the operator's route, the start."""
+
+    scenario: BuzzWireScenario
+    path: RbfPath
+    policy: BuzzWirePolicy
+    route: TaskRoute
+    q0: np.ndarray
+    p_start: np.ndarray
+
+
+@dataclass
+class Record:
+    """Signals sampled every RECORD_PERIOD_S (one row per sample)."""
+
+    t: list = field(default_factory=list)
+    p_T: list = field(default_factory=list)
+    v_T: list = field(default_factory=list)
+    force: list = field(default_factory=list)
+    zone: list = field(default_factory=list)
+    s: list = field(default_factory=list)
+    distance: list = field(default_factory=list)
+    path_speed: list = field(default_factory=list)
+    path_speed_bound: list = field(default_factory=list)
+    joint_speed: list = field(default_factory=list)
+    progress: list = field(default_factory=list)
+
+    def arrays(self) -> dict:
+        return {name: np.asarray(value) for name, value in self.__dict__.items()}
+
+
+class BuzzWireRecorder(LeafSystem):
+    """Samples the run for the metrics and the figures (a monitor: it changes nothing)."""
+
+    def __init__(self, setup: BuzzWireSetup):
+        super().__init__()
+        self._path = setup.path
+        self.record = Record()
+        self._s = 0.0
+        self._pose = self.DeclareAbstractInputPort("X_WT", AbstractValue.Make(RigidTransform()))
+        self._velocity = self.DeclareVectorInputPort("V_WT", 6)
+        self._wrench = self.DeclareVectorInputPort("applied_wrench", 6)
+        self._zone = self.DeclareVectorInputPort("zone", 1)
+        self._desired = self.DeclareVectorInputPort("desired_state", 14)
+        self._bound = self.DeclareVectorInputPort("s_dot_max", 1)
+        self._progress = self.DeclareVectorInputPort("progress", 1)
+        self.DeclarePeriodicPublishEvent(RECORD_PERIOD_S, 0.0, self._sample)
+
+    def _sample(self, context) -> None:
+        record = self.record
+        p = self._pose.Eval(context).translation()
+        v = self._velocity.Eval(context)[3:]
+        projection = self._path.project(p, self._s)
+        self._s = projection.s
+        tangent = self._path.point(projection.s).J_s[3:]
+        record.t.append(context.get_time())
+        record.p_T.append(p.copy())
+        record.v_T.append(v.copy())
+        record.force.append(self._wrench.Eval(context)[3:].copy())
+        record.zone.append(int(self._zone.Eval(context)[0]))
+        record.s.append(projection.s)
+        record.distance.append(projection.distance_m)
+        record.path_speed.append(float(v @ tangent / np.linalg.norm(tangent)))
+        record.path_speed_bound.append(float(self._bound.Eval(context)[0]))
+        record.joint_speed.append(self._desired.Eval(context)[7:].copy())
+        record.progress.append(float(self._progress.Eval(context)[0]))
+
+
+def buzzwire_setup(scenario: BuzzWireScenario) -> BuzzWireSetup:
+    """The wire, the policy, the operator's route and the start configuration of a scenario."""
+    scenario.validate()
+    path = scenario.wire.make_path()
+    q_opt = tool_pose_configuration(scenario.arm, path.point(path.length / 2).X_WP)
+    policy = BuzzWirePolicy(scenario, path, q_opt)
+    # The operator starts above p_A (on the arm's side of the wire plane) and nearer the arm's base.
+    up, towards_base = scenario.operator.start_offset_m
+    robot_side = -policy.wall.R_WR_translation.matrix()[:, 2]
+    base = -np.array([policy.p_A[0], policy.p_A[1], 0.0]) / np.linalg.norm(policy.p_A[:2])
+    p_start = policy.p_A + up * robot_side + towards_base * base
+    q0 = tool_pose_configuration(scenario.arm, RigidTransform(policy.R_0, p_start), q_nominal=q_opt)
+    return BuzzWireSetup(scenario, path, policy, TaskRoute(path, p_start, policy.p_A), q0, p_start)
+
+
+def make_buzzwire(
+    scenario: BuzzWireScenario, meshcat=None
+) -> tuple[Diagram, BuzzWireSetup, BuzzWireRecorder]:
+    """The Buzz-Wire Diagram, what it was built from, and its recorder. With ``meshcat`` the scene is drawn
+    there (see :mod:`vg_drake.visualization`)."""
+    setup = buzzwire_setup(scenario)
+    admittance = scenario.admittance
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem(
+        "station", make_arm_station(StationConfig(arm=scenario.arm, q0=list(setup.q0)))
+    )
+    robot_config = VirtualRobotConfig(
+        arm=scenario.arm,
+        level="velocity",
+        time_step=CONTROL_PERIOD_S,
+        force_filter=True,
+        joint_speed_limit=[admittance.joint_speed_max_rad_per_s] * 7
+        if admittance.enforce_joint_speed
+        else [],
+    )
+    initial_command = setup.policy.command(Zone.A, RigidTransform(setup.policy.R_0, setup.p_start), 0.0)
+    robot = builder.AddNamedSystem(
+        "virtual_robot", AdmittanceVirtualRobot(robot_config, q0=setup.q0, command=initial_command)
+    )
+    selector = builder.AddNamedSystem(
+        "guide_selector", GuideSelector(setup.policy, time_step=CONTROL_PERIOD_S)
+    )
+    proxy = builder.AddNamedSystem(
+        "path_proxy",
+        PathProxy(
+            setup.path,
+            PathProxyConfig(
+                arm=scenario.arm,
+                damping=admittance.damping,
+                linear_speed_max=admittance.path_speed_max_m_per_s,
+                joint_speed_limit=[admittance.joint_speed_max_rad_per_s] * 7,
+                time_step=CONTROL_PERIOD_S,
+            ),
+        ),
+    )
+    human = builder.AddNamedSystem(
+        "operator", HumanOperator(setup.route, scenario.operator, duration_s=scenario.duration_s)
+    )
+    joints = builder.AddNamedSystem("desired_joints", Demultiplexer([7, 7]))
+
+    builder.Connect(human.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
+    builder.Connect(station.GetOutputPort("X_WT"), human.GetInputPort("X_WT"))
+    builder.Connect(station.GetOutputPort("V_WT"), human.GetInputPort("V_WT"))
+    builder.Connect(station.GetOutputPort("measured_wrench"), robot.GetInputPort("measured_wrench"))
+    builder.Connect(station.GetOutputPort("external_torque"), robot.GetInputPort("external_torque"))
+    builder.Connect(robot.GetOutputPort("desired_state"), station.GetInputPort("desired_state"))
+    builder.Connect(robot.GetOutputPort("X_WV"), selector.GetInputPort("X_WV"))
+    builder.Connect(robot.GetOutputPort("wrench_W"), selector.GetInputPort("wrench"))
+    builder.Connect(selector.GetOutputPort("guide_command"), robot.GetInputPort("guide_command"))
+    builder.Connect(robot.GetOutputPort("wrench_W"), proxy.GetInputPort("wrench"))
+    builder.Connect(robot.GetOutputPort("desired_state"), joints.get_input_port())
+    builder.Connect(joints.get_output_port(0), proxy.GetInputPort("joint_positions"))
+    builder.Connect(selector.GetOutputPort("on_wire"), proxy.GetInputPort("active"))
+    if scenario.guides == "proxy":
+        for name in ("X_WP", "V_WP", "A_WP", "s"):
+            builder.Connect(proxy.GetOutputPort(name), selector.GetInputPort(f"proxy_{name}"))
+
+    recorder = builder.AddNamedSystem("recorder", BuzzWireRecorder(setup))
+    builder.Connect(station.GetOutputPort("X_WT"), recorder.GetInputPort("X_WT"))
+    builder.Connect(station.GetOutputPort("V_WT"), recorder.GetInputPort("V_WT"))
+    builder.Connect(human.GetOutputPort("applied_wrench"), recorder.GetInputPort("applied_wrench"))
+    builder.Connect(selector.GetOutputPort("zone"), recorder.GetInputPort("zone"))
+    builder.Connect(robot.GetOutputPort("desired_state"), recorder.GetInputPort("desired_state"))
+    builder.Connect(proxy.GetOutputPort("s_dot_max"), recorder.GetInputPort("s_dot_max"))
+    builder.Connect(human.GetOutputPort("progress"), recorder.GetInputPort("progress"))
+
+    if meshcat is not None:
+        from vg_drake.visualization import add_buzzwire_visuals
+
+        add_buzzwire_visuals(builder, station, human, setup, meshcat)
+    diagram = builder.Build()
+    diagram.set_name("buzzwire")
+    return diagram, setup, recorder
+
+
+def buzzwire_metrics(record: dict, setup: BuzzWireSetup, wall_time_s: float) -> dict:
+    """The metrics of a recorded run (DESIGN.md section 4)."""
+    t, zone, distance = record["t"], record["zone"], record["distance"]
+    dt = RECORD_PERIOD_S
+    on_wire = zone == int(Zone.C)
+    clearance = setup.scenario.wire.clearance_m()
+    touching = on_wire & (distance > clearance)
+    contacts = int(np.sum(touching[1:] & ~touching[:-1]) + (touching[0] if len(touching) else 0))
+    finished = (record["progress"] >= setup.route.length - 1e-3) & (zone == int(Zone.A))
+    completed = bool(np.any(finished))
+    sequence = [Zone(int(zone[0])).name] if len(zone) else []
+    for z in zone[1:]:
+        if Zone(int(z)).name != sequence[-1]:
+            sequence.append(Zone(int(z)).name)
+    force_norm = np.linalg.norm(record["force"], axis=1) if len(t) else np.zeros(0)
+    sim_time = float(t[-1] + dt) if len(t) else 0.0
+    wire_distance = distance[on_wire]
+    return {
+        "guides": setup.scenario.guides,
+        "seed": setup.scenario.operator.seed,
+        "completed": completed,
+        "completion_time_s": float(t[np.argmax(finished)]) if completed else None,
+        "contacts": contacts,
+        "max_path_error_m": float(wire_distance.max()) if wire_distance.size else None,
+        "rms_path_error_m": float(np.sqrt(np.mean(wire_distance**2))) if wire_distance.size else None,
+        "operator_effort_Ns": float(np.sum(force_norm) * dt),
+        "operator_work_J": float(np.sum(np.einsum("ij,ij->i", record["force"], record["v_T"])) * dt)
+        if len(t)
+        else 0.0,
+        "max_path_speed_mps": float(np.max(np.abs(record["path_speed"][on_wire]))) if on_wire.any() else 0.0,
+        "path_speed_bound_mps": setup.scenario.admittance.path_speed_max_m_per_s,
+        "max_joint_speed_rad_s": float(np.max(np.abs(record["joint_speed"]))) if len(t) else 0.0,
+        "zone_sequence": sequence,
+        "sim_time_s": sim_time,
+        "wall_time_s": wall_time_s,
+        "realtime_factor": sim_time / wall_time_s if wall_time_s > 0 else None,
+    }
+
+
+def run_buzzwire(scenario: BuzzWireScenario, meshcat=None, progress=None) -> tuple[dict, dict, BuzzWireSetup]:
+    """Simulates a scenario; returns its metrics, the recorded signals and the setup. ``progress(t)`` is
+    called every simulated second."""
+    diagram, setup, recorder = make_buzzwire(scenario, meshcat)
+    simulator = Simulator(diagram)
+    simulator.Initialize()
+    if meshcat is not None:
+        meshcat.StartRecording()
+    start = time.perf_counter()
+    for second in np.arange(1.0, scenario.duration_s + 1e-9, 1.0):
+        simulator.AdvanceTo(min(second, scenario.duration_s))
+        if progress is not None:
+            progress(simulator.get_context().get_time())
+    if simulator.get_context().get_time() < scenario.duration_s:
+        simulator.AdvanceTo(scenario.duration_s)
+    wall = time.perf_counter() - start
+    if meshcat is not None:
+        meshcat.StopRecording()
+        meshcat.PublishRecording()
+    record = recorder.record.arrays()
+    return buzzwire_metrics(record, setup, wall), record, setup

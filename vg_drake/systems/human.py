@@ -1,0 +1,116 @@
+"""The simulated operator of Fig. 1: a hand impedance between the intended hand motion and the tool.
+
+Law (translation only: the operator steers the ring's position, the robot its orientation, as in Sec. 4)::
+
+    x_hand = r(sigma) + lateral(e(t)) + tremor(t) + c
+    F      = K_h (x_hand - x_T) + B_h (r'(sigma) sigma_dot - v_T)
+    sigma_dot = v_pref max(0, 1 - |r(sigma) - x_T| / lead)
+    c_dot  = k_v lateral(r(sigma(t - tau)) - x_T(t - tau)),  |c| <= c_max
+
+Symbols: r(sigma) the task route (:class:`TaskRoute`) at route length sigma [m], x_T and v_T the tool frame's
+position and velocity [m, m/s], K_h [N/m] and B_h [N s/m] the hand impedance, e(t) the seeded lateral
+tracking error and tremor(t) the tremor (:class:`Imperfections`), lateral() the part across the route, c the
+operator's visual correction of the ring's lateral error, seen with the delay tau [s] and corrected at
+k_v [1/s]; the intended point waits for a ring that lags (``lead`` [m]). The wrench on the tool is
+``[0; F]`` at T in W.
+
+.. pydrake_system::
+
+    name: HumanOperator
+    input_ports:
+    - X_WT
+    - V_WT
+    output_ports:
+    - applied_wrench
+    - progress
+    - phase
+"""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem
+
+from vg_drake.operator_model import PHASES, Imperfections, TaskRoute, lateral
+from vg_drake.scenario import OperatorConfig
+
+
+class HumanOperator(LeafSystem):
+    """The seeded operator doing the Buzz-Wire task; the law and ports are in the module doc."""
+
+    def __init__(
+        self, route: TaskRoute, config: OperatorConfig, *, duration_s: float, time_step: float = 0.001
+    ):
+        super().__init__()
+        config.validate()
+        self._route, self._config, self._h = route, config, time_step
+        self._imperfections = Imperfections(config.imperfections, config.seed, duration_s + 1.0, time_step)
+        self._delay_steps = max(1, round(config.visual_delay_s / time_step))
+        start, _ = route.at(0.0)
+        # Discrete state: [sigma, sigma_dot, correction (3), step count, then per delayed step the seen tool
+        # position (3) and the route point and tangent it was compared with (6)], a ring buffer.
+        self._history = slice(6, 6 + 9 * self._delay_steps)
+        initial = np.zeros(6 + 9 * self._delay_steps)
+        seen = np.tile(np.r_[start, start, 1.0, 0.0, 0.0], self._delay_steps)
+        initial[self._history] = seen
+        self._state_index = self.DeclareDiscreteState(initial)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        self._pose_port = self.DeclareAbstractInputPort("X_WT", AbstractValue.Make(RigidTransform()))
+        self._velocity_port = self.DeclareVectorInputPort("V_WT", 6)
+        self.DeclareVectorOutputPort("applied_wrench", 6, self._calc_wrench)
+        self.DeclareVectorOutputPort(
+            "progress", 1, lambda c, o: o.SetFromVector([self._state(c)[0]]), {self.xd_ticket()}
+        )
+        self.DeclareVectorOutputPort(
+            "phase",
+            1,
+            lambda c, o: o.SetFromVector([PHASES.index(self._route.phase(self._state(c)[0]))]),
+            {self.xd_ticket()},
+        )
+
+    @property
+    def route(self) -> TaskRoute:
+        return self._route
+
+    def _state(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._state_index).value()
+
+    def _calc_wrench(self, context, output) -> None:
+        config, state, t = self._config, self._state(context), context.get_time()
+        sigma, sigma_dot, correction = state[0], state[1], state[2:5]
+        point, tangent = self._route.at(sigma)
+        hand = point + lateral(self._imperfections.lateral_error(t), tangent) + self._imperfections.tremor(t)
+        hand = hand + correction
+        p_T = self._pose_port.Eval(context).translation()
+        v_T = self._velocity_port.Eval(context)[3:]
+        force = config.hand_stiffness * (hand - p_T) + config.hand_damping * (tangent * sigma_dot - v_T)
+        output.SetFromVector(np.r_[0.0, 0.0, 0.0, force])
+
+    def _update(self, context, discrete_state) -> None:
+        config, h = self._config, self._h
+        state = self._state(context).copy()
+        sigma, correction, step = state[0], state[2:5], int(state[5])
+        p_T = self._pose_port.Eval(context).translation()
+        point, tangent = self._route.at(sigma)
+        sigma_dot = config.preferred_speed_m_per_s * max(
+            0.0, 1.0 - np.linalg.norm(point - p_T) / config.lead_m
+        )
+        if sigma >= self._route.length:
+            sigma_dot = 0.0
+        # What the operator sees now happened visual_delay_s ago: the slot about to be overwritten.
+        history = state[self._history].reshape(self._delay_steps, 9)
+        slot = step % self._delay_steps
+        seen_tool, seen_point, seen_tangent = history[slot, :3], history[slot, 3:6], history[slot, 6:]
+        correction = correction + h * config.correction_gain_per_s * lateral(
+            seen_point - seen_tool, seen_tangent
+        )
+        norm = np.linalg.norm(correction)
+        if norm > config.correction_limit_m:
+            correction *= config.correction_limit_m / norm
+        history[slot] = np.r_[p_T, point, tangent]
+        state[0] = min(sigma + h * sigma_dot, self._route.length)
+        state[1] = sigma_dot
+        state[2:5] = correction
+        state[5] = step + 1
+        state[self._history] = history.reshape(-1)
+        discrete_state.set_value(self._state_index, state)
