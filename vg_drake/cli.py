@@ -77,9 +77,127 @@ def run_push(arm: str, level: str, duration_s: float, force_filter: bool) -> dic
     }
 
 
+METRIC_ORDER = (
+    "guides",
+    "seed",
+    "completed",
+    "completion_time_s",
+    "contacts",
+    "max_path_error_m",
+    "rms_path_error_m",
+    "operator_effort_Ns",
+    "operator_work_J",
+    "max_path_speed_mps",
+    "path_speed_bound_mps",
+    "max_joint_speed_rad_s",
+    "zone_sequence",
+    "sim_time_s",
+    "wall_time_s",
+    "realtime_factor",
+)
+
+
+def _shown(value) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, list):
+        return ",".join(str(v) for v in value)
+    return str(value)
+
+
+def _progress(duration_s: float):
+    def report(t: float) -> None:
+        if sys.stderr.isatty():
+            done = int(30 * t / duration_s)
+            print(
+                f"\r  [{'#' * done}{'.' * (30 - done)}] {t:5.1f} / {duration_s:.1f} s",
+                end="",
+                file=sys.stderr,
+            )
+        else:
+            print(f"  simulated {t:.0f} / {duration_s:.0f} s", file=sys.stderr, flush=True)
+
+    return report
+
+
+def run_buzzwire_command(args) -> int:
+    """`vg-drake buzzwire`: one run (or --compare: all three guide modes, same operator and seed)."""
+    from vg_drake.diagrams.buzzwire import run_buzzwire
+    from vg_drake.scenario import DEFAULT_SCENARIO, load_scenario
+
+    overrides = {}
+    if args.duration is not None:
+        overrides["duration_s"] = args.duration
+    scenario = load_scenario(args.scenario or DEFAULT_SCENARIO, **overrides)
+    if args.seed is not None:
+        scenario.operator.seed = args.seed
+    if args.wire is not None:
+        scenario.wire.csv = args.wire
+    scenario.validate()
+    modes = ["none", "admittance", "proxy"] if args.compare else [args.guides or scenario.guides]
+    meshcat = None
+    if args.meshcat or args.html:
+        from pydrake.geometry import StartMeshcat
+
+        meshcat = StartMeshcat()
+    results = []
+    for mode in modes:
+        scenario.guides = mode
+        print(
+            f"vg-drake buzzwire: guides={mode}, seed={scenario.operator.seed}, {scenario.duration_s:g} s",
+            file=sys.stderr,
+        )
+        if meshcat is not None:
+            meshcat.Delete()
+        metrics, record, setup = run_buzzwire(
+            scenario, meshcat=meshcat, progress=_progress(scenario.duration_s)
+        )
+        if sys.stderr.isatty():
+            print(file=sys.stderr)
+        results.append(metrics)
+        if args.html:
+            html = args.html if len(modes) == 1 else args.html.replace(".html", f"_{mode}.html")
+            with open(html, "w") as stream:
+                stream.write(meshcat.StaticHtml())
+            print(f"wrote {html}", file=sys.stderr)
+        if args.plot:
+            from vg_drake.plots import save_buzzwire_figures
+
+            for path in save_buzzwire_figures(
+                record, setup, args.plot, suffix=f"_{mode}" if len(modes) > 1 else ""
+            ):
+                print(f"wrote {path}", file=sys.stderr)
+    width = max(len(key) for key in METRIC_ORDER)
+    if len(results) == 1:
+        for key in METRIC_ORDER:
+            print(f"{key:<{width}}  {_shown(results[0][key])}")
+    else:
+        print(f"{'metric':<{width}}  " + "  ".join(f"{r['guides']:>12}" for r in results))
+        for key in METRIC_ORDER[1:]:
+            print(f"{key:<{width}}  " + "  ".join(f"{_shown(r[key]):>12}" for r in results))
+    if args.json:
+        with open(args.json, "w") as stream:
+            json.dump(results[0] if len(results) == 1 else results, stream, indent=2)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="vg-drake", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
+    buzzwire = commands.add_parser(
+        "buzzwire",
+        help="the paper's Buzz-Wire experiment (Sec. 4) with a simulated operator; prints its metrics",
+    )
+    buzzwire.add_argument("--guides", choices=["none", "admittance", "proxy"], help="default: the scenario's")
+    buzzwire.add_argument("--compare", action="store_true", help="run none, admittance and proxy; one table")
+    buzzwire.add_argument("--seed", type=int, help="the operator's seed (default: the scenario's)")
+    buzzwire.add_argument("--scenario", metavar="FILE", help="scenario YAML (default: the built-in one)")
+    buzzwire.add_argument("--wire", metavar="FILE", help="wire CSV (x,y,z in the wire's plane frame)")
+    buzzwire.add_argument("--duration", type=float, help="simulated time [s]")
+    buzzwire.add_argument("--json", metavar="FILE", help="also write the metrics to FILE")
+    buzzwire.add_argument("--html", metavar="FILE", help="write a self-contained Meshcat replay")
+    buzzwire.add_argument("--plot", metavar="DIR", help="write the figures (PNG) to DIR")
+    buzzwire.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
     push = commands.add_parser(
         "push",
         help="Fig. 1 without guides: a scripted hand pushes the arm through the admittance virtual robot",
@@ -91,8 +209,13 @@ def main(argv: list[str] | None = None) -> int:
     push.add_argument("--json", metavar="FILE", help="also write the metrics to FILE")
     args = parser.parse_args(argv)
     use_single_threaded_blas()
-    if args.duration <= 0:
+    if args.duration is not None and args.duration <= 0:
         parser.error(f"--duration must be positive, got {args.duration!r}")
+    if args.command == "buzzwire":
+        try:
+            return run_buzzwire_command(args)
+        except ValueError as error:
+            parser.exit(2, f"vg-drake buzzwire: {error}\n")
     metrics = run_push(args.arm, args.level, args.duration, args.force_filter)
     width = max(len(key) for key in metrics)
     for key, value in metrics.items():

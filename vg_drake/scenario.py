@@ -280,13 +280,21 @@ class BuzzWireScenario:
 
 
 def load_scenario(file: str = DEFAULT_SCENARIO, **overrides) -> BuzzWireScenario:
-    """Reads a scenario YAML (missing keys keep their defaults; unknown keys are an error) and validates it;
-    ``overrides`` replace top-level fields (e.g. ``guides="none"``)."""
+    """Reads a scenario YAML and validates it; ``overrides`` replace top-level fields (``guides="none"``).
+
+    The file must give every field (as ``models/buzzwire/default.yaml`` does): a missing or an unknown key
+    is an error naming it, so that no value silently falls back to a default.
+    """
     path = resolve(file)
     if not path.is_file():
         raise ValueError(f"scenario file {file!r} does not exist")
     try:
-        scenario = yaml_load_typed(schema=BuzzWireScenario, filename=str(path))
+        scenario = yaml_load_typed(
+            schema=BuzzWireScenario,
+            filename=str(path),
+            allow_schema_with_no_yaml=False,
+            allow_yaml_with_no_schema=False,
+        )
     except RuntimeError as error:
         raise ValueError(f"scenario file {file!r}: {error}") from error
     for name, value in overrides.items():

@@ -56,6 +56,7 @@ class Record:
     distance: list = field(default_factory=list)
     path_speed: list = field(default_factory=list)
     path_speed_bound: list = field(default_factory=list)
+    proxy_speed: list = field(default_factory=list)
     joint_speed: list = field(default_factory=list)
     progress: list = field(default_factory=list)
 
@@ -77,6 +78,7 @@ class BuzzWireRecorder(LeafSystem):
         self._zone = self.DeclareVectorInputPort("zone", 1)
         self._desired = self.DeclareVectorInputPort("desired_state", 14)
         self._bound = self.DeclareVectorInputPort("s_dot_max", 1)
+        self._proxy_speed = self.DeclareVectorInputPort("s_dot", 1)
         self._progress = self.DeclareVectorInputPort("progress", 1)
         self.DeclarePeriodicPublishEvent(RECORD_PERIOD_S, 0.0, self._sample)
 
@@ -96,6 +98,7 @@ class BuzzWireRecorder(LeafSystem):
         record.distance.append(projection.distance_m)
         record.path_speed.append(float(v @ tangent / np.linalg.norm(tangent)))
         record.path_speed_bound.append(float(self._bound.Eval(context)[0]))
+        record.proxy_speed.append(float(self._proxy_speed.Eval(context)[0]))
         record.joint_speed.append(self._desired.Eval(context)[7:].copy())
         record.progress.append(float(self._progress.Eval(context)[0]))
 
@@ -184,6 +187,7 @@ def make_buzzwire(
     builder.Connect(selector.GetOutputPort("zone"), recorder.GetInputPort("zone"))
     builder.Connect(robot.GetOutputPort("desired_state"), recorder.GetInputPort("desired_state"))
     builder.Connect(proxy.GetOutputPort("s_dot_max"), recorder.GetInputPort("s_dot_max"))
+    builder.Connect(proxy.GetOutputPort("s_dot"), recorder.GetInputPort("s_dot"))
     builder.Connect(human.GetOutputPort("progress"), recorder.GetInputPort("progress"))
 
     if meshcat is not None:

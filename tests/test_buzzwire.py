@@ -1,0 +1,153 @@
+"""The Buzz-Wire experiment end to end (paper Sec. 4): with guides the simulated operator completes the task
+without touching the wire, without them the same operator touches it; the zones run A, B, C, B, A; a fast
+operator stays within the Eq. 42 bound; another wire works from its CSV alone; bad scenario files fail
+naming the field; the HTML replay renders in a headless browser."""
+
+import functools
+import shutil
+import subprocess
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vg_drake.diagrams.buzzwire import run_buzzwire
+from vg_drake.scenario import load_scenario
+
+DEFAULT_YAML = Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "default.yaml"
+
+
+@functools.cache
+def run(
+    guides: str, seed: int = 0, speed: float | None = None, wire: str | None = None, duration: float = 20.0
+):
+    scenario = load_scenario(guides=guides, duration_s=duration)
+    scenario.operator.seed = seed
+    if speed is not None:
+        scenario.operator.preferred_speed_m_per_s = speed
+    if wire is not None:
+        scenario.wire.csv = wire
+    return run_buzzwire(scenario)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("guides", ["admittance", "proxy"])
+def test_with_guides_the_task_is_done_without_contact(guides):
+    """Seed 0, both on-wire guides: completed, zero contacts, path error below the 6.5 mm clearance, and the
+    zone sequence is exactly A, B, C, B, A (no chattering)."""
+    metrics, _, setup = run(guides)
+    assert metrics["completed"]
+    assert metrics["contacts"] == 0
+    assert metrics["max_path_error_m"] < setup.scenario.wire.clearance_m()
+    assert metrics["zone_sequence"] == ["A", "B", "C", "B", "A"]
+
+
+@pytest.mark.slow
+def test_without_guides_the_same_operator_touches_the_wire():
+    """Seed 0 without guides: the operator's few millimetres of tracking error make the ring touch."""
+    metrics, _, setup = run("none")
+    assert metrics["contacts"] > 0
+    assert metrics["max_path_error_m"] > setup.scenario.wire.clearance_m()
+
+
+@pytest.mark.slow
+def test_fast_operator_never_exceeds_the_path_speed_bound():
+    """An operator who means to go at 0.4 m/s: on the wire the proxy's s_dot never exceeds the Eq. 42 bound
+    and reaches it. The tolerance, 1 %, is one control step's change of the bound: s_dot is bounded by the
+    bound at the previous step, sampled here against the bound at the current one (measured: 0.5 %). The
+    ring, which follows the proxy through the stiff tracking, moves along the wire within 5 % of the bound
+    (it lags the proxy where the bound changes along s; measured: 4 %)."""
+    metrics, record, _ = run("proxy", speed=0.4, duration=12.0)
+    on_wire = record["zone"] == 2
+    bound = record["path_speed_bound"][on_wire]
+    s_dot = np.abs(record["proxy_speed"][on_wire])
+    assert np.all(s_dot <= 1.01 * bound)
+    assert np.max(s_dot / bound) > 0.99  # the operator did push against it
+    assert np.all(np.abs(record["path_speed"][on_wire]) <= 1.05 * bound)
+    assert metrics["contacts"] == 0
+
+
+@pytest.mark.slow
+def test_a_second_wire_works_from_its_csv():
+    """The S-bend wire, given only as a CSV, is done without contact and with the same zone sequence."""
+    wire = str(Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "wire_s_bend.csv")
+    metrics, _, setup = run("proxy", wire=wire)
+    assert setup.path.length == pytest.approx(0.30, rel=0.05)
+    assert metrics["completed"] and metrics["contacts"] == 0
+    assert metrics["zone_sequence"] == ["A", "B", "C", "B", "A"]
+
+
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        ("  wall_stiffness: 2000.0\n", "", "The fields \\['wall_stiffness'\\] were missing"),
+        ("start_W: [0.55, -0.2, 0.35]", "start_W: [0.55, -0.2]", "wire.start_W must be three finite numbers"),
+        ("ring_inner_radius_m: 0.008", "ring_inner_radius_m: 0.001", "wire clearance must be positive"),
+        ("damping: 20.0 ", "damping: -20.0 ", "admittance.damping must be a positive number, got -20.0"),
+        ("guides: proxy", "guides: magnet", "guides must be one of .*'magnet'"),
+        ("num_kernels: 40", "num_kernels: 400", "has 401 points, too few for num_kernels=400"),
+        ("  hysteresis_m: 0.003", "  hysteresis_m: 0.05", "zones.hysteresis_m must be in \\[0, approach"),
+    ],
+)
+def test_bad_scenario_files_name_the_field(tmp_path, old, new, message):
+    """Each broken scenario file raises ValueError naming the field."""
+    text = DEFAULT_YAML.read_text()
+    assert old in text
+    broken = tmp_path / "broken.yaml"
+    broken.write_text(text.replace(old, new))
+    scenario_error = pytest.raises(ValueError, match=message)
+    with scenario_error:
+        scenario = load_scenario(str(broken))
+        scenario.wire.make_path()
+
+
+def test_missing_scenario_file_and_unknown_override():
+    """A scenario path that does not exist, and an override of no field, are refused."""
+    with pytest.raises(ValueError, match=r"scenario file 'nowhere\.yaml' does not exist"):
+        load_scenario("nowhere.yaml")
+    with pytest.raises(ValueError, match="unknown scenario field 'speed'"):
+        load_scenario(speed=1.0)
+
+
+def test_replay_renders_in_a_headless_browser(tmp_path):
+    """A short run recorded in Meshcat writes a self-contained HTML replay; headless Chromium renders it, and
+    the screenshot is a scene, not a blank page (many distinct colours)."""
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.skip("Chromium is not installed (.ci/run installs Debian's chromium)")
+    from pydrake.geometry import StartMeshcat
+
+    meshcat = StartMeshcat()
+    scenario = replace(load_scenario(guides="proxy"), duration_s=1.0)
+    run_buzzwire(scenario, meshcat=meshcat)
+    html = tmp_path / "replay.html"
+    html.write_text(meshcat.StaticHtml())
+    assert html.stat().st_size > 100_000
+    png = tmp_path / "replay.png"
+    subprocess.run(
+        [
+            chromium,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--enable-unsafe-swiftshader",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--window-size=800,600",
+            "--virtual-time-budget=8000",
+            f"--screenshot={png}",
+            html.as_uri(),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
+    from matplotlib.image import imread
+
+    image = imread(png)[..., :3]
+    colours = np.unique((image * 255).astype(np.uint8).reshape(-1, 3), axis=0)
+    assert len(colours) > 50
