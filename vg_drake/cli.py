@@ -136,7 +136,7 @@ def run_buzzwire_command(args) -> int:
     scenario.validate()
     modes = ["none", "admittance", "proxy"] if args.compare else [args.guides or scenario.guides]
     meshcat = None
-    if args.meshcat or args.html:
+    if args.meshcat or args.html or args.interactive:
         from pydrake.geometry import StartMeshcat
 
         meshcat = StartMeshcat()
@@ -198,6 +198,11 @@ def main(argv: list[str] | None = None) -> int:
     buzzwire.add_argument("--html", metavar="FILE", help="write a self-contained Meshcat replay")
     buzzwire.add_argument("--plot", metavar="DIR", help="write the figures (PNG) to DIR")
     buzzwire.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
+    buzzwire.add_argument(
+        "--interactive",
+        action="store_true",
+        help="you are the operator: move the hand with Meshcat's sliders",
+    )
     push = commands.add_parser(
         "push",
         help="Fig. 1 without guides: a scripted hand pushes the arm through the admittance virtual robot",

@@ -14,7 +14,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import Demultiplexer
+from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer
 
 from vg_drake.buzzwire_policy import BuzzWirePolicy, Zone
 from vg_drake.diagrams.station import StationConfig, make_arm_station
@@ -24,6 +24,7 @@ from vg_drake.path import RbfPath
 from vg_drake.scenario import BuzzWireScenario
 from vg_drake.systems.guide_selector import GuideSelector
 from vg_drake.systems.human import HumanOperator
+from vg_drake.systems.interactive_hand import InteractiveHand
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
@@ -119,10 +120,13 @@ def buzzwire_setup(scenario: BuzzWireScenario) -> BuzzWireSetup:
 
 
 def make_buzzwire(
-    scenario: BuzzWireScenario, meshcat=None
+    scenario: BuzzWireScenario, meshcat=None, interactive: bool = False
 ) -> tuple[Diagram, BuzzWireSetup, BuzzWireRecorder]:
     """The Buzz-Wire Diagram, what it was built from, and its recorder. With ``meshcat`` the scene is drawn
-    there (see :mod:`vg_drake.visualization`)."""
+    there (see :mod:`vg_drake.visualization`); with ``interactive`` a person's :class:`InteractiveHand`
+    (Meshcat sliders) replaces the simulated operator."""
+    if interactive and meshcat is None:
+        raise ValueError("interactive=True needs a meshcat to put the hand's sliders in")
     setup = buzzwire_setup(scenario)
     admittance = scenario.admittance
     builder = DiagramBuilder()
@@ -158,9 +162,14 @@ def make_buzzwire(
             ),
         ),
     )
-    human = builder.AddNamedSystem(
-        "operator", HumanOperator(setup.route, scenario.operator, duration_s=scenario.duration_s)
-    )
+    if interactive:
+        human = builder.AddNamedSystem("operator", InteractiveHand(meshcat, setup.p_start))
+        progress = builder.AddNamedSystem("no_progress", ConstantVectorSource([0.0])).get_output_port()
+    else:
+        human = builder.AddNamedSystem(
+            "operator", HumanOperator(setup.route, scenario.operator, duration_s=scenario.duration_s)
+        )
+        progress = human.GetOutputPort("progress")
     joints = builder.AddNamedSystem("desired_joints", Demultiplexer([7, 7]))
 
     builder.Connect(human.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
@@ -188,7 +197,7 @@ def make_buzzwire(
     builder.Connect(robot.GetOutputPort("desired_state"), recorder.GetInputPort("desired_state"))
     builder.Connect(proxy.GetOutputPort("s_dot_max"), recorder.GetInputPort("s_dot_max"))
     builder.Connect(proxy.GetOutputPort("s_dot"), recorder.GetInputPort("s_dot"))
-    builder.Connect(human.GetOutputPort("progress"), recorder.GetInputPort("progress"))
+    builder.Connect(progress, recorder.GetInputPort("progress"))
 
     if meshcat is not None:
         from vg_drake.visualization import add_buzzwire_visuals
@@ -238,11 +247,15 @@ def buzzwire_metrics(record: dict, setup: BuzzWireSetup, wall_time_s: float) -> 
     }
 
 
-def run_buzzwire(scenario: BuzzWireScenario, meshcat=None, progress=None) -> tuple[dict, dict, BuzzWireSetup]:
+def run_buzzwire(
+    scenario: BuzzWireScenario, meshcat=None, progress=None, interactive: bool = False
+) -> tuple[dict, dict, BuzzWireSetup]:
     """Simulates a scenario; returns its metrics, the recorded signals and the setup. ``progress(t)`` is
-    called every simulated second."""
-    diagram, setup, recorder = make_buzzwire(scenario, meshcat)
+    called every simulated second. ``interactive`` runs with a person's hand, at real-time pace at most."""
+    diagram, setup, recorder = make_buzzwire(scenario, meshcat, interactive)
     simulator = Simulator(diagram)
+    if interactive:
+        simulator.set_target_realtime_rate(1.0)
     simulator.Initialize()
     if meshcat is not None:
         meshcat.StartRecording()

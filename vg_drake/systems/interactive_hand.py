@@ -1,0 +1,49 @@
+"""A hand a person moves from Meshcat: three sliders set the hand's offset from where the ring started, and
+the same impedance as the simulated operator's acts between that hand and the ring.
+
+Law: ``F = K_h (p_0 + offset - x_T) - B_h v_T`` [N], the wrench on the tool ``[0; F]`` at T in W; ``offset``
+is read from the sliders "hand x [m]", "hand y [m]", "hand z [m]" (+-0.3 m, 1 mm steps) whenever the output
+is evaluated.
+
+.. pydrake_system::
+
+    name: InteractiveHand
+    input_ports:
+    - X_WT
+    - V_WT
+    output_ports:
+    - applied_wrench
+"""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem
+
+SLIDERS = ("hand x [m]", "hand y [m]", "hand z [m]")
+
+
+class InteractiveHand(LeafSystem):
+    """The hand of a person at the Meshcat page (see the module doc)."""
+
+    def __init__(self, meshcat, p_start_W: np.ndarray, *, stiffness: float = 300.0, damping: float = 15.0):
+        super().__init__()
+        if not (np.isfinite(stiffness) and stiffness > 0 and np.isfinite(damping) and damping >= 0):
+            raise ValueError(f"stiffness must be > 0 and damping >= 0, got {stiffness!r} and {damping!r}")
+        self._meshcat, self._p_start = meshcat, np.asarray(p_start_W, dtype=float)
+        self._stiffness, self._damping = stiffness, damping
+        for name in SLIDERS:
+            meshcat.AddSlider(name, -0.3, 0.3, 0.001, 0.0)
+        self._pose = self.DeclareAbstractInputPort("X_WT", AbstractValue.Make(RigidTransform()))
+        self._velocity = self.DeclareVectorInputPort("V_WT", 6)
+        self.DeclareVectorOutputPort("applied_wrench", 6, self._calc)
+
+    def target(self) -> np.ndarray:
+        """Where the sliders put the hand [m]."""
+        return self._p_start + np.array([self._meshcat.GetSliderValue(name) for name in SLIDERS])
+
+    def _calc(self, context, output) -> None:
+        p_T = self._pose.Eval(context).translation()
+        v_T = self._velocity.Eval(context)[3:]
+        force = self._stiffness * (self.target() - p_T) - self._damping * v_T
+        output.SetFromVector(np.r_[0.0, 0.0, 0.0, force])
