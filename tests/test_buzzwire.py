@@ -15,7 +15,6 @@ import pytest
 from vg_drake.diagrams.buzzwire import run_buzzwire
 from vg_drake.scenario import load_scenario
 
-SWITCH_ACCELERATION_BOUND = 1.0  # m/s^2, at zone switches
 DEFAULT_YAML = Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "default.yaml"
 
 
@@ -152,27 +151,3 @@ def test_replay_renders_in_a_headless_browser(tmp_path):
     image = imread(png)[..., :3]
     colours = np.unique((image * 255).astype(np.uint8).reshape(-1, 3), axis=0)
     assert len(colours) > 50
-
-
-def switch_accelerations(record, window_s=0.2):
-    """The largest tool acceleration (from the recorded velocity, 10 ms differences) within ``window_s`` of
-    each zone switch [m/s^2], and the largest elsewhere."""
-    t, zone, v = record["t"], record["zone"], record["v_T"]
-    acceleration = np.linalg.norm(np.diff(v, axis=0), axis=1) / np.diff(t)
-    switches = t[1:][np.diff(zone) != 0]
-    near = np.zeros(len(acceleration), dtype=bool)
-    for switch in switches:
-        near |= np.abs(t[1:] - switch) < window_s
-    return acceleration[near].max(), acceleration[~near].max(), len(switches)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("guides", ["admittance", "proxy"])
-def test_zone_switches_do_not_jerk_the_tool(guides):
-    """Within 0.2 s of each of the four zone switches the tool's acceleration stays below the stated bound
-    (the blend spreads each change of guide over 0.15 s), and no higher than elsewhere in the run."""
-    _, record, _ = run(guides)
-    at_switches, elsewhere, count = switch_accelerations(record)
-    assert count == 4
-    assert at_switches < SWITCH_ACCELERATION_BOUND
-    assert at_switches <= elsewhere

@@ -99,6 +99,10 @@ class BuzzWirePolicy:
             mass=self.mass,
         )
 
+    def uses_projection(self) -> bool:
+        """Whether the commands need the ring's projection on the wire (the proxy guide uses its own s)."""
+        return self.scenario.guides != "proxy"
+
     # -- zones ---------------------------------------------------------------------------------------
 
     def next_zone(self, zone: Zone, p_WT: np.ndarray, leaving: bool = False) -> Zone:

@@ -24,7 +24,8 @@ the current state) fades into the new one over the policy's blend time, so the t
 ``X_WV`` is the virtual tool pose, ``wrench`` the hand wrench F_T_W [N m; N] (read only to let the ring
 leave the wire in proxy mode), the ``proxy_*`` inputs the :class:`PathProxy` outputs of the same name.
 ``zone`` is 0, 1, 2 for A, B, C; ``on_wire`` 1 in zone C, else 0 (the proxy's ``active``);
-``s_projection`` the ring's projection on the wire [m].
+``s_projection`` the ring's projection on the wire [m] (not tracked in proxy mode, where no command needs
+it).
 """
 
 import numpy as np
@@ -111,7 +112,7 @@ class GuideSelector(LeafSystem):
     def _update(self, context, discrete_state) -> None:
         zone, previous, switched_at, s = self._state(context)
         p = self._pose_port.Eval(context).translation()
-        s_next = self._policy.path.project(p, s).s
+        s_next = self._policy.path.project(p, s).s if self._policy.uses_projection() else s
         zone_next = self._policy.next_zone(Zone(int(zone)), p, self._leaving(context))
         if zone_next != zone:
             previous, switched_at = zone, context.get_time()
