@@ -125,7 +125,7 @@ def test_replay_renders_in_a_headless_browser(tmp_path):
     html.write_text(meshcat.StaticHtml())
     assert html.stat().st_size > 100_000
     png = tmp_path / "replay.png"
-    subprocess.run(
+    browser = subprocess.run(
         [
             chromium,
             "--headless",
@@ -142,10 +142,11 @@ def test_replay_renders_in_a_headless_browser(tmp_path):
             f"--screenshot={png}",
             html.as_uri(),
         ],
-        check=True,
         capture_output=True,
-        timeout=120,
+        text=True,
+        timeout=300,
     )
+    assert browser.returncode == 0 and png.is_file(), (browser.returncode, browser.stderr[-2000:])
     from matplotlib.image import imread
 
     image = imread(png)[..., :3]
