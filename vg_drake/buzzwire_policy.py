@@ -26,7 +26,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
-from vg_drake.guide_library import orientation_cone, plane_wall
+from vg_drake.guide_library import NO_STIFFNESS, orientation_cone, plane_wall
 from vg_drake.guides import (
     POSITIONS_ONLY,
     AxisBounds,
@@ -84,7 +84,6 @@ class BuzzWirePolicy:
         # The parts that do not change from step to step, built once.
         K, K_rot = admittance.stiffness, admittance.rotational_stiffness
         self._free_stiffness = AxisGains(0.0, K_rot)
-        self._no_stiffness = AxisGains(0.0, 0.0)
         self._far_damping = AxisGains([D, D, zones.approach_damping_towards], R_D)
         self._far_damping_away = AxisGains([D, D, zones.approach_damping_away], R_D)
         self._tangent_stiffness = AxisGains([0.0, K, K], [0.0, K_rot, K_rot])
@@ -155,7 +154,7 @@ class BuzzWirePolicy:
         return GuideCommand(
             X_WD=RigidTransform(self.R_0, self.p_A),
             R_WK_translation=R_p,
-            stiffness=self._no_stiffness,
+            stiffness=NO_STIFFNESS,
             damping=self._far_damping,
             damping_negative=self._far_damping_away,
             mass=self.mass,

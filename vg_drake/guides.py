@@ -323,12 +323,6 @@ class GuideCommand:
         """A_WD as ``[alpha; a]`` (do not modify)."""
         return self._A_WD
 
-    def damping_towards(self, direction: np.ndarray) -> np.ndarray:
-        """Per-axis damping for motion of sign ``direction`` (task frame, Drake order) relative to V_WD."""
-        if self.damping_negative is None:
-            return self.damping.vector()
-        return np.where(direction < 0, self.damping_negative.vector(), self.damping.vector())
-
     def blended(self) -> list[tuple["GuideCommand", float]]:
         """The commands to mix and their weights (one command, weight 1, when not blending)."""
         if self.blend_from is None or self.blend >= 1.0:

@@ -8,7 +8,6 @@ The paper writes translation first; its Eq. 9 error ``[p_d - p; 2 log(Q_d * Q^-1
 import math
 
 import numpy as np
-from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
 
 
@@ -79,13 +78,6 @@ def shift_wrench(F_Bp: np.ndarray, p_BpBq: np.ndarray) -> np.ndarray:
     """Moves the point of application of a wrench ``[tau; f]`` from Bp to Bq (same expressed-in frame):
     ``tau_Bq = tau_Bp - p_BpBq x f``."""
     return np.concatenate([F_Bp[:3] - cross3(p_BpBq, F_Bp[3:]), F_Bp[3:]])
-
-
-def quaternion_wxyz(R: RotationMatrix) -> np.ndarray:
-    """``[w, x, y, z]`` of a rotation, with ``w >= 0``."""
-    q: Quaternion = R.ToQuaternion()
-    wxyz = np.array([q.w(), q.x(), q.y(), q.z()])
-    return wxyz if wxyz[0] >= 0 else -wxyz
 
 
 def rotation_with_axis_along(direction: np.ndarray, axis: int) -> RotationMatrix:

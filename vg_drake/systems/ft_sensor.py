@@ -69,10 +69,6 @@ class ForceTorqueSensor(LeafSystem):
         self._acceleration = self.DeclareVectorInputPort("generalized_acceleration", n)
         self.DeclareVectorOutputPort("measured_wrench", 6, self._calc)
 
-    @property
-    def tool_inertia(self) -> ToolInertia:
-        return self._tool
-
     def _calc(self, context, output) -> None:
         F_on_tool = self._reactions.Eval(context)[self._joint_index].get_coeffs()
         reading = -F_on_tool

@@ -320,21 +320,6 @@ class AdmittanceVirtualRobot(LeafSystem):
     def num_joints(self) -> int:
         return self._n
 
-    def set_joint_positions(self, context, q: np.ndarray) -> None:
-        """Sets q_v (and zero joint velocity) in this system's context."""
-        x = np.zeros(self._state_size())
-        x[self._q] = q
-        self._set_state(context, x)
-
-    def get_joint_positions(self, context) -> np.ndarray:
-        return self._state(context)[self._q].copy()
-
-    def get_filtered_wrench(self, context) -> np.ndarray:
-        """F_hat of the force filter (F_T_W), or raises if there is no filter."""
-        if self._f is None:
-            raise ValueError("this virtual robot has no force filter (force_filter=False)")
-        return self._state(context)[self._f].copy()
-
     # -- internals ------------------------------------------------------------------------------
 
     def _check_command(self, command: GuideCommand) -> None:
@@ -349,9 +334,6 @@ class AdmittanceVirtualRobot(LeafSystem):
                 f"null_space.q_opt must have {self._n} joint positions, got {command.null_space.q_opt!r}"
             )
 
-    def _state_size(self) -> int:
-        return self._f.stop if self._f is not None else (self._v or self._q).stop
-
     def _state(self, context) -> np.ndarray:
         """The whole state as one vector ``[q; (v); (F_hat)]`` (see the slices set in the constructor)."""
         if self._continuous:
@@ -360,14 +342,6 @@ class AdmittanceVirtualRobot(LeafSystem):
         if self._f is None:
             return motion
         return np.concatenate((motion, context.get_discrete_state(self._filter_group).value()))
-
-    def _set_state(self, context, x: np.ndarray) -> None:
-        if self._continuous:
-            context.get_mutable_continuous_state_vector().SetFromVector(x)
-            return
-        context.SetDiscreteState(self._motion_group, x[: 2 * self._n])
-        if self._f is not None:
-            context.SetDiscreteState(self._filter_group, x[self._f])
 
     def _calc_kinematics(self, context, value) -> None:
         x = self._state(context)
