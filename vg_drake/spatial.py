@@ -54,9 +54,16 @@ def rotation_matrix_log(R: np.ndarray) -> np.ndarray:
 
 def pose_error(X_WD: RigidTransform, X_WB: RigidTransform) -> np.ndarray:
     """The pose error e_x of Eq. 9 in Drake order, ``[2 log(Q_d Q^-1); p_d - p]``, expressed in W."""
-    return np.concatenate(
-        [rotation_error(X_WD.rotation(), X_WB.rotation()), X_WD.translation() - X_WB.translation()]
+    return pose_error_from_parts(
+        X_WD.rotation().matrix(), X_WD.translation(), X_WB.rotation().matrix(), X_WB.translation()
     )
+
+
+def pose_error_from_parts(
+    R_WD: np.ndarray, p_WD: np.ndarray, R_WB: np.ndarray, p_WB: np.ndarray
+) -> np.ndarray:
+    """:func:`pose_error` from 3x3 rotation matrices and positions (the form the 1 kHz law keeps)."""
+    return np.concatenate((rotation_matrix_log(R_WD @ R_WB.T), p_WD - p_WB))
 
 
 def block_rotation(R_rotational: np.ndarray, R_translational: np.ndarray) -> np.ndarray:

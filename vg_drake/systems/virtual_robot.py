@@ -86,7 +86,7 @@ from vg_drake.deadzone import stiffness_term
 from vg_drake.guides import GuideCommand
 from vg_drake.kinematics import JointLimits, damped_inverse
 from vg_drake.models import ARM_URLS, add_arm_with_tool
-from vg_drake.spatial import rotation_matrix_log
+from vg_drake.spatial import pose_error_from_parts
 
 _LOG = logging.getLogger(__name__)
 LEVELS = ("velocity", "acceleration")
@@ -463,19 +463,19 @@ class AdmittanceVirtualRobot(LeafSystem):
         return _Control(rate, filtered_next, F_n)
 
     @staticmethod
-    def _pose_error(command: GuideCommand, kin: _Kinematics) -> np.ndarray:
-        return np.concatenate(
-            (
-                rotation_matrix_log(command.desired_rotation() @ kin.R_WT.T),
-                command.desired_position() - kin.p_WT,
-            )
+    def _drive(command: GuideCommand, kin: _Kinematics, F_total: np.ndarray):
+        """What Eq. 48 and Eq. 27 share for one command: the drive ``u_s + F + F_n`` (W), R_t, and the
+        damping of negative motion (Eq. 50) or None."""
+        e_x = pose_error_from_parts(
+            command.desired_rotation(), command.desired_position(), kin.R_WT, kin.p_WT
         )
+        drive = stiffness_term(e_x, command, kin.p_WT) + F_total
+        damping_negative = command.damping_negative.vector() if command.damping_negative else None
+        return drive, command.task_rotation(), damping_negative
 
     def _task_velocity(self, command: GuideCommand, kin: _Kinematics, F_total: np.ndarray) -> np.ndarray:
         """Eq. 48 for one command, mapped to W: ``R_t t_v_c``."""
-        drive = stiffness_term(self._pose_error(command, kin), command, kin.p_WT) + F_total
-        damping_negative = command.damping_negative.vector() if command.damping_negative else None
-        R_t = command.task_rotation()
+        drive, R_t, damping_negative = self._drive(command, kin, F_total)
         return R_t @ velocity_level_command(
             command.desired_velocity(), drive, R_t, command.damping.vector(), damping_negative
         )
@@ -484,12 +484,9 @@ class AdmittanceVirtualRobot(LeafSystem):
         self, command: GuideCommand, kin: _Kinematics, v: np.ndarray, F_total: np.ndarray
     ) -> np.ndarray:
         """Eq. 27 for one command, mapped to W, less the bias acceleration: ``R_t t_a_c - Jdot v``."""
-        drive = stiffness_term(self._pose_error(command, kin), command, kin.p_WT) + F_total
-        damping_negative = command.damping_negative.vector() if command.damping_negative else None
-        R_t = command.task_rotation()
-        e_v = command.desired_velocity() - kin.J @ v
+        drive, R_t, damping_negative = self._drive(command, kin, F_total)
         t_a = acceleration_level_command(
-            e_v,
+            command.desired_velocity() - kin.J @ v,
             command.desired_acceleration(),
             drive,
             R_t,
