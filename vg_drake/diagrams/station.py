@@ -39,6 +39,7 @@ from vg_drake.systems.applied_wrench import ToolWrenchApplicator
 from vg_drake.systems.external_torque import ExternalTorqueEstimator
 from vg_drake.systems.ft_sensor import COMPENSATIONS, ForceTorqueSensor
 from vg_drake.systems.tool_kinematics import FrameKinematics
+from vg_drake.validation import require_positive
 
 # A comfortable, reachable pose of the 7-DOF arms: elbow bent, tool pointing down in front of the base.
 DEFAULT_Q0 = [0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0]
@@ -68,12 +69,7 @@ class StationConfig:
         """Raises ValueError naming the first bad field and its value."""
         if self.arm not in ARM_URLS:
             raise ValueError(f"arm must be one of {sorted(ARM_URLS)}, got {self.arm!r}")
-        if not (np.isfinite(self.time_step) and self.time_step > 0):
-            raise ValueError(f"time_step must be positive, got {self.time_step!r}")
-        for name in ("position_bandwidth_hz", "position_damping_ratio"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value!r}")
+        require_positive(self, "time_step", "position_bandwidth_hz", "position_damping_ratio")
         omega_h = 2 * np.pi * self.position_bandwidth_hz * self.time_step
         if omega_h > 0.5:
             raise ValueError(

@@ -52,6 +52,7 @@ from vg_drake.kinematics import JointLimits, damped_inverse
 from vg_drake.models import ARM_URLS, add_arm_with_tool
 from vg_drake.path import PathPoint, RbfPath
 from vg_drake.path_bounds import path_speed_bound
+from vg_drake.validation import require_positive
 
 
 @dataclass
@@ -86,10 +87,9 @@ class PathProxyConfig:
 
     def validate(self, path: RbfPath) -> None:
         """Raises ValueError naming the first bad field and its value."""
-        for name in ("mass", "damping", "linear_speed_max", "angular_speed_max", "end_gain", "braking_time"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value!r}")
+        require_positive(
+            self, "mass", "damping", "linear_speed_max", "angular_speed_max", "end_gain", "braking_time"
+        )
         for name in ("force_gain", "desired_speed"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")

@@ -87,6 +87,7 @@ from vg_drake.guides import GuideCommand
 from vg_drake.kinematics import JointLimits, damped_inverse
 from vg_drake.models import ARM_URLS, add_arm_with_tool
 from vg_drake.spatial import pose_error_from_parts
+from vg_drake.validation import require_positive
 
 _LOG = logging.getLogger(__name__)
 LEVELS = ("velocity", "acceleration")
@@ -144,16 +145,14 @@ class VirtualRobotConfig:
             raise ValueError(
                 f"force_filter applies to the velocity level only (Eq. 18), got level={self.level!r}"
             )
-        for name in (
+        require_positive(
+            self,
             "joint_limit_gain",
             "singular_value_threshold",
             "max_damping",
             "self_motion_damping",
             "braking_time",
-        ):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value!r}")
+        )
         if self.time_step * self.joint_limit_gain > 1.0:
             raise ValueError(
                 f"joint_limit_gain * time_step must be <= 1 so a joint never crosses its limit, got "

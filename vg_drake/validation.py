@@ -1,0 +1,12 @@
+"""Checks shared by the configuration dataclasses."""
+
+import math
+
+
+def require_positive(config, *names: str) -> None:
+    """Raises ValueError ``"<name> must be positive, got <value>"`` for the first of the named attributes of
+    ``config`` that is not a finite positive number."""
+    for name in names:
+        value = getattr(config, name)
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be positive, got {value!r}")
