@@ -113,7 +113,9 @@ class GuideSelector(LeafSystem):
         zone, previous, switched_at, s = self._state(context)
         p = self._pose_port.Eval(context).translation()
         s_next = self._policy.path.project(p, s).s if self._policy.uses_projection() else s
-        zone_next = self._policy.next_zone(Zone(int(zone)), p, self._leaving(context))
+        # Only zone C's rule reads "leaving"; elsewhere the proxy's ports need not be evaluated.
+        leaving = zone == Zone.C and self._leaving(context)
+        zone_next = self._policy.next_zone(Zone(int(zone)), p, leaving)
         if zone_next != zone:
             previous, switched_at = zone, context.get_time()
         discrete_state.set_value(self._state_index, [float(zone_next), previous, switched_at, s_next])
