@@ -5,11 +5,34 @@ from types import SimpleNamespace
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
 
+from vg_drake.models import add_arm_with_tool
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot
+
+_LWR4 = MultibodyPlant(0.0)
+add_arm_with_tool(_LWR4, "lwr4")
+_LWR4.Finalize()
+_LWR4_CONTEXT = _LWR4.CreateDefaultContext()
+LWR4_SPEED_LIMITS = _LWR4.GetVelocityUpperLimits()
+LWR4_POSITION_LIMITS = (_LWR4.GetPositionLowerLimits(), _LWR4.GetPositionUpperLimits())
+
+
+def lwr4_jacobian(q, frame: str = "tool_center") -> np.ndarray:
+    """J of the origin of ``frame`` of the LWR 4+ (with the ring tool) in W, 6 x 7 in Drake order, at q."""
+    _LWR4.SetPositions(_LWR4_CONTEXT, q)
+    return _LWR4.CalcJacobianSpatialVelocity(
+        _LWR4_CONTEXT,
+        JacobianWrtVariable.kV,
+        _LWR4.GetFrameByName(frame),
+        np.zeros(3),
+        _LWR4.world_frame(),
+        _LWR4.world_frame(),
+    )
 
 
 class FunctionSource(LeafSystem):

@@ -7,8 +7,6 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
 
 from vg_drake.deadzone import dead_zone, region_term, stiffness_term
 from vg_drake.guide_library import (
@@ -31,11 +29,11 @@ from vg_drake.guides import (
     NullSpaceTask,
 )
 from vg_drake.kinematics import damped_inverse
-from vg_drake.models import add_arm_with_tool, tool_pose
+from vg_drake.models import tool_pose
 from vg_drake.spatial import rotation_error, rotation_with_axis_along
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
-from .conftest import CommandSchedule, simulate_virtual_robot
+from .conftest import CommandSchedule, lwr4_jacobian, simulate_virtual_robot
 
 Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
 X0 = tool_pose("lwr4", Q0)
@@ -43,25 +41,6 @@ P0 = X0.translation()
 D = 20.0  # N s/m
 CONTINUOUS = VirtualRobotConfig(level="velocity", time_step=0.0, wrench_frame="world")
 DISCRETE = VirtualRobotConfig(level="velocity", time_step=0.001, wrench_frame="world")
-
-
-_PLANT = MultibodyPlant(0.0)
-add_arm_with_tool(_PLANT, "lwr4")
-_PLANT.Finalize()
-_PLANT_CONTEXT = _PLANT.CreateDefaultContext()
-
-
-def spatial_jacobian(q, frame: str = "tool_center") -> np.ndarray:
-    """J of the origin of ``frame`` of the LWR 4+ in W (6 x 7, Drake order) at q."""
-    _PLANT.SetPositions(_PLANT_CONTEXT, q)
-    return _PLANT.CalcJacobianSpatialVelocity(
-        _PLANT_CONTEXT,
-        JacobianWrtVariable.kV,
-        _PLANT.GetFrameByName(frame),
-        np.zeros(3),
-        _PLANT.world_frame(),
-        _PLANT.world_frame(),
-    )
 
 
 def push(force_W):
@@ -355,7 +334,7 @@ def test_switching_selection_keeps_joint_velocity_continuous():
     command = secondary_command()
     bound_rotational = np.linalg.norm(command.virtual_force_limit.rotational / command.damping.rotational)
     bound = (
-        np.linalg.norm(damped_inverse(spatial_jacobian(Q0)).pinv, 2) * bound_rotational * 1.1
+        np.linalg.norm(damped_inverse(lwr4_jacobian(Q0)).pinv, 2) * bound_rotational * 1.1
     )  # 10 %: q moves meanwhile
     assert naive_jump > 0.2 and naive_jump > 100 * naive_other  # a real discontinuity
     assert virtual_jump <= bound
@@ -369,7 +348,7 @@ def self_motion_start(q_opt, angle):
     of 1 mrad along the one null-space direction of the 6 x 7 Jacobian, its sign kept continuous."""
     q, previous = q_opt.copy(), None
     for _ in range(int(angle / 1e-3)):
-        null = np.linalg.svd(spatial_jacobian(q))[2][-1]
+        null = np.linalg.svd(lwr4_jacobian(q))[2][-1]
         if previous is not None and null @ previous < 0:
             null = -null
         q, previous = q + 1e-3 * null, null
@@ -402,7 +381,7 @@ def test_null_space_posture_task_returns_the_elbow_while_the_tool_holds():
 def test_body_force_moves_the_elbow_through_the_null_space():
     """Eq. 54 second term: a 10 N push on the elbow (as tau_ext = J_elbow^T F) moves the elbow along the push
     while the tool holds its pose."""
-    J_elbow = spatial_jacobian(Q0, "link_4")[3:]
+    J_elbow = lwr4_jacobian(Q0, "link_4")[3:]
     F_elbow = np.array([0.0, 10.0, 0.0])
     command = replace(
         point_attractor(X0), null_space=NullSpaceTask(q_opt=Q0, posture_gain=0.0, body_gain=0.2)
@@ -436,10 +415,7 @@ def commanded_speed_steps(blend_time_s):
     result = simulate_virtual_robot(DISCRETE, free, np.zeros(6), 0.5, q0=Q0, samples=5, schedule=schedule)
     qdot = result.states[7:]
     speeds = np.array(
-        [
-            np.linalg.norm(spatial_jacobian(q)[3:] @ v)
-            for q, v in zip(result.states[:7].T, qdot.T, strict=True)
-        ]
+        [np.linalg.norm(lwr4_jacobian(q)[3:] @ v) for q, v in zip(result.states[:7].T, qdot.T, strict=True)]
     )
     return np.abs(np.diff(speeds))
 

@@ -2,30 +2,13 @@
 
 import numpy as np
 import pytest
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
 
 from vg_drake.kinematics import damped_inverse
-from vg_drake.models import add_arm_with_tool
 from vg_drake.path_bounds import joint_speed_bound, path_speed_bound, task_speed_bound
 
-PLANT = MultibodyPlant(0.0)
-MODEL = add_arm_with_tool(PLANT, "lwr4")
-PLANT.Finalize()
-CONTEXT = PLANT.CreateDefaultContext()
-SPEED = PLANT.GetVelocityUpperLimits()
+from .conftest import LWR4_POSITION_LIMITS, LWR4_SPEED_LIMITS, lwr4_jacobian
 
-
-def jacobian(q):
-    PLANT.SetPositions(CONTEXT, q)
-    return PLANT.CalcJacobianSpatialVelocity(
-        CONTEXT,
-        JacobianWrtVariable.kV,
-        MODEL.tool_frame,
-        np.zeros(3),
-        PLANT.world_frame(),
-        PLANT.world_frame(),
-    )
+SPEED = LWR4_SPEED_LIMITS
 
 
 def brute_force(J_s, J_pinv, p_dot_max, w_max, q_dot_max, top=20.0, count=400001):
@@ -42,11 +25,11 @@ def test_bounds_equal_brute_force_at_sampled_configurations():
     """At 30 random configurations and random path directions (tangent and rotation rate, as a curly
     wire's), Eq. 42 equals the largest s_dot satisfying every constraint, to the grid step."""
     rng = np.random.default_rng(11)
-    lower, upper = PLANT.GetPositionLowerLimits(), PLANT.GetPositionUpperLimits()
+    lower, upper = LWR4_POSITION_LIMITS
     joint_limited = 0
     for _ in range(30):
         q = rng.uniform(0.7 * lower, 0.7 * upper)
-        J_pinv = damped_inverse(jacobian(q)).pinv
+        J_pinv = damped_inverse(lwr4_jacobian(q)).pinv
         tangent = rng.normal(size=3)
         J_s = np.r_[rng.normal(scale=3.0, size=3), tangent / np.linalg.norm(tangent)]
         expected, step = brute_force(J_s, J_pinv, 0.25, 2.0, SPEED)

@@ -10,10 +10,11 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
 
 from vg_drake.kinematics import damped_inverse
-from vg_drake.models import add_arm_with_tool
 from vg_drake.path import RbfPath
 from vg_drake.path_bounds import path_speed_bound
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
+
+from .conftest import lwr4_jacobian
 
 LINE = RbfPath.fit(np.c_[np.linspace(0.5, 1.0, 200), np.zeros(200), np.full(200, 0.4)], num_kernels=10)
 ARC_U = np.linspace(0.0, 1.0, 300)
@@ -91,25 +92,10 @@ def test_proxy_stops_at_both_ends_without_overshoot(direction):
 def test_joint_bound_uses_the_connected_configuration():
     """With the virtual robot's q connected, s_dot_max is Eq. 42 with J^# at that q (here the joints bind:
     1 rad/s per joint, Fig. 9)."""
-    from pydrake.multibody.plant import MultibodyPlant
-    from pydrake.multibody.tree import JacobianWrtVariable
-
     q = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
     config = replace(CONFIGS["1kHz"], joint_speed_limit=[0.2] * 7, linear_speed_max=1.0)
     _, proxy, context = run(ARC, config, [0, 0, 0, 1.0, 0, 0], duration=0.05, joint_positions=q)
-    plant = MultibodyPlant(0.0)
-    model = add_arm_with_tool(plant, "lwr4")
-    plant.Finalize()
-    plant_context = plant.CreateDefaultContext()
-    plant.SetPositions(plant_context, q)
-    J = plant.CalcJacobianSpatialVelocity(
-        plant_context,
-        JacobianWrtVariable.kV,
-        model.tool_frame,
-        np.zeros(3),
-        plant.world_frame(),
-        plant.world_frame(),
-    )
+    J = lwr4_jacobian(q)
     point = ARC.point(proxy.GetOutputPort("s").Eval(context)[0])
     expected = path_speed_bound(point.J_s, 1.0, 2.0, damped_inverse(J).pinv, np.full(7, 0.2))
     assert proxy.GetOutputPort("s_dot_max").Eval(context)[0] == pytest.approx(expected, rel=1e-9)
