@@ -8,6 +8,7 @@
   between 8 and 12 Hz of random phase, ``tremor_amplitude_m`` in all).
 """
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,18 +33,27 @@ class TaskRoute:
             ("retreat", "line", np.asarray(p_A, float), np.asarray(p_start, float)),
         ]
         lengths = [np.linalg.norm(b - a) if kind == "line" else abs(b - a) for _, kind, a, b in self._legs]
-        self._starts = np.r_[0.0, np.cumsum(lengths)]
+        self._starts = [0.0, *np.cumsum(lengths).tolist()]
         self.length = float(self._starts[-1])
+        self._last = None
 
     def phase(self, sigma: float) -> str:
         return self._legs[self._leg(sigma)][0]
 
     def _leg(self, sigma: float) -> int:
-        return int(np.clip(np.searchsorted(self._starts, sigma, side="right") - 1, 0, len(self._legs) - 1))
+        return min(max(bisect.bisect_right(self._starts, sigma) - 1, 0), len(self._legs) - 1)
 
     def at(self, sigma: float) -> tuple[np.ndarray, np.ndarray]:
-        """The route point and its unit tangent at sigma (clamped to the route)."""
-        sigma = min(max(sigma, 0.0), self.length)
+        """The route point and its unit tangent at sigma (clamped to the route). The last answer is kept:
+        the operator's wrench and its update ask for the same sigma in one tick."""
+        sigma = min(max(float(sigma), 0.0), self.length)
+        if self._last is not None and self._last[0] == sigma:
+            return self._last[1]
+        answer = self._at(sigma)
+        self._last = (sigma, answer)
+        return answer
+
+    def _at(self, sigma: float) -> tuple[np.ndarray, np.ndarray]:
         index = self._leg(sigma)
         _, kind, a, b = self._legs[index]
         local = sigma - self._starts[index]

@@ -30,8 +30,6 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
 
-from vg_drake.spatial import cross3
-
 _ARC_SAMPLES_PER_KERNEL = 200
 _REFIT_SAMPLES_PER_KERNEL = 20
 # Kernels added beyond each end (see the module doc).
@@ -270,22 +268,44 @@ class RbfPath:
         (phi,) = _basis(np.asarray(s, dtype=float), self.centers, self.widths)
         return phi @ self.position_weights
 
+    def __post_init__(self):
+        # Evaluation at one s works on the stacked weights [position | quaternion] (m x 7), and the last
+        # point asked for is kept: a control tick asks several systems for the same s.
+        object.__setattr__(self, "_weights", np.hstack([self.position_weights, self.quaternion_weights]))
+        object.__setattr__(self, "_inverse_widths", 1.0 / self.widths)
+        object.__setattr__(self, "_last_point", None)
+
+    def _derivatives_at(self, s: float) -> np.ndarray:
+        """Rows f(s), f'(s), f''(s) of f = Phi w for the stacked weights (3 x 7): Eq. 33-35 and their
+        derivatives, with the normalization applied to the weighted sums (fewer array operations than
+        forming Phi, dPhi and ddPhi as :func:`_basis` does for many s)."""
+        a = self._inverse_widths
+        d = s - self.centers
+        exponent = -0.5 * a * d * d
+        psi = np.exp(exponent - exponent.max())
+        ad = a * d
+        raw = np.array([psi, -ad * psi, (ad * ad - a) * psi])
+        sums = raw.sum(axis=1)
+        weighted = raw @ self._weights
+        total, dtotal, ddtotal = sums
+        f = weighted[0] / total
+        df = (weighted[1] - f * dtotal) / total
+        ddf = (weighted[2] - 2.0 * df * dtotal - f * ddtotal) / total
+        return np.array([f, df, ddf])
+
     def point(self, s: float) -> PathPoint:
         """Pose, J_s and dJ_s/ds at s (Eq. 29-31)."""
         s = self._check(s)
-        phi, dphi, ddphi = _basis(np.array([s]), self.centers, self.widths, derivatives=2)
-        p, dp, ddp = (basis[0] @ self.position_weights for basis in (phi, dphi, ddphi))
-        g, dg, ddg = (basis[0] @ self.quaternion_weights for basis in (phi, dphi, ddphi))
-        # q = g / |g| and its first two derivatives.
-        n = math.sqrt(g @ g)
-        q = g / n
-        gdg = g @ dg
-        dq = dg / n - g * gdg / n**3
-        ddq = ddg / n - 2.0 * dg * gdg / n**3 - g * ((dg @ dg + g @ ddg) / n**3 - 3.0 * gdg**2 / n**5)
-        w_s = 2.0 * _vector_part(dq, _conjugate(q))
-        dw_s = 2.0 * (_vector_part(ddq, _conjugate(q)) + _vector_part(dq, _conjugate(dq)))
+        last = self._last_point
+        if last is not None and last.s == s:
+            return last
+        f = self._derivatives_at(s)
+        p, dp, ddp = f[:, :3]
+        q, w_s, dw_s = _normalized_quaternion_rates(*f[:, 3:].tolist())
         X_WP = RigidTransform(Quaternion(q), p)
-        return PathPoint(s=s, X_WP=X_WP, J_s=np.concatenate([w_s, dp]), dJ_s=np.concatenate([dw_s, ddp]))
+        point = PathPoint(s=s, X_WP=X_WP, J_s=np.concatenate([w_s, dp]), dJ_s=np.concatenate([dw_s, ddp]))
+        object.__setattr__(self, "_last_point", point)
+        return point
 
     def speed_error(self, samples: int = 2000) -> float:
         """max over s of | |dp/ds| - 1 |: how far the refit is from an exact arc-length parametrization."""
@@ -318,18 +338,17 @@ class RbfPath:
         step = max_step_m if max_step_m is not None else self.centers[1] - self.centers[0]
         if s_guess is not None:
             s = self._newton(p_W, self._check(s_guess), step)
-            distance = float(np.linalg.norm(self.positions([s])[0] - p_W))
+            distance = float(np.linalg.norm(self._derivatives_at(s)[0, :3] - p_W))
             if distance <= lost_distance_m:
                 return Projection(s, distance, False)
         grid = np.linspace(0.0, self.length, max(2, math.ceil(self.length / grid_m) + 1))
         distances = np.linalg.norm(self.positions(grid) - p_W, axis=1)
         s = self._newton(p_W, float(grid[int(np.argmin(distances))]), grid[1] - grid[0])
-        return Projection(s, float(np.linalg.norm(self.positions([s])[0] - p_W)), True)
+        return Projection(s, float(np.linalg.norm(self._derivatives_at(s)[0, :3] - p_W)), True)
 
     def _newton(self, p_W: np.ndarray, s: float, max_step: float, iterations: int = 30) -> float:
         for _ in range(iterations):
-            phi, dphi, ddphi = _basis(np.array([s]), self.centers, self.widths, derivatives=2)
-            p, dp, ddp = (basis[0] @ self.position_weights for basis in (phi, dphi, ddphi))
+            p, dp, ddp = self._derivatives_at(s)[:, :3]
             r = p - p_W
             gradient = r @ dp
             curvature = dp @ dp + r @ ddp
@@ -356,10 +375,34 @@ def _per_demonstration(name: str, value, count: int | None) -> list:
     return entries
 
 
-def _conjugate(q: np.ndarray) -> np.ndarray:
-    return np.array([q[0], -q[1], -q[2], -q[3]])
+def _normalized_quaternion_rates(g, dg, ddg) -> tuple[list, list, list]:
+    """For the fitted quaternion components g(s) and their derivatives (sequences [w, x, y, z]): the unit
+    quaternion q = g / |g|, the angular rate per unit s w_s = 2 vec(q' q*) and its derivative
+    dw_s = 2 vec(q'' q* + q' q'*), in plain floats (a control tick calls this; NumPy's per-call cost on
+    4-vectors is most of the time)."""
+    gg = g[0] * g[0] + g[1] * g[1] + g[2] * g[2] + g[3] * g[3]
+    n = math.sqrt(gg)
+    gdg = g[0] * dg[0] + g[1] * dg[1] + g[2] * dg[2] + g[3] * dg[3]
+    dgdg = dg[0] * dg[0] + dg[1] * dg[1] + dg[2] * dg[2] + dg[3] * dg[3]
+    gddg = g[0] * ddg[0] + g[1] * ddg[1] + g[2] * ddg[2] + g[3] * ddg[3]
+    n3 = n * gg
+    c1, c2 = gdg / n3, (dgdg + gddg) / n3 - 3.0 * gdg * gdg / (n3 * gg)
+    q = [gi / n for gi in g]
+    dq = [dgi / n - gi * c1 for gi, dgi in zip(g, dg, strict=True)]
+    ddq = [ddgi / n - 2.0 * dgi * c1 - gi * c2 for gi, dgi, ddgi in zip(g, dg, ddg, strict=True)]
+    w_s = [2.0 * v for v in _vector_part_times_conjugate(dq, q)]
+    first, second = _vector_part_times_conjugate(ddq, q), _vector_part_times_conjugate(dq, dq)
+    dw_s = [2.0 * (a + b) for a, b in zip(first, second, strict=True)]
+    return q, w_s, dw_s
 
 
-def _vector_part(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The vector part of the quaternion product a b ([w, x, y, z])."""
-    return a[0] * b[1:] + b[0] * a[1:] + cross3(a[1:], b[1:])
+def _vector_part_times_conjugate(a, b) -> list:
+    """The vector part of the quaternion product a b* ([w, x, y, z] sequences, plain floats)."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    # a b* = (aw, av) (bw, -bv): vector part -aw bv + bw av - av x bv.
+    return [
+        -aw * bx + bw * ax - (ay * bz - az * by),
+        -aw * by + bw * ay - (az * bx - ax * bz),
+        -aw * bz + bw * az - (ax * by - ay * bx),
+    ]

@@ -31,8 +31,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import MatrixGain, Multiplexer
 
 from vg_drake.models import ARM_URLS, add_arm_with_tool
 from vg_drake.systems.applied_wrench import ToolWrenchApplicator
@@ -82,9 +83,34 @@ class StationConfig:
             raise ValueError(f"q0 must be 7 finite joint positions [rad], got {self.q0!r}")
 
 
+def _add_position_controller(builder: DiagramBuilder, plant, config: StationConfig):
+    """Eq. 6 from Drake's own systems, stateless: the reference acceleration
+    ``Kp (q_d - q) + Kd (v_d - v)`` is one MatrixGain on ``[x_d; x]``, and ``InverseDynamics`` turns it
+    into ``tau = H(q) a + h(q, v) + g(q)``. (``InverseDynamicsController`` computes the same law but
+    carries its PID's integrator as 7 continuous states even with ``ki = 0``, which makes the whole
+    diagram an ODE that the Simulator integrates with RK3 between the 1 kHz updates: 3 to 4 times the
+    work for states that change nothing.) Returns the torque output port and the desired-state input.
+    """
+    n = plant.num_positions()
+    omega = 2 * np.pi * config.position_bandwidth_hz
+    kp, kd = omega**2 * np.eye(n), 2 * config.position_damping_ratio * omega * np.eye(n)
+    states = builder.AddNamedSystem("position_error", Multiplexer([2 * n, 2 * n]))
+    gains = builder.AddNamedSystem("position_gains", MatrixGain(np.hstack([kp, kd, -kp, -kd])))
+    controller = builder.AddNamedSystem(
+        "position_controller", InverseDynamics(plant, InverseDynamics.InverseDynamicsMode.kInverseDynamics)
+    )
+    builder.Connect(plant.get_state_output_port(), states.get_input_port(1))
+    builder.Connect(states.get_output_port(0), gains.get_input_port())
+    builder.Connect(gains.get_output_port(), controller.get_input_port_desired_acceleration())
+    builder.Connect(plant.get_state_output_port(), controller.get_input_port_estimated_state())
+    return controller.get_output_port_generalized_force(), states.get_input_port(0)
+
+
 def make_arm_station(config: StationConfig | None = None) -> Diagram:
     """Builds the station Diagram named "arm_station"; its subsystems are "plant", "scene_graph",
-    "position_controller", "hand_wrench", "ft_sensor", "tool_kinematics" and "external_torque"."""
+    "position_error", "position_gains", "position_controller", "hand_wrench", "ft_sensor",
+    "tool_kinematics" and "external_torque". It has no continuous state (every part is discrete or
+    stateless), so a Simulator only steps its 1 kHz updates."""
     config = config if config is not None else StationConfig()
     config.validate()
     builder = DiagramBuilder()
@@ -100,20 +126,8 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
         raise ValueError(f"q0 must lie within the joint limits, got {config.q0!r}")
     plant.SetDefaultPositions(q0)
 
-    n = plant.num_positions()
-    omega = 2 * np.pi * config.position_bandwidth_hz
-    controller = builder.AddNamedSystem(
-        "position_controller",
-        InverseDynamicsController(
-            plant,
-            kp=np.full(n, omega**2),
-            ki=np.zeros(n),
-            kd=np.full(n, 2 * config.position_damping_ratio * omega),
-            has_reference_acceleration=False,
-        ),
-    )
-    builder.Connect(plant.get_state_output_port(), controller.get_input_port_estimated_state())
-    builder.Connect(controller.get_output_port_control(), plant.get_actuation_input_port())
+    torque, desired_state = _add_position_controller(builder, plant, config)
+    builder.Connect(torque, plant.get_actuation_input_port())
 
     hand = builder.AddNamedSystem("hand_wrench", ToolWrenchApplicator(plant, model.tool_frame))
     builder.Connect(hand.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
@@ -139,7 +153,7 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
     )
     builder.Connect(plant.get_net_actuation_output_port(), torque.GetInputPort("net_actuation"))
 
-    builder.ExportInput(controller.get_input_port_desired_state(), "desired_state")
+    builder.ExportInput(desired_state, "desired_state")
     builder.ExportInput(hand.GetInputPort("applied_wrench"), "applied_wrench")
     builder.ExportOutput(plant.get_state_output_port(), "measured_state")
     builder.ExportOutput(tool.GetOutputPort("X_WT"), "X_WT")

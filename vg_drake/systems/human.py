@@ -84,7 +84,7 @@ class HumanOperator(LeafSystem):
         p_T = self._pose_port.Eval(context).translation()
         v_T = self._velocity_port.Eval(context)[3:]
         force = config.hand_stiffness * (hand - p_T) + config.hand_damping * (tangent * sigma_dot - v_T)
-        output.SetFromVector(np.r_[0.0, 0.0, 0.0, force])
+        output.SetFromVector(np.concatenate([(0.0, 0.0, 0.0), force]))
 
     def _update(self, context, discrete_state) -> None:
         config, h = self._config, self._h
@@ -107,7 +107,7 @@ class HumanOperator(LeafSystem):
         norm = np.linalg.norm(correction)
         if norm > config.correction_limit_m:
             correction *= config.correction_limit_m / norm
-        history[slot] = np.r_[p_T, point, tangent]
+        history[slot] = np.concatenate([p_T, point, tangent])
         state[0] = min(sigma + h * sigma_dot, self._route.length)
         state[1] = sigma_dot
         state[2:5] = correction

@@ -46,4 +46,4 @@ class InteractiveHand(LeafSystem):
         p_T = self._pose.Eval(context).translation()
         v_T = self._velocity.Eval(context)[3:]
         force = self._stiffness * (self.target() - p_T) - self._damping * v_T
-        output.SetFromVector(np.r_[0.0, 0.0, 0.0, force])
+        output.SetFromVector(np.concatenate([(0.0, 0.0, 0.0), force]))
