@@ -7,6 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
 from vg_drake.deadzone import dead_zone, region_term, stiffness_term
 from vg_drake.guide_library import (
@@ -522,3 +523,63 @@ def test_virtual_robot_rejects_commands_that_do_not_fit_the_arm():
         )
     with pytest.raises(ValueError, match=r"redundancy must be one of .*'pinv'"):
         AdmittanceVirtualRobot(VirtualRobotConfig(redundancy="pinv"), q0=Q0, command=point_attractor(X0))
+
+
+def _derived(command: GuideCommand) -> list[np.ndarray]:
+    """Everything the virtual robot reads of a command."""
+    return [
+        command.task_rotation(),
+        command.desired_rotation(),
+        command.desired_position(),
+        command.desired_velocity(),
+        command.desired_acceleration(),
+        *(region.region_rotation() for region in command.regions),
+        *(np.r_[region.lower.vector(), region.upper.vector()] for region in command.regions),
+    ]
+
+
+def test_moved_command_equals_a_new_construction():
+    """``moved`` (what a selector calls every tick) gives what the constructor gives for the same fields."""
+    template = GuideCommand(X_WD=X0, regions=(plane_wall(P0, [0, 0, 1.0]),), selection=POSITIONS_ONLY)
+    R = RotationMatrix.MakeZRotation(0.3) @ RotationMatrix.MakeXRotation(-0.2)
+    X = RigidTransform(R, P0 + np.array([0.01, -0.02, 0.03]))
+    V, A = SpatialVelocity([0.1, 0.0, 0.2, 0.01, 0.02, 0.0]), SpatialAcceleration([0, 0, 1.0, 0.5, 0, 0])
+    region = template.regions[0].moved(
+        R_WR_rotation=R, lower=AxisBounds(-np.inf, [-0.1, -np.inf, -np.inf]), upper=AxisBounds(np.inf, 0.0)
+    )
+    moved = template.moved(X, V, A, R_WK_translation=R, R_WK_rotation=R.inverse(), regions=(region,))
+    fresh = replace(
+        template, X_WD=X, V_WD=V, A_WD=A, R_WK_translation=R, R_WK_rotation=R.inverse(), regions=(region,)
+    )
+    fresh_region = replace(template.regions[0], R_WR_rotation=R, lower=region.lower, upper=region.upper)
+    np.testing.assert_array_equal(region.region_rotation(), fresh_region.region_rotation())
+    for a, b in zip(_derived(moved), _derived(fresh), strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert moved.selection is template.selection and moved.mass is template.mass
+    # The template is unchanged, and a move without velocity is at rest.
+    np.testing.assert_array_equal(template.desired_position(), P0)
+    np.testing.assert_array_equal(template.moved(X).desired_velocity(), np.zeros(6))
+
+
+@pytest.mark.parametrize(
+    "move, message",
+    [
+        (lambda c: c.moved(RigidTransform(RotationMatrix(), [np.nan, 0, 0])), "X_WD must be a finite"),
+        (lambda c: c.moved(X0, SpatialVelocity([np.inf, 0, 0, 0, 0, 0])), "V_WD must be finite"),
+        (lambda c: c.moved(X0, R_WK_rotation=RotationMatrix(np.diag([1.0, 1.0, -1.0]))), "R_WK_rotation"),
+        (lambda c: c.moved(X0, regions=("wall",)), "regions must hold DeadZoneRegion values"),
+        (
+            lambda c: c.regions[0].moved(lower=AxisBounds(0.1, 0.1), upper=AxisBounds(0.0, 0.0)),
+            "lower \\(e_min\\) must not exceed upper",
+        ),
+        (
+            lambda c: c.regions[0].moved(R_WR_translation=RotationMatrix(2.0 * np.eye(3))),
+            "R_WR_translation must be a proper rotation",
+        ),
+    ],
+)
+def test_moved_command_checks_what_changes(move, message):
+    """``moved`` rejects a bad new pose, velocity, frame, region or bound as the constructor does."""
+    template = GuideCommand(X_WD=X0, regions=(plane_wall(P0, [0, 0, 1.0]),))
+    with pytest.raises(ValueError, match=message):
+        move(template)

@@ -27,14 +27,14 @@ CONFIGS = {
 }
 
 
-def run(path, config, wrench_W, duration, joint_positions=None):
+def run(path, config, wrench_W, duration, J_pinv=None):
     builder = DiagramBuilder()
     proxy = builder.AddSystem(PathProxy(path, config))
     wrench = builder.AddSystem(ConstantVectorSource(np.asarray(wrench_W, dtype=float)))
     builder.Connect(wrench.get_output_port(), proxy.GetInputPort("wrench"))
-    if joint_positions is not None:
-        joints = builder.AddSystem(ConstantVectorSource(np.asarray(joint_positions, dtype=float)))
-        builder.Connect(joints.get_output_port(), proxy.GetInputPort("joint_positions"))
+    if J_pinv is not None:
+        inverse = builder.AddSystem(ConstantVectorSource(np.asarray(J_pinv, dtype=float).ravel()))
+        builder.Connect(inverse.get_output_port(), proxy.GetInputPort("J_pinv"))
     logs = {}
     for name in ("s", "s_dot", "s_dot_max"):
         logs[name] = builder.AddSystem(VectorLogSink(1))
@@ -51,7 +51,7 @@ def test_ports():
     """The documented ports with their sizes."""
     proxy = PathProxy(LINE)
     assert proxy.GetInputPort("wrench").size() == 6
-    assert proxy.GetInputPort("joint_positions").size() == 7
+    assert proxy.GetInputPort("J_pinv").size() == 42
     for name, size in [("V_WP", 6), ("A_WP", 6), ("s", 1), ("s_dot", 1), ("s_dot_max", 1)]:
         assert proxy.GetOutputPort(name).size() == size
     proxy.GetOutputPort("X_WP")
@@ -89,13 +89,12 @@ def test_proxy_stops_at_both_ends_without_overshoot(direction):
     assert abs(data["s_dot"][-1]) < 1e-6
 
 
-def test_joint_bound_uses_the_connected_configuration():
-    """With the virtual robot's q connected, s_dot_max is Eq. 42 with J^# at that q (here the joints bind:
-    1 rad/s per joint, Fig. 9)."""
+def test_joint_bound_uses_the_connected_inverse():
+    """With J^# at the virtual robot's q connected, s_dot_max is Eq. 42 with it (here the joints bind)."""
     q = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
-    config = replace(CONFIGS["1kHz"], joint_speed_limit=[0.2] * 7, linear_speed_max=1.0)
-    _, proxy, context = run(ARC, config, [0, 0, 0, 1.0, 0, 0], duration=0.05, joint_positions=q)
     J = lwr4_jacobian(q)
+    config = replace(CONFIGS["1kHz"], joint_speed_limit=[0.2] * 7, linear_speed_max=1.0)
+    _, proxy, context = run(ARC, config, [0, 0, 0, 1.0, 0, 0], duration=0.05, J_pinv=damped_inverse(J).pinv)
     point = ARC.point(proxy.GetOutputPort("s").Eval(context)[0])
     expected = path_speed_bound(point.J_s, 1.0, 2.0, damped_inverse(J).pinv, np.full(7, 0.2))
     assert proxy.GetOutputPort("s_dot_max").Eval(context)[0] == pytest.approx(expected, rel=1e-9)

@@ -9,9 +9,10 @@ from pydrake.math import RigidTransform, RotationMatrix
 
 from vg_drake import models
 from vg_drake.guides import AxisGains, GuideCommand
+from vg_drake.kinematics import damped_inverse
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
-from .conftest import simulate_virtual_robot
+from .conftest import lwr4_jacobian, simulate_virtual_robot
 
 Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
 M, D, K = 1.0, 20.0, 200.0  # kg, N s/m, N/m: K/D = 10 1/s, so 1 kHz sampling is fine against 1 %
@@ -71,6 +72,17 @@ def test_ports_and_sizes():
     np.testing.assert_allclose(
         robot.GetOutputPort("X_WV").Eval(context).GetAsMatrix4(), tool_pose(Q0).GetAsMatrix4()
     )
+
+
+def test_jacobian_inverse_output_is_the_damped_inverse_at_the_virtual_configuration():
+    """J_pinv (the path proxy's Eq. 41 input) is J^# of the tool Jacobian at q_v, computed independently
+    here from the station-side Jacobian helper; far from singularities that is the pseudo-inverse."""
+    robot = AdmittanceVirtualRobot(q0=Q0, command=command_at(tool_pose(Q0)))
+    context = robot.CreateDefaultContext()
+    J_pinv = robot.GetOutputPort("J_pinv").Eval(context).reshape(7, 6)
+    J = lwr4_jacobian(Q0)
+    np.testing.assert_allclose(J_pinv, damped_inverse(J).pinv, atol=1e-12)
+    np.testing.assert_allclose(J_pinv, np.linalg.pinv(J), atol=1e-9)
 
 
 @pytest.mark.parametrize("name", sorted(CONFIGS))

@@ -83,12 +83,38 @@ class BuzzWirePolicy:
         self.null_space = NullSpaceTask(q_opt=np.asarray(q_opt, dtype=float), posture_gain=0.5)
         # The parts that do not change from step to step, built once.
         K, K_rot = admittance.stiffness, admittance.rotational_stiffness
-        self._free_stiffness = AxisGains(0.0, K_rot)
-        self._far_damping = AxisGains([D, D, zones.approach_damping_towards], R_D)
-        self._far_damping_away = AxisGains([D, D, zones.approach_damping_away], R_D)
-        self._tangent_stiffness = AxisGains([0.0, K, K], [0.0, K_rot, K_rot])
-        self._proxy_stiffness = AxisGains(K, [0.0, K_rot, K_rot])
-        self._roll_stiffness = AxisGains(0.0, [K_rot, 0.0, 0.0])
+        # Templates of the commands that move with the ring or the path: built and checked once, then
+        # moved at every step (GuideCommand.moved).
+        self._free_command = GuideCommand(
+            X_WD=RigidTransform(self.R_0, self.p_0),
+            stiffness=AxisGains(0.0, K_rot),
+            damping=self.damping,
+            mass=self.mass,
+        )
+        self._far_command = GuideCommand(
+            X_WD=RigidTransform(self.R_0, self.p_A),
+            stiffness=NO_STIFFNESS,
+            damping=AxisGains([D, D, zones.approach_damping_towards], R_D),
+            damping_negative=AxisGains([D, D, zones.approach_damping_away], R_D),
+            mass=self.mass,
+            regions=(self.wall, self.orientation_zone),
+            selection=POSITIONS_ONLY,
+            null_space=self.null_space,
+        )
+        roll_stiffness = AxisGains(0.0, [K_rot, 0.0, 0.0])
+        self._roll_region = DeadZoneRegion(stiffness_upper=roll_stiffness, stiffness_lower=roll_stiffness)
+        self._tangent_command = GuideCommand(
+            X_WD=RigidTransform(self.R_0, self.p_0),
+            stiffness=AxisGains([0.0, K, K], [0.0, K_rot, K_rot]),
+            damping=self.damping,
+            mass=self.mass,
+        )
+        self._proxy_command = GuideCommand(
+            X_WD=RigidTransform(self.R_0, self.p_0),
+            stiffness=AxisGains(K, [0.0, K_rot, K_rot]),
+            damping=self.damping,
+            mass=self.mass,
+        )
         K_B = zones.approach_stiffness
         self._approach_command = GuideCommand(
             X_WD=RigidTransform(self.R_0, self.p_0),
@@ -141,27 +167,12 @@ class BuzzWirePolicy:
 
     def _free(self, s: float) -> GuideCommand:
         point = self.path.point(min(max(s, 0.0), self.path.length))
-        return GuideCommand(
-            X_WD=RigidTransform(point.X_WP.rotation(), self.p_0),
-            stiffness=self._free_stiffness,
-            damping=self.damping,
-            mass=self.mass,
-        )
+        return self._free_command.moved(RigidTransform(point.X_WP.rotation(), self.p_0))
 
     def _far(self, p_WT: np.ndarray) -> GuideCommand:
         towards = self.p_A - p_WT
         R_p = rotation_with_axis_along(towards, 2) if np.linalg.norm(towards) > 1e-6 else RotationMatrix()
-        return GuideCommand(
-            X_WD=RigidTransform(self.R_0, self.p_A),
-            R_WK_translation=R_p,
-            stiffness=NO_STIFFNESS,
-            damping=self._far_damping,
-            damping_negative=self._far_damping_away,
-            mass=self.mass,
-            regions=(self.wall, self.orientation_zone),
-            selection=POSITIONS_ONLY,
-            null_space=self.null_space,
-        )
+        return self._far_command.moved(self._far_command.X_WD, R_WK_translation=R_p)
 
     def _approach(self) -> GuideCommand:
         return self._approach_command
@@ -169,37 +180,26 @@ class BuzzWirePolicy:
     def _roll_zone(self, R_WP: RotationMatrix, s: float) -> DeadZoneRegion:
         """The roll about the wire's axis (the ring frame's x) free within +-k_alpha s."""
         a = self.scenario.zones.roll_gain_rad_per_m * max(s, 0.0)
-        return DeadZoneRegion(
-            stiffness_upper=self._roll_stiffness,
-            stiffness_lower=self._roll_stiffness,
+        return self._roll_region.moved(
+            R_WR_rotation=R_WP,
             lower=AxisBounds(-np.inf, [-a, -np.inf, -np.inf]),
             upper=AxisBounds(np.inf, [a, np.inf, np.inf]),
-            R_WR_rotation=R_WP,
         )
 
     def _on_tangent(self, s: float) -> GuideCommand:
         point = self.path.point(min(max(s, 0.0), self.path.length))
         R_WP = point.X_WP.rotation()
-        return GuideCommand(
-            X_WD=point.X_WP,
-            R_WK_translation=R_WP,
-            R_WK_rotation=R_WP,
-            stiffness=self._tangent_stiffness,
-            damping=self.damping,
-            mass=self.mass,
-            regions=(self._roll_zone(R_WP, s),),
+        return self._tangent_command.moved(
+            point.X_WP, R_WK_translation=R_WP, R_WK_rotation=R_WP, regions=(self._roll_zone(R_WP, s),)
         )
 
     def _on_proxy(self, proxy: ProxyState) -> GuideCommand:
         R_WP = proxy.X_WP.rotation()
-        return GuideCommand(
-            X_WD=proxy.X_WP,
-            V_WD=SpatialVelocity(proxy.V_WP),
-            A_WD=SpatialAcceleration(proxy.A_WP),
+        return self._proxy_command.moved(
+            proxy.X_WP,
+            SpatialVelocity(proxy.V_WP),
+            SpatialAcceleration(proxy.A_WP),
             R_WK_rotation=R_WP,
-            stiffness=self._proxy_stiffness,
-            damping=self.damping,
-            mass=self.mass,
             regions=(self._roll_zone(R_WP, proxy.s),),
         )
 

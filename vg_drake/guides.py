@@ -7,6 +7,7 @@ frame K whose rotation is ``R_WK_translation`` (the paper's R_p) and ``R_WK_rota
 Ready-made guides of the paper are in :mod:`vg_drake.guide_library`.
 """
 
+import copy
 import math
 from dataclasses import dataclass, field
 
@@ -112,14 +113,16 @@ def _is_proper_rotation(matrix: np.ndarray) -> bool:
     """Orthonormal to 1e-9 with determinant +1 (checked on floats: commands are built at every step)."""
     if matrix.shape != (3, 3):
         return False
-    deviation = matrix @ matrix.T - _IDENTITY
-    if not (math.isfinite(deviation.sum()) and abs(deviation).max() <= 1e-9):
-        return False
-    (a, b, c), (d, e, f), (g, h, i) = matrix.tolist()
+    rows = matrix.tolist()
+    for i in range(3):
+        for j in range(i, 3):
+            a, b = rows[i], rows[j]
+            dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+            # "not <=" also rejects NaN.
+            if not abs(dot - (1.0 if i == j else 0.0)) <= 1e-9:
+                return False
+    (a, b, c), (d, e, f), (g, h, i) = rows
     return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0
-
-
-_IDENTITY = np.eye(3)
 
 
 def _rotation(name: str, value) -> RotationMatrix:
@@ -161,6 +164,12 @@ class DeadZoneRegion:
             object.__setattr__(self, "origin_W", origin)
         self.stiffness_upper.require("stiffness_upper", positive=False)
         self.stiffness_lower.require("stiffness_lower", positive=False)
+        self._check_bounds()
+        self._check_frames()
+        if self.distance_gain is not None:
+            self.distance_gain.require("distance_gain", positive=False)
+
+    def _check_bounds(self) -> None:
         lower, upper = self.lower.vector(), self.upper.vector()
         if np.any(lower > upper):
             raise ValueError(
@@ -171,13 +180,38 @@ class DeadZoneRegion:
                 f"lower must be < +inf and upper > -inf (an infinite bound means no wall on that side), "
                 f"got lower={self.lower!r}, upper={self.upper!r}"
             )
+
+    def _check_frames(self) -> None:
         for name in ("R_WR_translation", "R_WR_rotation"):
             object.__setattr__(self, name, _rotation(name, getattr(self, name)))
-        if self.distance_gain is not None:
-            self.distance_gain.require("distance_gain", positive=False)
         object.__setattr__(
             self, "_rotation6", block_rotation(self.R_WR_rotation.matrix(), self.R_WR_translation.matrix())
         )
+
+    def moved(
+        self,
+        *,
+        R_WR_translation: RotationMatrix | None = None,
+        R_WR_rotation: RotationMatrix | None = None,
+        lower: AxisBounds | None = None,
+        upper: AxisBounds | None = None,
+    ) -> "DeadZoneRegion":
+        """This region with new frames and/or bounds where given (checked as the constructor does); the
+        stiffness is shared. For a region that moves with the tool or the path at every step."""
+        region = copy.copy(self)
+        if lower is not None or upper is not None:
+            if lower is not None:
+                object.__setattr__(region, "lower", lower)
+            if upper is not None:
+                object.__setattr__(region, "upper", upper)
+            region._check_bounds()
+        if R_WR_translation is not None or R_WR_rotation is not None:
+            if R_WR_translation is not None:
+                object.__setattr__(region, "R_WR_translation", R_WR_translation)
+            if R_WR_rotation is not None:
+                object.__setattr__(region, "R_WR_rotation", R_WR_rotation)
+            region._check_frames()
+        return region
 
     def region_rotation(self) -> np.ndarray:
         """R_R of Eq. 47 (6x6, Drake order; do not modify)."""
@@ -261,24 +295,14 @@ class GuideCommand:
     blend: float = 1.0
 
     def __post_init__(self):
-        if not isinstance(self.X_WD, RigidTransform) or not math.isfinite(self.X_WD.GetAsMatrix34().sum()):
-            raise ValueError(f"X_WD must be a finite RigidTransform, got {self.X_WD!r}")
-        for name in ("V_WD", "A_WD"):
-            value = getattr(self, name)
-            if not math.isfinite(value.get_coeffs().sum()):
-                raise ValueError(f"{name} must be finite, got {value!r}")
-        for name in ("R_WK_translation", "R_WK_rotation"):
-            object.__setattr__(self, name, _rotation(name, getattr(self, name)))
+        self._check_motion()
+        self._check_frames()
         self.mass.require("mass", positive=True)
         self.damping.require("damping", positive=False)
         if self.damping_negative is not None:
             self.damping_negative.require("damping_negative", positive=False)
         self.stiffness.require("stiffness", positive=False)
-        regions = tuple(self.regions)
-        for region in regions:
-            if not isinstance(region, DeadZoneRegion):
-                raise ValueError(f"regions must hold DeadZoneRegion values, got {region!r}")
-        object.__setattr__(self, "regions", regions)
+        self._check_regions()
         if not isinstance(self.selection, AxisSelection):
             raise ValueError(f"selection must be an AxisSelection, got {self.selection!r}")
         if self.virtual_force_scaling is not None:
@@ -293,15 +317,66 @@ class GuideCommand:
                 raise ValueError(f"blend_from must be a GuideCommand, got {self.blend_from!r}")
             if self.blend_from.blend_from is not None:
                 raise ValueError("blend_from must not blend itself (blend one command into the next only)")
+
+    def _check_motion(self) -> None:
+        if not isinstance(self.X_WD, RigidTransform) or not math.isfinite(self.X_WD.GetAsMatrix34().sum()):
+            raise ValueError(f"X_WD must be a finite RigidTransform, got {self.X_WD!r}")
+        for name in ("V_WD", "A_WD"):
+            value = getattr(self, name)
+            if not math.isfinite(value.get_coeffs().sum()):
+                raise ValueError(f"{name} must be finite, got {value!r}")
+        object.__setattr__(self, "_R_WD", self.X_WD.rotation().matrix())
+        object.__setattr__(self, "_p_WD", self.X_WD.translation())
+        object.__setattr__(self, "_V_WD", self.V_WD.get_coeffs().copy())
+        object.__setattr__(self, "_A_WD", self.A_WD.get_coeffs().copy())
+
+    def _check_frames(self) -> None:
+        for name in ("R_WK_translation", "R_WK_rotation"):
+            object.__setattr__(self, name, _rotation(name, getattr(self, name)))
         object.__setattr__(
             self,
             "_task_rotation",
             block_rotation(self.R_WK_rotation.matrix(), self.R_WK_translation.matrix()),
         )
-        object.__setattr__(self, "_R_WD", self.X_WD.rotation().matrix())
-        object.__setattr__(self, "_p_WD", self.X_WD.translation())
-        object.__setattr__(self, "_V_WD", self.V_WD.get_coeffs().copy())
-        object.__setattr__(self, "_A_WD", self.A_WD.get_coeffs().copy())
+
+    def _check_regions(self) -> None:
+        regions = tuple(self.regions)
+        for region in regions:
+            if not isinstance(region, DeadZoneRegion):
+                raise ValueError(f"regions must hold DeadZoneRegion values, got {region!r}")
+        object.__setattr__(self, "regions", regions)
+
+    def moved(
+        self,
+        X_WD: RigidTransform,
+        V_WD: SpatialVelocity | None = None,
+        A_WD: SpatialAcceleration | None = None,
+        *,
+        R_WK_translation: RotationMatrix | None = None,
+        R_WK_rotation: RotationMatrix | None = None,
+        regions: tuple["DeadZoneRegion", ...] | None = None,
+    ) -> "GuideCommand":
+        """This command with a new desired motion (zero velocity and acceleration unless given) and, where
+        given, a new task frame and regions; the gains, selection and secondary task are shared. The
+        changed fields get the constructor's checks; the others were checked when this one was built.
+        A guide that moves with the tool or the path is built once and moved at every step, which costs a
+        fraction of a new construction."""
+        command = copy.copy(self)
+        zero = SpatialVelocity.Zero(), SpatialAcceleration.Zero()
+        object.__setattr__(command, "X_WD", X_WD)
+        object.__setattr__(command, "V_WD", V_WD if V_WD is not None else zero[0])
+        object.__setattr__(command, "A_WD", A_WD if A_WD is not None else zero[1])
+        command._check_motion()
+        if R_WK_translation is not None or R_WK_rotation is not None:
+            if R_WK_translation is not None:
+                object.__setattr__(command, "R_WK_translation", R_WK_translation)
+            if R_WK_rotation is not None:
+                object.__setattr__(command, "R_WK_rotation", R_WK_rotation)
+            command._check_frames()
+        if regions is not None:
+            object.__setattr__(command, "regions", regions)
+            command._check_regions()
+        return command
 
     def task_rotation(self) -> np.ndarray:
         """R_t of Eq. 23 (6x6, Drake order): columns are the task axes expressed in W (do not modify)."""

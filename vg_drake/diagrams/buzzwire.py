@@ -14,7 +14,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer
+from pydrake.systems.primitives import ConstantVectorSource
 
 from vg_drake.buzzwire_policy import BuzzWirePolicy, Zone
 from vg_drake.diagrams.station import StationConfig, make_arm_station
@@ -170,7 +170,6 @@ def make_buzzwire(
             "operator", HumanOperator(setup.route, scenario.operator, duration_s=scenario.duration_s)
         )
         progress = human.GetOutputPort("progress")
-    joints = builder.AddNamedSystem("desired_joints", Demultiplexer([7, 7]))
 
     builder.Connect(human.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
     builder.Connect(station.GetOutputPort("X_WT"), human.GetInputPort("X_WT"))
@@ -182,8 +181,7 @@ def make_buzzwire(
     builder.Connect(robot.GetOutputPort("wrench_W"), selector.GetInputPort("wrench"))
     builder.Connect(selector.GetOutputPort("guide_command"), robot.GetInputPort("guide_command"))
     builder.Connect(robot.GetOutputPort("wrench_W"), proxy.GetInputPort("wrench"))
-    builder.Connect(robot.GetOutputPort("desired_state"), joints.get_input_port())
-    builder.Connect(joints.get_output_port(0), proxy.GetInputPort("joint_positions"))
+    builder.Connect(robot.GetOutputPort("J_pinv"), proxy.GetInputPort("J_pinv"))
     builder.Connect(selector.GetOutputPort("on_wire"), proxy.GetInputPort("active"))
     if scenario.guides == "proxy":
         for name in ("X_WP", "V_WP", "A_WP", "s"):

@@ -11,8 +11,9 @@ Symbols: s the arc length along the :class:`RbfPath` [m], m_s the proxy inertia 
 [N s/m], k_s the force scaling [-], s_dot_d the desired path speed [m/s], F = F_T_W the hand wrench on the
 tool [N m; N] (Drake order), J_s = [w_s; p'] the path Jacobian, so ``J_s^T F`` is the wrench's power per
 unit path speed (the tangential force plus the torque about the path's rotation axis). The bound is
-Eq. 38 from ``linear_speed_max`` and ``angular_speed_max``, and, when the virtual robot's joint positions
-are connected, Eq. 41 with the arm's damped inverse at those positions.
+Eq. 38 from ``linear_speed_max`` and ``angular_speed_max``, and, when ``J_pinv`` is connected (the virtual
+robot's output of that name: the damped inverse J^# of the tool Jacobian at its configuration, n x 6
+row-major), Eq. 41 with it.
 
 With ``active`` connected and below 0.5 the proxy stops and ignores the wrench (the Buzz-Wire selector
 keeps it at the wire's start until the ring is on the wire). The bound acts on the speed reached after one
@@ -26,7 +27,7 @@ bounds of :class:`vg_drake.kinematics.JointLimits` applied to the one coordinate
     name: PathProxy
     input_ports:
     - wrench
-    - joint_positions (optional)
+    - J_pinv (optional)
     - active (optional)
     output_ports:
     - X_WP
@@ -45,10 +46,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from vg_drake.kinematics import JointLimits, damped_inverse
+from vg_drake.kinematics import JointLimits
 from vg_drake.models import ARM_URLS, add_arm_with_tool
 from vg_drake.path import PathPoint, RbfPath
 from vg_drake.path_bounds import path_speed_bound
@@ -64,8 +64,8 @@ class PathProxyConfig:
         linear_speed_max: p_dot_max of Eq. 37 [m/s] (the paper's Fig. 9 bound: 0.25 m/s).
         angular_speed_max: w_max of Eq. 37 [rad/s].
         joint_speed_limit: q_dot_max of Eq. 39 [rad/s]; empty for the arm model's limits (used only when
-            ``joint_positions`` is connected).
-        arm: the arm whose kinematics give J^# for Eq. 40.
+            ``J_pinv`` is connected).
+        arm: the arm whose J^# ``J_pinv`` carries (its joint count and default speed limits).
         time_step: update period [s]; 0 for continuous time.
         end_gain: speed cap towards a path end per metre of distance [1/s].
         braking_time: continuous time: time within which an excess speed is removed [s].
@@ -122,15 +122,14 @@ class PathProxy(LeafSystem):
             raise ValueError(f"path must be an RbfPath, got {path!r}")
         config.validate(path)
         self._path = path
-        self._plant = MultibodyPlant(time_step=0.0)
-        self._model = add_arm_with_tool(self._plant, config.arm)
-        self._plant.Finalize()
-        self._plant_context = self._plant.CreateDefaultContext()
-        n = self._plant.num_positions()
+        plant = MultibodyPlant(time_step=0.0)
+        add_arm_with_tool(plant, config.arm)
+        plant.Finalize()
+        n = plant.num_positions()
         speed = (
             np.asarray(config.joint_speed_limit, dtype=float)
             if len(config.joint_speed_limit) > 0
-            else self._plant.GetVelocityUpperLimits()
+            else plant.GetVelocityUpperLimits()
         )
         if speed.shape != (n,) or np.any(speed <= 0):
             raise ValueError(
@@ -151,7 +150,7 @@ class PathProxy(LeafSystem):
             self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._discrete_update)
             state_ticket = self.xd_ticket()
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
-        self._joints_port = self.DeclareVectorInputPort("joint_positions", n)
+        self._pinv_port = self.DeclareVectorInputPort("J_pinv", 6 * n)
         self._active_port = self.DeclareVectorInputPort("active", 1)
         self._point_cache = self.DeclareCacheEntry(
             "path point at s",
@@ -212,13 +211,8 @@ class PathProxy(LeafSystem):
     def _bound(self, context, point: PathPoint) -> float:
         config = self._config
         J_pinv = None
-        if self._joints_port.HasValue(context):
-            plant, plant_context, world = self._plant, self._plant_context, self._plant.world_frame()
-            plant.SetPositions(plant_context, self._joints_port.Eval(context))
-            J = plant.CalcJacobianSpatialVelocity(
-                plant_context, JacobianWrtVariable.kV, self._model.tool_frame, np.zeros(3), world, world
-            )
-            J_pinv = damped_inverse(J).pinv
+        if self._pinv_port.HasValue(context):
+            J_pinv = self._pinv_port.Eval(context).reshape(len(self._joint_speed), 6)
         return path_speed_bound(
             point.J_s, config.linear_speed_max, config.angular_speed_max, J_pinv, self._joint_speed
         )

@@ -54,13 +54,15 @@ zero-order-hold step).
     - V_WV
     - wrench_W
     - virtual_force
+    - J_pinv
 
 ``measured_wrench`` is the compensated F/T reading F_S_S (the hand wrench at the sensor frame S, in S,
 ``[tau; f]``), or F_T_W directly when ``wrench_frame="world"``. ``guide_command`` is an abstract
 :class:`GuideCommand`; unconnected, the constructor's ``command`` holds. ``external_torque`` is the
 station's tau_ext [N m] for Eq. 54's second term. ``desired_state`` is ``[q_v; v_v]`` for the station,
 ``X_WV`` the virtual tool pose (RigidTransform), ``V_WV`` its velocity, ``wrench_W`` the hand wrench F_T_W
-the law uses (for the path proxy and the guide selector), ``virtual_force`` F_n in W.
+the law uses (for the path proxy and the guide selector), ``virtual_force`` F_n in W, ``J_pinv`` the damped
+inverse J^# of the tool Jacobian at q_v that the law uses (n x 6, row-major; the path proxy's Eq. 41).
 """
 
 import logging
@@ -84,7 +86,7 @@ from vg_drake.admittance import (
 )
 from vg_drake.deadzone import stiffness_term
 from vg_drake.guides import GuideCommand
-from vg_drake.kinematics import JointLimits, damped_inverse
+from vg_drake.kinematics import DampedInverse, JointLimits, damped_inverse
 from vg_drake.models import ARM_URLS, add_arm_with_tool
 from vg_drake.spatial import pose_error_from_parts
 from vg_drake.validation import require_positive
@@ -166,6 +168,7 @@ class _Kinematics(NamedTuple):
     p_WT: np.ndarray
     J: np.ndarray
     bias: np.ndarray | None
+    inverse: DampedInverse  # of J: one per tick serves the law and the path proxy's joint bound
 
 
 class _Control(NamedTuple):
@@ -303,6 +306,14 @@ class AdmittanceVirtualRobot(LeafSystem):
             lambda context, output: output.SetFromVector(self._control_cache.Eval(context).virtual_force),
             {self._control_cache.ticket()},
         )
+        self.DeclareVectorOutputPort(
+            "J_pinv",
+            6 * n,
+            lambda context, output: output.SetFromVector(
+                self._kinematics_cache.Eval(context).inverse.pinv.ravel()
+            ),
+            {self._kinematics_cache.ticket()},
+        )
         self._warned = False
         self._last_checked_command = None
 
@@ -357,7 +368,9 @@ class AdmittanceVirtualRobot(LeafSystem):
                 plant_context, JacobianWrtVariable.kV, tool, np.zeros(3), world, world
             ).get_coeffs()
         X_WT = tool.CalcPoseInWorld(plant_context)
-        value.set_value(_Kinematics(X_WT, X_WT.rotation().matrix(), X_WT.translation(), J, bias))
+        config = self._config
+        inverse = damped_inverse(J, config.singular_value_threshold, config.max_damping)
+        value.set_value(_Kinematics(X_WT, X_WT.rotation().matrix(), X_WT.translation(), J, bias, inverse))
 
     def _command(self, context) -> GuideCommand:
         if not self._command_port.HasValue(context):
@@ -420,7 +433,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             else:
                 filtered_next = force_filter_step(F_total, F_hat, R_t, mass, damping, config.time_step)
             F_total = F_hat
-        inverse = damped_inverse(kin.J, config.singular_value_threshold, config.max_damping)
+        inverse = kin.inverse
         # The naive redundancy resolution (Eq. 16 with the task Jacobian J_T = S R_t^T J, whose rows change
         # with S) is kept to show what the virtual forces avoid; it uses the current command alone.
         naive = config.redundancy == "null_space" and not command.selection.selects_all()
