@@ -12,10 +12,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vg_drake.diagrams.buzzwire import run_buzzwire
+from vg_drake.diagrams.buzzwire import (
+    RECORD_PERIOD_S,
+    commanded_accelerations,
+    run_buzzwire,
+    switch_accelerations,
+)
 from vg_drake.scenario import load_scenario
 
 DEFAULT_YAML = Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "default.yaml"
+SWITCH_ACCELERATION_BOUND = 8.0  # m/s^2
 
 
 @functools.cache
@@ -41,6 +47,35 @@ def test_with_guides_the_task_is_done_without_contact(guides):
     assert metrics["contacts"] == 0
     assert metrics["max_path_error_m"] < setup.scenario.wire.clearance_m()
     assert metrics["zone_sequence"] == ["A", "B", "C", "B", "A"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("guides", ["admittance", "proxy"])
+def test_zone_switches_do_not_jerk_the_commanded_tool(guides):
+    """Around each of the four zone switches the commanded tool acceleration (1 kHz differences of V_WV)
+    stays below SWITCH_ACCELERATION_BOUND, 8 m/s^2: about twice the 99th percentile of the whole run,
+    which the hand's tremor and tracking error drive (measured: 3.7 m/s^2; at the switches at most
+    6.1 m/s^2). Before the proxy braked when made inactive, leaving the wire gave 70 m/s^2."""
+    metrics, record, setup = run(guides)
+    peaks = switch_accelerations(record, setup.scenario.zones.blend_time_s)
+    assert len(peaks) == 4
+    assert max(peaks) == metrics["max_switch_acceleration_mps2"] < SWITCH_ACCELERATION_BOUND
+    _, accelerations = commanded_accelerations(record)
+    assert max(peaks) < 2.5 * np.percentile(accelerations, 99)
+
+
+def test_switch_acceleration_metric_on_a_known_record():
+    """A commanded velocity step of 0.02 m/s in one 1 ms step is 20 m/s^2; it counts at a switch only
+    inside the switch's window (one record period before it to blend + settling after)."""
+    t = np.arange(0.0, 2.0, 0.001)
+    V = np.zeros((len(t), 6))
+    V[t >= 0.5, 3] += 0.02  # at the switch
+    V[t >= 1.5, 4] += 0.05  # far from any switch: 50 m/s^2
+    zone_t = np.arange(0.0, 2.0, RECORD_PERIOD_S)
+    record = {"commanded_t": t, "commanded_V_WV": V, "t": zone_t, "zone": np.where(zone_t < 0.5, 0, 1)}
+    assert switch_accelerations(record, blend_time_s=0.15) == [pytest.approx(20.0)]
+    _, accelerations = commanded_accelerations(record)
+    assert accelerations.max() == pytest.approx(50.0)
 
 
 @pytest.mark.slow

@@ -14,7 +14,7 @@ from vg_drake.path import RbfPath
 from vg_drake.path_bounds import path_speed_bound
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
 
-from .conftest import lwr4_jacobian
+from .conftest import FunctionSource, lwr4_jacobian
 
 LINE = RbfPath.fit(np.c_[np.linspace(0.5, 1.0, 200), np.zeros(200), np.full(200, 0.4)], num_kernels=10)
 ARC_U = np.linspace(0.0, 1.0, 300)
@@ -27,11 +27,14 @@ CONFIGS = {
 }
 
 
-def run(path, config, wrench_W, duration, J_pinv=None):
+def run(path, config, wrench_W, duration, J_pinv=None, active=None):
     builder = DiagramBuilder()
     proxy = builder.AddSystem(PathProxy(path, config))
     wrench = builder.AddSystem(ConstantVectorSource(np.asarray(wrench_W, dtype=float)))
     builder.Connect(wrench.get_output_port(), proxy.GetInputPort("wrench"))
+    if active is not None:
+        flag = builder.AddSystem(FunctionSource(1, lambda t: [float(active(t))]))
+        builder.Connect(flag.get_output_port(), proxy.GetInputPort("active"))
     if J_pinv is not None:
         inverse = builder.AddSystem(ConstantVectorSource(np.asarray(J_pinv, dtype=float).ravel()))
         builder.Connect(inverse.get_output_port(), proxy.GetInputPort("J_pinv"))
@@ -67,6 +70,27 @@ def test_constant_push_reaches_the_terminal_speed(name):
     expected = terminal * (1 - np.exp(-config.damping * data["t"] / config.mass))
     np.testing.assert_allclose(data["s_dot"], expected, atol=0.01 * terminal)
     assert data["s_dot"][-1] == pytest.approx(terminal, rel=1e-3)
+
+
+@pytest.mark.parametrize("name", sorted(CONFIGS))
+def test_inactive_proxy_ignores_the_push_and_brakes_with_its_damping(name):
+    """Pushed to 0.1 m/s, then made inactive at t0 = 0.3 s under the same push: s_dot decays as
+    s_dot(t0) exp(-b_s (t - t0) / m_s) (Eq. 49 with F = 0 and s_dot_d = 0), within 1 % of s_dot(t0) (the
+    sampled law is the exact exponential's Euler step: 2 % per step at 1 kHz, 0.3 % of it after 25 ms);
+    it never jumps to zero in one step."""
+    config = CONFIGS[name]
+    t0 = 0.3
+    data, _, _ = run(LINE, config, [0, 0, 0, 2.0, 0, 0], duration=0.45, active=lambda t: t < t0)
+    after = data["t"] >= t0 + 0.001
+    start = data["s_dot"][np.argmin(np.abs(data["t"] - t0))]
+    expected = start * np.exp(-config.damping * (data["t"][after] - t0) / config.mass)
+    np.testing.assert_allclose(data["s_dot"][after], expected, atol=0.01 * start)
+    if config.time_step > 0:  # per step it loses b_s h / m_s = 4 % of its speed, never all of it
+        assert (
+            np.max(np.abs(np.diff(data["s_dot"][after])))
+            <= config.damping * config.time_step / config.mass * start
+        )
+    assert data["s_dot"][-1] < 0.01 * start
 
 
 @pytest.mark.parametrize("name", sorted(CONFIGS))

@@ -91,6 +91,8 @@ METRIC_ORDER = (
     "path_speed_bound_mps",
     "max_joint_speed_rad_s",
     "zone_sequence",
+    "max_commanded_acceleration_mps2",
+    "max_switch_acceleration_mps2",
     "sim_time_s",
     "wall_time_s",
     "realtime_factor",

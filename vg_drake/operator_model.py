@@ -79,18 +79,22 @@ class Imperfections:
     """The lateral error e(t) (3-vector, m) and tremor (3-vector, m) of one seeded operator."""
 
     def __init__(self, settings: ImperfectionSettings, seed: int, duration_s: float, step_s: float = 0.001):
-        rng = np.random.default_rng(seed)
+        # Independent streams, so that a longer duration extends the same operator instead of drawing
+        # another one (the noise is drawn last and in order: its prefix does not depend on its length).
+        start_rng, tremor_rng, noise_rng = (
+            np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3)
+        )
         count = int(np.ceil(duration_s / step_s)) + 2
         a = np.exp(-step_s / settings.tracking_error_time_s)
-        noise = rng.normal(size=(count, 3)) * settings.tracking_error_m * np.sqrt(1 - a * a)
+        noise = noise_rng.normal(size=(count, 3)) * settings.tracking_error_m * np.sqrt(1 - a * a)
         error = np.empty((count, 3))
-        error[0] = rng.normal(size=3) * settings.tracking_error_m  # start in the stationary distribution
+        error[0] = start_rng.normal(size=3) * settings.tracking_error_m  # the stationary distribution
         for k in range(1, count):
             error[k] = a * error[k - 1] + noise[k]
         self._error = error
         self._step = step_s
-        self._tremor_frequencies = rng.uniform(8.0, 12.0, size=3)
-        self._tremor_phases = rng.uniform(0.0, 2 * np.pi, size=(3, 3))
+        self._tremor_frequencies = tremor_rng.uniform(8.0, 12.0, size=3)
+        self._tremor_phases = tremor_rng.uniform(0.0, 2 * np.pi, size=(3, 3))
         self._tremor_amplitude = settings.tremor_amplitude_m / 3.0
 
     def lateral_error(self, t: float) -> np.ndarray:

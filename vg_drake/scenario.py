@@ -205,6 +205,9 @@ class OperatorConfig:
         preferred_speed_m_per_s: the speed the operator means to move the ring at [m/s].
         hand_stiffness: K_h of the hand impedance [N/m] (relaxed grasp: 200-800 N/m, Tsumugiwa et al. 2002).
         hand_damping: B_h [N s/m] (5-30 N s/m, Rahman et al. 2002).
+        motor_time_constant_s: the hand's intended velocity follows the route's with this first-order lag
+            [s], so it turns smoothly where the route turns (a hand is no step source; muscle activation
+            and deactivation take some 10-50 ms, Winters & Stark 1985).
         lead_m: the intended point slows down as it leads the ring by up to this much [m].
         visual_delay_s: delay of the visual correction [s] (about 150 ms of visuomotor latency).
         correction_gain_per_s: gain of the visual correction of the ring's lateral error [1/s].
@@ -218,6 +221,7 @@ class OperatorConfig:
     preferred_speed_m_per_s: float = 0.08
     hand_stiffness: float = 300.0
     hand_damping: float = 15.0
+    motor_time_constant_s: float = 0.04
     lead_m: float = 0.02
     visual_delay_s: float = 0.15
     correction_gain_per_s: float = 2.0
@@ -232,6 +236,7 @@ class OperatorConfig:
             "preferred_speed_m_per_s",
             "hand_stiffness",
             "hand_damping",
+            "motor_time_constant_s",
             "lead_m",
             "visual_delay_s",
             "correction_gain_per_s",

@@ -35,6 +35,7 @@ operator:
   preferred_speed_m_per_s: 0.08
   hand_stiffness: 300.0       # K_h [N/m]
   hand_damping: 15.0          # B_h [N s/m]
+  motor_time_constant_s: 0.04
   lead_m: 0.02
   visual_delay_s: 0.15
   correction_gain_per_s: 2.0

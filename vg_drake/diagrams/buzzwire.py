@@ -14,7 +14,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from vg_drake.buzzwire_policy import BuzzWirePolicy, Zone
 from vg_drake.diagrams.station import StationConfig, make_arm_station
@@ -30,6 +30,7 @@ from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotC
 
 CONTROL_PERIOD_S = 0.001
 RECORD_PERIOD_S = 0.01
+COMMANDED_MOTION_LOG = "commanded_motion"
 
 
 @dataclass
@@ -46,7 +47,8 @@ class BuzzWireSetup:
 
 @dataclass
 class Record:
-    """Signals sampled every RECORD_PERIOD_S (one row per sample)."""
+    """Signals sampled every RECORD_PERIOD_S (one row per sample). :func:`run_buzzwire` adds the commanded
+    tool velocity at the control rate: ``commanded_t`` [s] and ``commanded_V_WV`` (rows [w; v])."""
 
     t: list = field(default_factory=list)
     p_T: list = field(default_factory=list)
@@ -196,6 +198,9 @@ def make_buzzwire(
     builder.Connect(proxy.GetOutputPort("s_dot_max"), recorder.GetInputPort("s_dot_max"))
     builder.Connect(proxy.GetOutputPort("s_dot"), recorder.GetInputPort("s_dot"))
     builder.Connect(progress, recorder.GetInputPort("progress"))
+    # The commanded tool motion at the control rate (a C++ logger: cheap), for the zone-switch metric.
+    commanded = LogVectorOutput(robot.GetOutputPort("V_WV"), builder, CONTROL_PERIOD_S)
+    commanded.set_name(COMMANDED_MOTION_LOG)
 
     if meshcat is not None:
         from vg_drake.visualization import add_buzzwire_visuals
@@ -206,8 +211,35 @@ def make_buzzwire(
     return diagram, setup, recorder
 
 
+# A zone switch's effect on the commanded motion is looked for from one recorder sample before the recorded
+# switch until this long after the blend has ended [s].
+SWITCH_SETTLING_S = 0.1
+
+
+def commanded_accelerations(record: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The times and norms of the commanded tool's linear acceleration [m/s^2]: the 1 kHz differences of
+    the virtual robot's V_WV, the motion the arm is told to make."""
+    t, V = record["commanded_t"], record["commanded_V_WV"]
+    if len(t) < 2:
+        return np.zeros(0), np.zeros(0)
+    return t[1:], np.linalg.norm(np.diff(V[:, 3:], axis=0), axis=1) / np.diff(t)
+
+
+def switch_accelerations(record: dict, blend_time_s: float) -> list[float]:
+    """The largest commanded linear acceleration [m/s^2] around each zone switch of a run: from one record
+    period before the recorded switch to SWITCH_SETTLING_S after its blend."""
+    t_a, a = commanded_accelerations(record)
+    t, zone = record["t"], record["zone"]
+    peaks = []
+    for switch in t[1:][zone[1:] != zone[:-1]]:
+        window = (t_a >= switch - RECORD_PERIOD_S) & (t_a <= switch + blend_time_s + SWITCH_SETTLING_S)
+        peaks.append(float(a[window].max()) if window.any() else 0.0)
+    return peaks
+
+
 def buzzwire_metrics(record: dict, setup: BuzzWireSetup, wall_time_s: float) -> dict:
-    """The metrics of a recorded run (DESIGN.md section 4)."""
+    """The metrics of a recorded run (DESIGN.md section 4), and the commanded tool acceleration over the run
+    and around the zone switches."""
     t, zone, distance = record["t"], record["zone"], record["distance"]
     dt = RECORD_PERIOD_S
     on_wire = zone == int(Zone.C)
@@ -223,6 +255,8 @@ def buzzwire_metrics(record: dict, setup: BuzzWireSetup, wall_time_s: float) -> 
     force_norm = np.linalg.norm(record["force"], axis=1) if len(t) else np.zeros(0)
     sim_time = float(t[-1] + dt) if len(t) else 0.0
     wire_distance = distance[on_wire]
+    _, accelerations = commanded_accelerations(record)
+    switches = switch_accelerations(record, setup.scenario.zones.blend_time_s)
     return {
         "guides": setup.scenario.guides,
         "seed": setup.scenario.operator.seed,
@@ -239,6 +273,8 @@ def buzzwire_metrics(record: dict, setup: BuzzWireSetup, wall_time_s: float) -> 
         "path_speed_bound_mps": setup.scenario.admittance.path_speed_max_m_per_s,
         "max_joint_speed_rad_s": float(np.max(np.abs(record["joint_speed"]))) if len(t) else 0.0,
         "zone_sequence": sequence,
+        "max_commanded_acceleration_mps2": float(accelerations.max()) if accelerations.size else 0.0,
+        "max_switch_acceleration_mps2": max(switches) if switches else 0.0,
         "sim_time_s": sim_time,
         "wall_time_s": wall_time_s,
         "realtime_factor": sim_time / wall_time_s if wall_time_s > 0 else None,
@@ -269,4 +305,6 @@ def run_buzzwire(
         meshcat.StopRecording()
         meshcat.PublishRecording()
     record = recorder.record.arrays()
+    log = diagram.GetSubsystemByName(COMMANDED_MOTION_LOG).FindLog(simulator.get_context())
+    record["commanded_t"], record["commanded_V_WV"] = log.sample_times().copy(), log.data().T.copy()
     return buzzwire_metrics(record, setup, wall), record, setup

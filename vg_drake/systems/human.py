@@ -2,13 +2,17 @@
 
 Law (translation only: the operator steers the ring's position, the robot its orientation, as in Sec. 4)::
 
-    x_hand = r(sigma) + lateral(e(t)) + tremor(t) + c
-    F      = K_h (x_hand - x_T) + B_h (r'(sigma) sigma_dot - v_T)
+    x_hand = r(sigma) + lateral(e(t), t_hand) + tremor(t) + c
+    F      = K_h (x_hand - x_T) + B_h (v_hand - v_T)
     sigma_dot = v_pref max(0, 1 - |r(sigma) - x_T| / lead)
+    tau_m v_hand' = r'(sigma) sigma_dot - v_hand,   tau_m t_hand' = r'(sigma) - t_hand  (then normalized)
     c_dot  = k_v lateral(r(sigma(t - tau)) - x_T(t - tau)),  |c| <= c_max
 
 Symbols: r(sigma) the task route (:class:`TaskRoute`) at route length sigma [m], x_T and v_T the tool frame's
-position and velocity [m, m/s], K_h [N/m] and B_h [N s/m] the hand impedance, e(t) the seeded lateral
+position and velocity [m, m/s], K_h [N/m] and B_h [N s/m] the hand impedance, v_hand the hand's intended
+velocity and t_hand the direction the operator means to move in, which follow the route's through the
+motor lag tau_m (so they turn smoothly at the route's corners and at the wire's end, where r' turns at
+once: a hand is no step source), e(t) the seeded lateral
 tracking error and tremor(t) the tremor (:class:`Imperfections`), lateral() the part across the route, c the
 operator's visual correction of the ring's lateral error, seen with the delay tau [s] and corrected at
 k_v [1/s]; the intended point waits for a ring that lags (``lead`` [m]). The wrench on the tool is
@@ -47,10 +51,13 @@ class HumanOperator(LeafSystem):
         self._imperfections = Imperfections(config.imperfections, config.seed, duration_s + 1.0, time_step)
         self._delay_steps = max(1, round(config.visual_delay_s / time_step))
         start, _ = route.at(0.0)
-        # Discrete state: [sigma, sigma_dot, correction (3), step count, then per delayed step the seen tool
-        # position (3) and the route point and tangent it was compared with (6)], a ring buffer.
-        self._history = slice(6, 6 + 9 * self._delay_steps)
-        initial = np.zeros(6 + 9 * self._delay_steps)
+        # Discrete state: [sigma, sigma_dot, correction (3), step count, v_hand (3), t_hand (3), then per
+        # delayed step the seen tool position (3) and the route point and tangent it was compared with (6)],
+        # a ring buffer.
+        self._history = slice(12, 12 + 9 * self._delay_steps)
+        self._motor_decay = np.exp(-time_step / config.motor_time_constant_s)
+        initial = np.zeros(12 + 9 * self._delay_steps)
+        initial[9:12] = route.at(0.0)[1]
         seen = np.tile(np.r_[start, start, 1.0, 0.0, 0.0], self._delay_steps)
         initial[self._history] = seen
         self._state_index = self.DeclareDiscreteState(initial)
@@ -77,13 +84,13 @@ class HumanOperator(LeafSystem):
 
     def _calc_wrench(self, context, output) -> None:
         config, state, t = self._config, self._state(context), context.get_time()
-        sigma, sigma_dot, correction = state[0], state[1], state[2:5]
-        point, tangent = self._route.at(sigma)
-        hand = point + lateral(self._imperfections.lateral_error(t), tangent) + self._imperfections.tremor(t)
+        sigma, correction, v_hand, t_hand = state[0], state[2:5], state[6:9], state[9:12]
+        point, _ = self._route.at(sigma)
+        hand = point + lateral(self._imperfections.lateral_error(t), t_hand) + self._imperfections.tremor(t)
         hand = hand + correction
         p_T = self._pose_port.Eval(context).translation()
         v_T = self._velocity_port.Eval(context)[3:]
-        force = config.hand_stiffness * (hand - p_T) + config.hand_damping * (tangent * sigma_dot - v_T)
+        force = config.hand_stiffness * (hand - p_T) + config.hand_damping * (v_hand - v_T)
         output.SetFromVector(np.concatenate([(0.0, 0.0, 0.0), force]))
 
     def _update(self, context, discrete_state) -> None:
@@ -112,5 +119,11 @@ class HumanOperator(LeafSystem):
         state[1] = sigma_dot
         state[2:5] = correction
         state[5] = step + 1
+        decay = self._motor_decay  # the exact step of the first-order motor lag
+        state[6:9] = decay * state[6:9] + (1.0 - decay) * tangent * sigma_dot
+        direction = decay * state[9:12] + (1.0 - decay) * tangent
+        norm = np.linalg.norm(direction)
+        if norm > 1e-9:  # (a reversal passes through zero: keep the last direction for that step)
+            state[9:12] = direction / norm
         state[self._history] = history.reshape(-1)
         discrete_state.set_value(self._state_index, state)

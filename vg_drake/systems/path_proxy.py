@@ -15,10 +15,13 @@ Eq. 38 from ``linear_speed_max`` and ``angular_speed_max``, and, when ``J_pinv``
 robot's output of that name: the damped inverse J^# of the tool Jacobian at its configuration, n x 6
 row-major), Eq. 41 with it.
 
-With ``active`` connected and below 0.5 the proxy stops and ignores the wrench (the Buzz-Wire selector
-keeps it at the wire's start until the ring is on the wire). The bound acts on the speed reached after one
-step (``time_step``, or ``braking_time`` in continuous time),
-so ``|s_dot| <= s_dot_max`` at every step; near the ends the speed towards them is also capped at
+With ``active`` connected and below 0.5 the proxy ignores the wrench and the desired speed and brakes with
+its own damping (Eq. 49 with F = 0 and s_dot_d = 0: time constant m_s / b_s). The Buzz-Wire selector
+keeps it inactive at the wire's start until the ring is on the wire; when the ring leaves, the on-wire
+guide fades out while the proxy brakes, instead of its velocity dropping to zero in one step.
+
+The bound acts on the speed reached after one step (``time_step``, or ``braking_time`` in continuous
+time), so ``|s_dot| <= s_dot_max`` at every step; near the ends the speed towards them is also capped at
 ``end_gain * distance``, so s never leaves [0, s_max] (with ``end_gain * time_step <= 1``). These are the
 bounds of :class:`vg_drake.kinematics.JointLimits` applied to the one coordinate s.
 
@@ -224,10 +227,13 @@ class PathProxy(LeafSystem):
         bound = self._bound(context, point)
         F = self._wrench_port.Eval(context)
         push = float(point.J_s @ F) if math.isfinite(F.sum()) else 0.0  # a NaN wrench pushes nothing
-        s_ddot = (config.damping * (config.desired_speed - s_dot) + config.force_gain * push) / config.mass
-        step = config.time_step if config.time_step > 0 else config.braking_time
         if self._active_port.HasValue(context) and self._active_port.Eval(context)[0] < 0.5:
-            s_ddot = -s_dot / step  # inactive: stop where it is
+            s_ddot = -config.damping * s_dot / config.mass  # inactive: brake, pushed by nothing
+        else:
+            s_ddot = (
+                config.damping * (config.desired_speed - s_dot) + config.force_gain * push
+            ) / config.mass
+        step = config.time_step if config.time_step > 0 else config.braking_time
         s_dot_next = self._ends.limit_velocity(
             np.array([s]), np.array([s_dot + step * s_ddot]), speed=np.array([bound])
         )[0]

@@ -1,0 +1,41 @@
+"""The simulated operator's seeded imperfections (vg_drake.operator_model.Imperfections)."""
+
+import numpy as np
+
+from vg_drake.operator_model import Imperfections, ImperfectionSettings
+
+SETTINGS = ImperfectionSettings(tracking_error_m=0.003, tracking_error_time_s=0.5, tremor_amplitude_m=0.0003)
+
+
+def errors(imperfections: Imperfections, times: np.ndarray) -> np.ndarray:
+    return np.array([imperfections.lateral_error(t) for t in times])
+
+
+def test_a_longer_run_extends_the_same_operator():
+    """The same seed gives the same lateral error and tremor whatever the duration (so a 5 s run is the
+    first 5 s of the 25 s run); another seed gives another operator."""
+    short, long = Imperfections(SETTINGS, 3, 5.0), Imperfections(SETTINGS, 3, 25.0)
+    times = np.arange(0.0, 5.0, 0.001)
+    np.testing.assert_array_equal(errors(short, times), errors(long, times))
+    np.testing.assert_array_equal(short.tremor(1.234), long.tremor(1.234))
+    other = Imperfections(SETTINGS, 4, 5.0)
+    assert np.abs(errors(other, times) - errors(short, times)).max() > 1e-3
+
+
+def test_lateral_error_has_the_stated_deviation_and_correlation_time():
+    """The Ornstein-Uhlenbeck error: standard deviation tracking_error_m and autocorrelation exp(-tau/T) at
+    tau = T, estimated over a long run (20 000 correlation times of samples; tolerances 5 % and 0.05)."""
+    imperfections = Imperfections(SETTINGS, 0, 2000.0)
+    e = errors(imperfections, np.arange(0.0, 2000.0, 0.001))[:, 0]
+    assert abs(e.std() / SETTINGS.tracking_error_m - 1.0) < 0.05
+    lag = int(SETTINGS.tracking_error_time_s / 0.001)
+    correlation = np.corrcoef(e[:-lag], e[lag:])[0, 1]
+    assert abs(correlation - np.exp(-1.0)) < 0.05
+
+
+def test_tremor_amplitude_is_bounded_by_the_setting():
+    """Three sinusoids of a third of tremor_amplitude_m each: never above the amplitude."""
+    imperfections = Imperfections(SETTINGS, 1, 1.0)
+    tremor = np.array([imperfections.tremor(t) for t in np.arange(0.0, 2.0, 0.0005)])
+    assert np.abs(tremor).max() <= SETTINGS.tremor_amplitude_m + 1e-15
+    assert np.abs(tremor).max() > 0.5 * SETTINGS.tremor_amplitude_m
