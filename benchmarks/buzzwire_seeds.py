@@ -1,6 +1,7 @@
 """The Buzz-Wire comparison of README.md: seeds 0-9 of the simulated operator with each guide mode (none,
 admittance, proxy) on the default scenario; per mode, how many runs completed, touched the wire (and how
-often), the path errors, the operator's effort and the real-time factor.
+often), the path errors, the operator's effort, the virtual robot's peak joint speed, the peak commanded
+tool acceleration around zone switches and the real-time factor.
 
 Run as ``python benchmarks/buzzwire_seeds.py`` (``--seeds 0 1 2`` for a subset, ``--json FILE``; several
 processes can split the seeds and ``--merge`` their JSON files). Prints a Markdown table.
@@ -22,8 +23,9 @@ MODES = ("none", "admittance", "proxy")
 def table(runs: list[dict]) -> str:
     lines = [
         "| guides | completed | runs with contact | contacts (total) | max path error [mm] | "
-        "mean rms path error [mm] | mean effort [N s] | mean real-time factor |",
-        "|---|---|---|---|---|---|---|---|",
+        "mean rms path error [mm] | mean effort [N s] | max joint speed [rad/s] | "
+        "max accel. at switches [m/s^2] | mean real-time factor |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for mode in MODES:
         rows = [r for r in runs if r["guides"] == mode]
@@ -36,6 +38,8 @@ def table(runs: list[dict]) -> str:
             f"{1e3 * max(r['max_path_error_m'] or 0 for r in rows):.2f} | "
             f"{1e3 * np.mean([r['rms_path_error_m'] or 0 for r in rows]):.2f} | "
             f"{np.mean([r['operator_effort_Ns'] for r in rows]):.1f} | "
+            f"{max(r['max_joint_speed_rad_s'] for r in rows):.2f} | "
+            f"{max(r['max_switch_acceleration_mps2'] for r in rows):.1f} | "
             f"{np.mean([r['realtime_factor'] for r in rows]):.2f} |"
         )
     return "\n".join(lines)

@@ -54,11 +54,14 @@ def make_admittance_loop(
     station_config: StationConfig | None = None,
     robot_config: VirtualRobotConfig | None = None,
     hand_output: str = "y0",
+    export_hand_inputs: bool = False,
 ) -> Diagram:
     """Wires ``hand`` (a System whose output ``hand_output`` is F_T_W) into station + virtual robot.
 
     ``command`` defaults to holding the initial tool pose with the paper's gains. The virtual robot starts
-    at the station's ``q0``; its kinematic model is the station's arm.
+    at the station's ``q0``; its kinematic model is the station's arm. With ``export_hand_inputs`` the
+    hand's input ports become the diagram's, named ``hand_<name>`` (a PassThrough hand makes the hand
+    wrench a diagram input, as the linearisation of the loop needs).
     """
     station_config = station_config if station_config is not None else StationConfig()
     robot_config = robot_config if robot_config is not None else VirtualRobotConfig()
@@ -80,6 +83,9 @@ def make_admittance_loop(
     builder.Connect(station.GetOutputPort("measured_wrench"), robot.GetInputPort("measured_wrench"))
     builder.Connect(robot.GetOutputPort("desired_state"), station.GetInputPort("desired_state"))
     builder.ExportOutput(hand_port, "applied_wrench")
+    if export_hand_inputs:
+        for i in range(hand.num_input_ports()):
+            builder.ExportInput(hand.get_input_port(i), f"hand_{hand.get_input_port(i).get_name()}")
     for name in ("desired_state", "X_WV", "V_WV"):
         builder.ExportOutput(robot.GetOutputPort(name), name)
     for name in ("measured_state", "X_WT", "V_WT", "measured_wrench", "external_torque"):

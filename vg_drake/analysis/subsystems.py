@@ -1,0 +1,67 @@
+"""Linear models of the framework's sub-systems at an operating point, each from :func:`linearize` on the
+real system (the same LeafSystems and Diagrams the simulations use), with the hand's power port as input
+and output: the wrench F (6, ``[tau; f]``) in and the matching spatial velocity (6, ``[w; v]``) out, so
+that ``F . V`` is the power the hand puts in.
+
+- :func:`virtual_robot_model`: the admittance virtual robot at either level, with or without the force
+  filter, continuous or sampled, with a fixed :class:`GuideCommand`, about configuration q (at rest);
+  F is F_T_W (``wrench_frame="world"``), V is V_WV.
+- :func:`path_proxy_model`: the path proxy at path parameter s (at rest); F is the wrench, V is V_WP.
+- :func:`closed_loop_model`: the sampled implementation: virtual robot and the stiff position-controlled
+  arm (MultibodyPlant, F/T sensor, 1 kHz), from the hand wrench on the tool to the real tool velocity
+  V_WT; it includes the sensor's and the position loop's lag.
+"""
+
+from dataclasses import replace
+
+import numpy as np
+from pydrake.systems.primitives import PassThrough
+
+from vg_drake.analysis.linearize import LinearModel, linearize
+from vg_drake.diagrams.admittance_loop import make_admittance_loop
+from vg_drake.diagrams.station import StationConfig
+from vg_drake.guides import GuideCommand
+from vg_drake.path import RbfPath
+from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
+from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+
+
+def virtual_robot_model(config: VirtualRobotConfig, q: np.ndarray, command: GuideCommand) -> LinearModel:
+    """The virtual robot F_T_W -> V_WV about q at rest (state: q, and v at the acceleration level or in
+    discrete time, and F_hat with the force filter; see AdmittanceVirtualRobot)."""
+    robot = AdmittanceVirtualRobot(replace(config, wrench_frame="world"), q0=q, command=command)
+    context = robot.CreateDefaultContext()
+    robot.GetInputPort("measured_wrench").FixValue(context, np.zeros(6))
+    robot.GetInputPort("external_torque").FixValue(context, np.zeros(robot.num_joints()))
+    return linearize(robot, context, ["measured_wrench"], ["V_WV"])
+
+
+def path_proxy_model(path: RbfPath, config: PathProxyConfig, s: float) -> LinearModel:
+    """The path proxy wrench -> V_WP at s, at rest."""
+    proxy = PathProxy(path, replace(config, s0=s))
+    context = proxy.CreateDefaultContext()
+    proxy.GetInputPort("wrench").FixValue(context, np.zeros(6))
+    return linearize(proxy, context, ["wrench"], ["V_WP"])
+
+
+def closed_loop_model(
+    robot_config: VirtualRobotConfig, station_config: StationConfig, command: GuideCommand | None = None
+) -> LinearModel:
+    """Hand wrench on the tool -> real tool velocity V_WT through the F/T sensor, the sampled virtual robot
+    and the position-controlled arm, about the station's q0 at rest (discrete, period of both)."""
+    if robot_config.time_step != station_config.time_step:
+        raise ValueError(
+            f"robot_config.time_step {robot_config.time_step!r} must equal station_config.time_step "
+            f"{station_config.time_step!r} (one discrete loop)"
+        )
+    loop = make_admittance_loop(
+        PassThrough(6),
+        command=command,
+        station_config=station_config,
+        robot_config=robot_config,
+        hand_output="y",
+        export_hand_inputs=True,
+    )
+    context = loop.CreateDefaultContext()
+    loop.GetInputPort("hand_u").FixValue(context, np.zeros(6))
+    return linearize(loop, context, ["hand_u"], ["V_WT"])
