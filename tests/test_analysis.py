@@ -87,7 +87,7 @@ def test_linearize_recovers_discrete_linear_systems_with_stacked_groups():
     assert model.time_step == H
 
 
-# -- the framework's sub-systems against the matrices derived by hand -----------------------------------------
+# -- the framework's sub-systems against the matrices derived by hand ---------------------------------------
 
 COMMAND = GuideCommand(X_WD=tool_pose("lwr4", Q))
 J = lwr4_jacobian(Q)
@@ -163,7 +163,7 @@ def test_path_proxy_is_the_hand_derived_model():
     close(model.D, np.zeros((6, 6)))
 
 
-# -- passivity ------------------------------------------------------------------------------------------------
+# -- passivity ----------------------------------------------------------------------------------------------
 
 
 def test_mass_damper_spring_is_passive_and_negative_damping_is_not():
