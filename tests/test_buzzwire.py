@@ -17,6 +17,7 @@ from vg_drake.diagrams.buzzwire import (
     commanded_accelerations,
     run_buzzwire,
     switch_accelerations,
+    switch_energies,
 )
 from vg_drake.scenario import load_scenario
 
@@ -56,12 +57,31 @@ def test_zone_switches_do_not_jerk_the_commanded_tool(guides):
     stays below SWITCH_ACCELERATION_BOUND, 8 m/s^2: about twice the 99th percentile of the whole run,
     which the hand's tremor and tracking error drive (measured: 3.7 m/s^2; at the switches at most
     6.1 m/s^2). Before the proxy braked when made inactive, leaving the wire gave 70 m/s^2."""
-    metrics, record, setup = run(guides)
-    peaks = switch_accelerations(record, setup.scenario.zones.blend_time_s)
+    metrics, record, _ = run(guides)
+    peaks = switch_accelerations(record)
     assert len(peaks) == 4
     assert max(peaks) == metrics["max_switch_acceleration_mps2"] < SWITCH_ACCELERATION_BOUND
     _, accelerations = commanded_accelerations(record)
     assert max(peaks) < 2.5 * np.percentile(accelerations, 99)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("guides", ["admittance", "proxy"])
+def test_zone_switches_stay_within_their_energy_budget(guides):
+    """Each zone switch puts at most switch_energy_max_J (5 mJ) into the guide springs (GuideSelector's
+    account, to 1 uJ), and the hand's port energy never goes negative (the robot gives back no more than
+    it received: the passivity observer). Without the budget (1 J), the same operator's A->B switch puts
+    in more than twice that (measured: 18 mJ)."""
+    metrics, record, setup = run(guides)
+    budget = setup.scenario.zones.switch_energy_max_J
+    energies = switch_energies(record)
+    assert len(energies) == 4 and max(energies) <= budget + 1e-6
+    assert metrics["max_switch_energy_J"] == max(energies)
+    assert metrics["min_port_energy_J"] >= 0.0 and metrics["operator_work_J"] > 0.5
+    scenario = load_scenario(guides=guides, duration_s=3.0)
+    scenario.zones.switch_energy_max_J = 1.0
+    _, unbounded, _ = run_buzzwire(scenario)
+    assert switch_energies(unbounded)[0] > 2.0 * budget
 
 
 def test_switch_acceleration_metric_on_a_known_record():
@@ -72,8 +92,10 @@ def test_switch_acceleration_metric_on_a_known_record():
     V[t >= 0.5, 3] += 0.02  # at the switch
     V[t >= 1.5, 4] += 0.05  # far from any switch: 50 m/s^2
     zone_t = np.arange(0.0, 2.0, RECORD_PERIOD_S)
+    weight = np.where((zone_t >= 0.5) & (zone_t < 0.65), 0.5, 1.0)  # a blend of 0.15 s
     record = {"commanded_t": t, "commanded_V_WV": V, "t": zone_t, "zone": np.where(zone_t < 0.5, 0, 1)}
-    assert switch_accelerations(record, blend_time_s=0.15) == [pytest.approx(20.0)]
+    record["blend_weight"] = weight
+    assert switch_accelerations(record) == [pytest.approx(20.0)]
     _, accelerations = commanded_accelerations(record)
     assert accelerations.max() == pytest.approx(50.0)
 

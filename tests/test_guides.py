@@ -9,7 +9,7 @@ import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
-from vg_drake.deadzone import dead_zone, region_term, stiffness_term
+from vg_drake.deadzone import dead_zone, region_term, stiffness_potential, stiffness_term
 from vg_drake.guide_library import (
     box_region,
     free_motion,
@@ -583,3 +583,27 @@ def test_moved_command_checks_what_changes(move, message):
     template = GuideCommand(X_WD=X0, regions=(plane_wall(P0, [0, 0, 1.0]),))
     with pytest.raises(ValueError, match=message):
         move(template)
+
+
+def test_stiffness_potential_is_the_potential_of_the_stiffness_term():
+    """-dS/dp of stiffness_potential is u_s (stiffness_term) for a plain spring in a rotated task frame plus
+    a wall and a slab (central differences, 1e-6 relative), and S is 0 inside every dead-zone."""
+    command = GuideCommand(
+        X_WD=RigidTransform(P0),
+        R_WK_translation=RotationMatrix.MakeZRotation(0.4),
+        stiffness=AxisGains([100.0, 0.0, 300.0], [5.0, 1.0, 2.0]),
+        regions=(plane_wall(P0 + np.array([0, 0, 0.01]), [0, 0.3, 1.0]), slab_region(P0, [1, 0, 0], 0.005)),
+    )
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        e = rng.normal(size=6) * 0.02
+        p = P0 - e[3:]
+        gradient = [
+            (stiffness_potential(e + d, command, p - d[3:]) - stiffness_potential(e - d, command, p + d[3:]))
+            / 2e-7
+            for d in np.eye(6) * 1e-7
+        ]
+        u = stiffness_term(e, command, p)
+        np.testing.assert_allclose(gradient, u, atol=1e-6 * np.abs(u).max())
+    inside = GuideCommand(X_WD=RigidTransform(P0), stiffness=AxisGains(0.0, 0.0), regions=command.regions)
+    assert stiffness_potential(np.zeros(6), inside, P0) == 0.0

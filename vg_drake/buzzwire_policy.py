@@ -203,9 +203,8 @@ class BuzzWirePolicy:
             regions=(self._roll_zone(R_WP, proxy.s),),
         )
 
-    def blend(self, new: GuideCommand, old: GuideCommand, elapsed_s: float) -> GuideCommand:
-        """The command ``elapsed_s`` after a switch from ``old``'s zone to ``new``'s."""
-        weight = elapsed_s / self.scenario.zones.blend_time_s
+    def blend(self, new: GuideCommand, old: GuideCommand, weight: float) -> GuideCommand:
+        """``new`` mixed with ``old`` at blend weight ``weight`` in [0, 1] (1: ``new`` alone)."""
         if weight >= 1.0:
             return new
         return replace(new, blend_from=old, blend=max(0.0, weight))

@@ -49,3 +49,29 @@ def stiffness_term(e_x: np.ndarray, command: GuideCommand, p_WT: np.ndarray) -> 
         for region in command.regions:
             u = u + region_term(e_x, region, distance, p_WT)
     return u
+
+
+def stiffness_potential(e_x: np.ndarray, command: GuideCommand, p_WT: np.ndarray) -> float:
+    """The energy [J] stored in the stiffness term of ``command`` at pose error e_x: the potential whose
+    gradient in e_x is :func:`stiffness_term` (``1/2 (R_t^T e)^T K (R_t^T e)`` plus, per region and axis,
+    ``1/2 K+ (z - e_max)^2`` above the bound and ``1/2 K- (z - e_min)^2`` below it). For a region with
+    ``distance_gain`` (Eq. 52) the bounds move with the distance, so its term is evaluated with the bounds
+    of the current distance (not an exact potential there)."""
+    R_t = command.task_rotation()
+    e_t = R_t.T @ e_x
+    energy = 0.5 * float(e_t @ (command.stiffness.vector() * e_t))
+    if command.regions:
+        t = e_x[3:]
+        distance = math.sqrt(t @ t)
+        for region in command.regions:
+            e = e_x if region.origin_W is None else np.concatenate((e_x[:3], region.origin_W - p_WT))
+            if region.distance_gain is not None:
+                upper = region.distance_gain.vector() * distance
+                lower = -upper
+            else:
+                lower, upper = region.lower.vector(), region.upper.vector()
+            z = region.region_rotation().T @ e
+            above, below = np.maximum(z - upper, 0.0), np.minimum(z - lower, 0.0)
+            energy += 0.5 * float(region.stiffness_upper.vector() @ above**2)
+            energy += 0.5 * float(region.stiffness_lower.vector() @ below**2)
+    return energy

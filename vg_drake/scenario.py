@@ -123,7 +123,11 @@ class ZoneConfig:
     Attributes:
         approach_distance_m: zone B is within this of p_0, and p_A = p_0 - this * t_0 (paper: 0.02 m).
         hysteresis_m: a zone boundary is crossed only this far past it, both ways [m].
-        blend_time_s: after a switch the old command fades into the new one over this time [s].
+        blend_time_s: after a switch the old command fades into the new one over this time [s] (at most:
+            see ``switch_energy_max_J``).
+        switch_energy_max_J: the most energy one zone switch may put into the guide springs [J]: the blend
+            slows down, or waits, so that the new zone's stiffness potential in excess of the old one's,
+            accumulated over the blend, stays below it (see GuideSelector).
         orientation_gain_rad_per_m: k_phi of zone A's orientation dead-zones, d = k_phi |p_d - p| [rad/m].
         roll_gain_rad_per_m: k_alpha of the on-wire roll dead-zone, a = k_alpha s [rad/m].
         approach_stiffness: zone B's K = this * diag(0, 1, 1, 1, 1, 1) [N/m, N m/rad] (paper: 100).
@@ -135,6 +139,7 @@ class ZoneConfig:
     approach_distance_m: float = 0.02
     hysteresis_m: float = 0.003
     blend_time_s: float = 0.15
+    switch_energy_max_J: float = 0.005
     orientation_gain_rad_per_m: float = 5.0
     roll_gain_rad_per_m: float = 2.0
     approach_stiffness: float = 100.0
@@ -146,6 +151,7 @@ class ZoneConfig:
         for name in (
             "approach_distance_m",
             "blend_time_s",
+            "switch_energy_max_J",
             "orientation_gain_rad_per_m",
             "roll_gain_rad_per_m",
             "approach_stiffness",

@@ -15,6 +15,7 @@ zones:
   approach_distance_m: 0.02
   hysteresis_m: 0.003
   blend_time_s: 0.15
+  switch_energy_max_J: 0.005
   orientation_gain_rad_per_m: 5.0
   roll_gain_rad_per_m: 2.0
   approach_stiffness: 100.0

@@ -25,6 +25,7 @@ from vg_drake.scenario import BuzzWireScenario
 from vg_drake.systems.guide_selector import GuideSelector
 from vg_drake.systems.human import HumanOperator
 from vg_drake.systems.interactive_hand import InteractiveHand
+from vg_drake.systems.passivity_observer import PassivityObserver
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
@@ -62,6 +63,9 @@ class Record:
     proxy_speed: list = field(default_factory=list)
     joint_speed: list = field(default_factory=list)
     progress: list = field(default_factory=list)
+    port_energy: list = field(default_factory=list)
+    switch_energy: list = field(default_factory=list)
+    blend_weight: list = field(default_factory=list)
 
     def arrays(self) -> dict:
         return {name: np.asarray(value) for name, value in self.__dict__.items()}
@@ -83,6 +87,9 @@ class BuzzWireRecorder(LeafSystem):
         self._bound = self.DeclareVectorInputPort("s_dot_max", 1)
         self._proxy_speed = self.DeclareVectorInputPort("s_dot", 1)
         self._progress = self.DeclareVectorInputPort("progress", 1)
+        self._port_energy = self.DeclareVectorInputPort("port_energy", 1)
+        self._switch_energy = self.DeclareVectorInputPort("switch_energy", 1)
+        self._blend_weight = self.DeclareVectorInputPort("blend_weight", 1)
         self.DeclarePeriodicPublishEvent(RECORD_PERIOD_S, 0.0, self._sample)
 
     def _sample(self, context) -> None:
@@ -104,6 +111,9 @@ class BuzzWireRecorder(LeafSystem):
         record.proxy_speed.append(float(self._proxy_speed.Eval(context)[0]))
         record.joint_speed.append(self._desired.Eval(context)[7:].copy())
         record.progress.append(float(self._progress.Eval(context)[0]))
+        record.port_energy.append(float(self._port_energy.Eval(context)[0]))
+        record.switch_energy.append(float(self._switch_energy.Eval(context)[0]))
+        record.blend_weight.append(float(self._blend_weight.Eval(context)[0]))
 
 
 def buzzwire_setup(scenario: BuzzWireScenario) -> BuzzWireSetup:
@@ -198,6 +208,12 @@ def make_buzzwire(
     builder.Connect(proxy.GetOutputPort("s_dot_max"), recorder.GetInputPort("s_dot_max"))
     builder.Connect(proxy.GetOutputPort("s_dot"), recorder.GetInputPort("s_dot"))
     builder.Connect(progress, recorder.GetInputPort("progress"))
+    observer = builder.AddNamedSystem("passivity_observer", PassivityObserver(CONTROL_PERIOD_S))
+    builder.Connect(human.GetOutputPort("applied_wrench"), observer.GetInputPort("wrench"))
+    builder.Connect(station.GetOutputPort("V_WT"), observer.GetInputPort("velocity"))
+    builder.Connect(observer.GetOutputPort("energy"), recorder.GetInputPort("port_energy"))
+    builder.Connect(selector.GetOutputPort("switch_energy"), recorder.GetInputPort("switch_energy"))
+    builder.Connect(selector.GetOutputPort("blend_weight"), recorder.GetInputPort("blend_weight"))
     # The commanded tool motion at the control rate (a C++ logger: cheap), for the zone-switch metric.
     commanded = LogVectorOutput(robot.GetOutputPort("V_WV"), builder, CONTROL_PERIOD_S)
     commanded.set_name(COMMANDED_MOTION_LOG)
@@ -212,7 +228,7 @@ def make_buzzwire(
 
 
 # A zone switch's effect on the commanded motion is looked for from one recorder sample before the recorded
-# switch until this long after the blend has ended [s].
+# switch until this long after its blend has ended [s].
 SWITCH_SETTLING_S = 0.1
 
 
@@ -225,16 +241,35 @@ def commanded_accelerations(record: dict) -> tuple[np.ndarray, np.ndarray]:
     return t[1:], np.linalg.norm(np.diff(V[:, 3:], axis=0), axis=1) / np.diff(t)
 
 
-def switch_accelerations(record: dict, blend_time_s: float) -> list[float]:
-    """The largest commanded linear acceleration [m/s^2] around each zone switch of a run: from one record
-    period before the recorded switch to SWITCH_SETTLING_S after its blend."""
+def switch_windows(record: dict) -> list[tuple[float, float]]:
+    """Per zone switch, the time span [s] from one record period before it to SWITCH_SETTLING_S after its
+    blend ended (the blend weight back at 1; the blend may be slowed by its energy budget)."""
+    t, zone, weight = record["t"], record["zone"], record["blend_weight"]
+    windows = []
+    for k in np.flatnonzero(zone[1:] != zone[:-1]) + 1:
+        done = np.flatnonzero(weight[k:] >= 1.0)
+        end = t[k + done[0]] if done.size else t[-1]
+        windows.append((t[k] - RECORD_PERIOD_S, end + SWITCH_SETTLING_S))
+    return windows
+
+
+def switch_accelerations(record: dict) -> list[float]:
+    """The largest commanded linear acceleration [m/s^2] in each zone switch's window."""
     t_a, a = commanded_accelerations(record)
-    t, zone = record["t"], record["zone"]
     peaks = []
-    for switch in t[1:][zone[1:] != zone[:-1]]:
-        window = (t_a >= switch - RECORD_PERIOD_S) & (t_a <= switch + blend_time_s + SWITCH_SETTLING_S)
+    for start, end in switch_windows(record):
+        window = (t_a >= start) & (t_a <= end)
         peaks.append(float(a[window].max()) if window.any() else 0.0)
     return peaks
+
+
+def switch_energies(record: dict) -> list[float]:
+    """The energy [J] each zone switch put into the guide springs (GuideSelector's account)."""
+    t, energy = record["t"], record["switch_energy"]
+    return [
+        float(np.interp(end, t, energy) - np.interp(start, t, energy))
+        for start, end in switch_windows(record)
+    ]
 
 
 def buzzwire_metrics(record: dict, setup: BuzzWireSetup, wall_time_s: float) -> dict:
@@ -256,7 +291,7 @@ def buzzwire_metrics(record: dict, setup: BuzzWireSetup, wall_time_s: float) -> 
     sim_time = float(t[-1] + dt) if len(t) else 0.0
     wire_distance = distance[on_wire]
     _, accelerations = commanded_accelerations(record)
-    switches = switch_accelerations(record, setup.scenario.zones.blend_time_s)
+    switches = switch_accelerations(record)
     return {
         "guides": setup.scenario.guides,
         "seed": setup.scenario.operator.seed,
@@ -266,9 +301,10 @@ def buzzwire_metrics(record: dict, setup: BuzzWireSetup, wall_time_s: float) -> 
         "max_path_error_m": float(wire_distance.max()) if wire_distance.size else None,
         "rms_path_error_m": float(np.sqrt(np.mean(wire_distance**2))) if wire_distance.size else None,
         "operator_effort_Ns": float(np.sum(force_norm) * dt),
-        "operator_work_J": float(np.sum(np.einsum("ij,ij->i", record["force"], record["v_T"])) * dt)
-        if len(t)
-        else 0.0,
+        "operator_work_J": float(record["port_energy"][-1]) if len(t) else 0.0,
+        "min_port_energy_J": float(np.min(record["port_energy"])) if len(t) else 0.0,
+        "switch_energy_J": float(record["switch_energy"][-1]) if len(t) else 0.0,
+        "max_switch_energy_J": max(switch_energies(record), default=0.0),
         "max_path_speed_mps": float(np.max(np.abs(record["path_speed"][on_wire]))) if on_wire.any() else 0.0,
         "path_speed_bound_mps": setup.scenario.admittance.path_speed_max_m_per_s,
         "max_joint_speed_rad_s": float(np.max(np.abs(record["joint_speed"]))) if len(t) else 0.0,

@@ -3,7 +3,16 @@ state) and outputs the GuideCommand for the virtual robot and the current zone.
 
 Per tick (period ``time_step``): the zone advances by the policy's hysteretic rule, the ring's projection on
 the wire is tracked by a warm-started search, and after a zone change the old zone's command (evaluated at
-the current state) fades into the new one over the policy's blend time, so the tool is not jerked.
+the current state) fades into the new one, so the tool is not jerked.
+
+The blend is energy-bounded. Its weight w rises from 0 to 1 at ``1 / blend_time`` per second at most;
+while it rises, the new zone's stiffness potential S_new at the virtual tool's pose may exceed the old
+one's S_old (the new guide's springs start stretched), and a tick's advance dw then puts
+``(S_new - S_old) dw`` into the springs. Each tick's advance is cut so that the sum over the switch stays
+within ``switch_energy_max_J``: ``dw = min(h / blend_time, (E_max - E_switch) / (S_new - S_old))``. Once
+the budget is spent, w waits until S_new <= S_old (the partly blended guide has drawn the tool where the
+new springs hold no more energy than the old) and then resumes, so no switch puts more than E_max into
+the guide.
 
 .. pydrake_system::
 
@@ -20,12 +29,16 @@ the current state) fades into the new one over the policy's blend time, so the t
     - zone
     - on_wire
     - s_projection
+    - blend_weight
+    - switch_energy
 
 ``X_WV`` is the virtual tool pose, ``wrench`` the hand wrench F_T_W [N m; N] (read only to let the ring
 leave the wire in proxy mode), the ``proxy_*`` inputs the :class:`PathProxy` outputs of the same name.
 ``zone`` is 0, 1, 2 for A, B, C; ``on_wire`` 1 in zone C, else 0 (the proxy's ``active``);
 ``s_projection`` the ring's projection on the wire [m] (not tracked in proxy mode, where no command needs
-it).
+it). ``blend_weight`` is w (1 when not blending). ``switch_energy`` [J] is the energy all zone switches have
+put into the guide springs so far (the sum of ``(S_new - S_old) dw`` where positive: a passivity account
+of the switching itself; the hand's port energy is :class:`PassivityObserver`'s).
 """
 
 import numpy as np
@@ -34,6 +47,8 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
 from vg_drake.buzzwire_policy import BuzzWirePolicy, ProxyState, Zone
+from vg_drake.deadzone import stiffness_potential
+from vg_drake.spatial import pose_error_from_parts
 
 # A backward push above this [N] at the wire's start takes the ring off the wire in proxy mode.
 LEAVING_FORCE_N = 1.0
@@ -47,8 +62,11 @@ class GuideSelector(LeafSystem):
         if not (np.isfinite(time_step) and time_step > 0):
             raise ValueError(f"time_step must be positive, got {time_step!r}")
         self._policy = policy
-        # [zone, previous zone, time of the last switch, projection s]
-        self._state_index = self.DeclareDiscreteState([float(initial_zone), float(initial_zone), -1e9, 0.0])
+        self._time_step = time_step
+        # [zone, previous zone, blend weight, projection s, energy injected by all switches, by this one]
+        self._state_index = self.DeclareDiscreteState(
+            [float(initial_zone), float(initial_zone), 1.0, 0.0, 0.0, 0.0]
+        )
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self._pose_port = self.DeclareAbstractInputPort("X_WV", AbstractValue.Make(RigidTransform()))
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
@@ -85,6 +103,18 @@ class GuideSelector(LeafSystem):
             lambda context, output: output.SetFromVector([self._state(context)[3]]),
             {self.xd_ticket()},
         )
+        self.DeclareVectorOutputPort(
+            "blend_weight",
+            1,
+            lambda context, output: output.SetFromVector([self._state(context)[2]]),
+            {self.xd_ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "switch_energy",
+            1,
+            lambda context, output: output.SetFromVector([self._state(context)[4]]),
+            {self.xd_ticket()},
+        )
 
     @property
     def policy(self) -> BuzzWirePolicy:
@@ -110,23 +140,47 @@ class GuideSelector(LeafSystem):
         return float(self._wrench_port.Eval(context)[3:] @ self._policy.t_0) < -LEAVING_FORCE_N
 
     def _update(self, context, discrete_state) -> None:
-        zone, previous, switched_at, s = self._state(context)
+        zone, previous, weight, s, injected, this_switch = self._state(context)
+        if weight < 1.0:
+            excess = self._excess_energy(context)
+            step = self._time_step / self._policy.scenario.zones.blend_time_s
+            if excess > 0.0:
+                budget = max(0.0, self._policy.scenario.zones.switch_energy_max_J - this_switch)
+                step = min(step, budget / excess)
+                injected += excess * step
+                this_switch += excess * step
+            weight = min(1.0, weight + step)
         p = self._pose_port.Eval(context).translation()
         s_next = self._policy.path.project(p, s).s if self._policy.uses_projection() else s
         # Only zone C's rule reads "leaving"; elsewhere the proxy's ports need not be evaluated.
         leaving = zone == Zone.C and self._leaving(context)
         zone_next = self._policy.next_zone(Zone(int(zone)), p, leaving)
         if zone_next != zone:
-            previous, switched_at = zone, context.get_time()
-        discrete_state.set_value(self._state_index, [float(zone_next), previous, switched_at, s_next])
+            previous, weight, this_switch = zone, 0.0, 0.0
+        discrete_state.set_value(
+            self._state_index, [float(zone_next), previous, weight, s_next, injected, this_switch]
+        )
+
+    def _excess_energy(self, context) -> float:
+        """S_new - S_old: the stiffness potential (:func:`stiffness_potential`) of this zone's command in
+        excess of the previous zone's, both at the virtual tool's pose [J]."""
+        zone, previous, _, s, _, _ = self._state(context)
+        X_WV = self._pose_port.Eval(context)
+        proxy = self._proxy(context)
+        R, p = X_WV.rotation().matrix(), X_WV.translation()
+        energies = []
+        for z in (zone, previous):
+            command = self._policy.command(Zone(int(z)), X_WV, s, proxy)
+            e_x = pose_error_from_parts(command.desired_rotation(), command.desired_position(), R, p)
+            energies.append(stiffness_potential(e_x, command, p))
+        return energies[0] - energies[1]
 
     def _calc_command(self, context, output) -> None:
-        zone, previous, switched_at, s = self._state(context)
+        zone, previous, weight, s, _, _ = self._state(context)
         X_WV = self._pose_port.Eval(context)
         proxy = self._proxy(context)
         command = self._policy.command(Zone(int(zone)), X_WV, s, proxy)
-        elapsed = context.get_time() - switched_at
-        if previous != zone and elapsed < self._policy.scenario.zones.blend_time_s:
+        if previous != zone and weight < 1.0:
             old = self._policy.command(Zone(int(previous)), X_WV, s, proxy)
-            command = self._policy.blend(command, old, elapsed)
+            command = self._policy.blend(command, old, weight)
         output.set_value(command)
