@@ -14,10 +14,12 @@ import pytest
 
 from vg_drake.diagrams.buzzwire import (
     RECORD_PERIOD_S,
+    SWITCH_SETTLING_S,
     commanded_accelerations,
     run_buzzwire,
     switch_accelerations,
     switch_energies,
+    switch_windows,
 )
 from vg_drake.scenario import load_scenario
 
@@ -67,21 +69,30 @@ def test_zone_switches_do_not_jerk_the_commanded_tool(guides):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("guides", ["admittance", "proxy"])
-def test_zone_switches_stay_within_their_energy_budget(guides):
-    """Each zone switch puts at most switch_energy_max_J (5 mJ) into the guide springs (GuideSelector's
-    account, to 1 uJ), and the hand's port energy never goes negative (the robot gives back no more than
-    it received: the passivity observer). Without the budget (1 J), the same operator's A->B switch puts
-    in more than twice that (measured: 18 mJ)."""
+def test_zone_switches_draw_on_the_energy_tank(guides):
+    """The zone switches put into the guide springs no more than the virtual damping has dissipated plus
+    the tank's capacity (switch_energy_max_J, 5 mJ), at every sample, and the tank stays within
+    [0, capacity]; the hand's port energy never goes negative (the passivity observer: the robot gives back
+    no more than it received). Measured: the A->B switch puts in 17 mJ, all of it covered by dissipation."""
     metrics, record, setup = run(guides)
-    budget = setup.scenario.zones.switch_energy_max_J
-    energies = switch_energies(record)
-    assert len(energies) == 4 and max(energies) <= budget + 1e-6
-    assert metrics["max_switch_energy_J"] == max(energies)
+    capacity = setup.scenario.zones.switch_energy_max_J
+    assert np.all(record["switch_energy"] <= capacity + record["tank_credit"] + 1e-9)
+    assert np.all(record["energy_tank"] >= -1e-12) and np.all(record["energy_tank"] <= capacity + 1e-12)
+    assert len(switch_energies(record)) == 4 and max(switch_energies(record)) > 0  # switches do inject
     assert metrics["min_port_energy_J"] >= 0.0 and metrics["operator_work_J"] > 0.5
-    scenario = load_scenario(guides=guides, duration_s=3.0)
-    scenario.zones.switch_energy_max_J = 1.0
-    _, unbounded, _ = run_buzzwire(scenario)
-    assert switch_energies(unbounded)[0] > 2.0 * budget
+
+
+@pytest.mark.slow
+def test_an_empty_tank_slows_the_blend():
+    """With a 0.1 mJ tank the first switch (A->B, which puts energy into the springs) blends slower than
+    blend_time, as the dissipation refills the tank, and the bound holds all along."""
+    scenario = load_scenario(guides="proxy", duration_s=3.0)
+    scenario.zones.switch_energy_max_J = 1e-4
+    _, record, setup = run_buzzwire(scenario)
+    assert np.all(record["switch_energy"] <= 1e-4 + record["tank_credit"] + 1e-9)
+    (start, end), *_ = switch_windows(record)
+    blend = end - start - RECORD_PERIOD_S - SWITCH_SETTLING_S
+    assert blend > 1.5 * setup.scenario.zones.blend_time_s
 
 
 def test_switch_acceleration_metric_on_a_known_record():

@@ -125,9 +125,9 @@ class ZoneConfig:
         hysteresis_m: a zone boundary is crossed only this far past it, both ways [m].
         blend_time_s: after a switch the old command fades into the new one over this time [s] (at most:
             see ``switch_energy_max_J``).
-        switch_energy_max_J: the most energy one zone switch may put into the guide springs [J]: the blend
-            slows down, or waits, so that the new zone's stiffness potential in excess of the old one's,
-            accumulated over the blend, stays below it (see GuideSelector).
+        switch_energy_max_J: the capacity of the energy tank the blends draw on [J]: the zone switches put
+            into the guide springs no more than the virtual damping has dissipated plus this (see
+            GuideSelector).
         orientation_gain_rad_per_m: k_phi of zone A's orientation dead-zones, d = k_phi |p_d - p| [rad/m].
         roll_gain_rad_per_m: k_alpha of the on-wire roll dead-zone, a = k_alpha s [rad/m].
         approach_stiffness: zone B's K = this * diag(0, 1, 1, 1, 1, 1) [N/m, N m/rad] (paper: 100).

@@ -65,6 +65,8 @@ class Record:
     progress: list = field(default_factory=list)
     port_energy: list = field(default_factory=list)
     switch_energy: list = field(default_factory=list)
+    energy_tank: list = field(default_factory=list)
+    tank_credit: list = field(default_factory=list)
     blend_weight: list = field(default_factory=list)
 
     def arrays(self) -> dict:
@@ -88,7 +90,7 @@ class BuzzWireRecorder(LeafSystem):
         self._proxy_speed = self.DeclareVectorInputPort("s_dot", 1)
         self._progress = self.DeclareVectorInputPort("progress", 1)
         self._port_energy = self.DeclareVectorInputPort("port_energy", 1)
-        self._switch_energy = self.DeclareVectorInputPort("switch_energy", 1)
+        self._switch_energy = self.DeclareVectorInputPort("switch_energy", 3)
         self._blend_weight = self.DeclareVectorInputPort("blend_weight", 1)
         self.DeclarePeriodicPublishEvent(RECORD_PERIOD_S, 0.0, self._sample)
 
@@ -112,7 +114,10 @@ class BuzzWireRecorder(LeafSystem):
         record.joint_speed.append(self._desired.Eval(context)[7:].copy())
         record.progress.append(float(self._progress.Eval(context)[0]))
         record.port_energy.append(float(self._port_energy.Eval(context)[0]))
-        record.switch_energy.append(float(self._switch_energy.Eval(context)[0]))
+        injected, tank, credit = self._switch_energy.Eval(context)
+        record.switch_energy.append(float(injected))
+        record.energy_tank.append(float(tank))
+        record.tank_credit.append(float(credit))
         record.blend_weight.append(float(self._blend_weight.Eval(context)[0]))
 
 
@@ -191,6 +196,7 @@ def make_buzzwire(
     builder.Connect(robot.GetOutputPort("desired_state"), station.GetInputPort("desired_state"))
     builder.Connect(robot.GetOutputPort("X_WV"), selector.GetInputPort("X_WV"))
     builder.Connect(robot.GetOutputPort("wrench_W"), selector.GetInputPort("wrench"))
+    builder.Connect(robot.GetOutputPort("V_WV"), selector.GetInputPort("V_WV"))
     builder.Connect(selector.GetOutputPort("guide_command"), robot.GetInputPort("guide_command"))
     builder.Connect(robot.GetOutputPort("wrench_W"), proxy.GetInputPort("wrench"))
     builder.Connect(robot.GetOutputPort("J_pinv"), proxy.GetInputPort("J_pinv"))

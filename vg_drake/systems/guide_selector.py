@@ -5,14 +5,17 @@ Per tick (period ``time_step``): the zone advances by the policy's hysteretic ru
 the wire is tracked by a warm-started search, and after a zone change the old zone's command (evaluated at
 the current state) fades into the new one, so the tool is not jerked.
 
-The blend is energy-bounded. Its weight w rises from 0 to 1 at ``1 / blend_time`` per second at most;
-while it rises, the new zone's stiffness potential S_new at the virtual tool's pose may exceed the old
-one's S_old (the new guide's springs start stretched), and a tick's advance dw then puts
-``(S_new - S_old) dw`` into the springs. Each tick's advance is cut so that the sum over the switch stays
-within ``switch_energy_max_J``: ``dw = min(h / blend_time, (E_max - E_switch) / (S_new - S_old))``. Once
-the budget is spent, w waits until S_new <= S_old (the partly blended guide has drawn the tool where the
-new springs hold no more energy than the old) and then resumes, so no switch puts more than E_max into
-the guide.
+The blend draws on an energy tank (after Ferraguti et al. 2013, "A tank-based approach to impedance control
+with variable stiffness"). Its weight w rises from 0 to 1 at ``1 / blend_time`` per second at most; while
+it rises, the new zone's stiffness potential S_new at the virtual tool's pose may exceed the old one's
+S_old (the new guide's springs start stretched), and a tick's advance dw then puts ``(S_new - S_old) dw``
+into the springs. That energy is taken from the tank, and the advance is cut to what the tank holds:
+``dw = min(h / blend_time, tank / (S_new - S_old))``. The tank starts full at ``switch_energy_max_J`` and
+is refilled, up to that level, by what the virtual robot's damping dissipates (``D_min |v|^2`` per
+second, with D_min the command's smallest damping, at the virtual tool's velocity ``V_WV``). So the
+switches never put into the guide more than the damping has taken out plus ``switch_energy_max_J``:
+switching keeps the guide passive but for that much. A zone switch waits until the blend before it is
+complete, so blends never nest.
 
 .. pydrake_system::
 
@@ -20,6 +23,7 @@ the guide.
     input_ports:
     - X_WV
     - wrench
+    - V_WV (optional)
     - proxy_X_WP (optional)
     - proxy_V_WP (optional)
     - proxy_A_WP (optional)
@@ -36,9 +40,11 @@ the guide.
 leave the wire in proxy mode), the ``proxy_*`` inputs the :class:`PathProxy` outputs of the same name.
 ``zone`` is 0, 1, 2 for A, B, C; ``on_wire`` 1 in zone C, else 0 (the proxy's ``active``);
 ``s_projection`` the ring's projection on the wire [m] (not tracked in proxy mode, where no command needs
-it). ``blend_weight`` is w (1 when not blending). ``switch_energy`` [J] is the energy all zone switches have
-put into the guide springs so far (the sum of ``(S_new - S_old) dw`` where positive: a passivity account
-of the switching itself; the hand's port energy is :class:`PassivityObserver`'s).
+it). ``V_WV`` (optional) is the virtual tool's velocity, for the tank's refill. ``blend_weight`` is w (1
+when not blending). ``switch_energy`` [J] is three numbers: the energy all zone switches have put into the
+guide springs so far (the sum of ``(S_new - S_old) dw`` where positive), the tank's level, and the energy
+the damping has credited to the tank (a passivity account of the switching itself; the hand's port energy
+is :class:`PassivityObserver`'s).
 """
 
 import numpy as np
@@ -63,13 +69,15 @@ class GuideSelector(LeafSystem):
             raise ValueError(f"time_step must be positive, got {time_step!r}")
         self._policy = policy
         self._time_step = time_step
-        # [zone, previous zone, blend weight, projection s, energy injected by all switches, by this one]
-        self._state_index = self.DeclareDiscreteState(
-            [float(initial_zone), float(initial_zone), 1.0, 0.0, 0.0, 0.0]
-        )
+        # [zone, previous zone, blend weight, projection s, energy injected by the switches, tank, energy
+        # credited to the tank by the damping]
+        tank = policy.scenario.zones.switch_energy_max_J
+        initial = [float(initial_zone), float(initial_zone), 1.0, 0.0, 0.0, tank, 0.0]
+        self._state_index = self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self._pose_port = self.DeclareAbstractInputPort("X_WV", AbstractValue.Make(RigidTransform()))
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
+        self._velocity_port = self.DeclareVectorInputPort("V_WV", 6)
         self._proxy_pose_port = self.DeclareAbstractInputPort(
             "proxy_X_WP", AbstractValue.Make(RigidTransform())
         )
@@ -111,8 +119,8 @@ class GuideSelector(LeafSystem):
         )
         self.DeclareVectorOutputPort(
             "switch_energy",
-            1,
-            lambda context, output: output.SetFromVector([self._state(context)[4]]),
+            3,
+            lambda context, output: output.SetFromVector(self._state(context)[4:7]),
             {self.xd_ticket()},
         )
 
@@ -140,31 +148,51 @@ class GuideSelector(LeafSystem):
         return float(self._wrench_port.Eval(context)[3:] @ self._policy.t_0) < -LEAVING_FORCE_N
 
     def _update(self, context, discrete_state) -> None:
-        zone, previous, weight, s, injected, this_switch = self._state(context)
+        zone, previous, weight, s, injected, tank, credited = self._state(context)
+        capacity = self._policy.scenario.zones.switch_energy_max_J
+        h = self._time_step
+        dissipated = h * self._dissipation(context)
+        refill = min(dissipated, capacity - tank)
+        tank, credited = tank + refill, credited + refill
         if weight < 1.0:
             excess = self._excess_energy(context)
-            step = self._time_step / self._policy.scenario.zones.blend_time_s
+            step = h / self._policy.scenario.zones.blend_time_s
             if excess > 0.0:
-                budget = max(0.0, self._policy.scenario.zones.switch_energy_max_J - this_switch)
-                step = min(step, budget / excess)
+                step = min(step, tank / excess)
                 injected += excess * step
-                this_switch += excess * step
+                tank = max(0.0, tank - excess * step)
             weight = min(1.0, weight + step)
         p = self._pose_port.Eval(context).translation()
         s_next = self._policy.path.project(p, s).s if self._policy.uses_projection() else s
-        # Only zone C's rule reads "leaving"; elsewhere the proxy's ports need not be evaluated.
-        leaving = zone == Zone.C and self._leaving(context)
-        zone_next = self._policy.next_zone(Zone(int(zone)), p, leaving)
+        zone_next = zone
+        if weight >= 1.0:  # a switch waits until the blend before it is complete
+            # Only zone C's rule reads "leaving"; elsewhere the proxy's ports need not be evaluated.
+            leaving = zone == Zone.C and self._leaving(context)
+            zone_next = self._policy.next_zone(Zone(int(zone)), p, leaving)
         if zone_next != zone:
-            previous, weight, this_switch = zone, 0.0, 0.0
+            previous, weight = zone, 0.0
         discrete_state.set_value(
-            self._state_index, [float(zone_next), previous, weight, s_next, injected, this_switch]
+            self._state_index, [float(zone_next), previous, weight, s_next, injected, tank, credited]
         )
+
+    def _dissipation(self, context) -> float:
+        """A lower bound of the power the virtual robot's damping dissipates [W]: ``D_min |v|^2 +
+        D_rot,min |w|^2`` with the command's smallest gains (Eq. 50's both sides) at V_WV; 0 unconnected."""
+        if not self._velocity_port.HasValue(context):
+            return 0.0
+        V = self._velocity_port.Eval(context)
+        command = self.GetOutputPort("guide_command").Eval(context)
+        gains = [command.damping] + (
+            [command.damping_negative] if command.damping_negative is not None else []
+        )
+        rotational = min(float(g.rotational.min()) for g in gains)
+        translational = min(float(g.translational.min()) for g in gains)
+        return rotational * float(V[:3] @ V[:3]) + translational * float(V[3:] @ V[3:])
 
     def _excess_energy(self, context) -> float:
         """S_new - S_old: the stiffness potential (:func:`stiffness_potential`) of this zone's command in
         excess of the previous zone's, both at the virtual tool's pose [J]."""
-        zone, previous, _, s, _, _ = self._state(context)
+        zone, previous, _, s, *_ = self._state(context)
         X_WV = self._pose_port.Eval(context)
         proxy = self._proxy(context)
         R, p = X_WV.rotation().matrix(), X_WV.translation()
@@ -176,7 +204,7 @@ class GuideSelector(LeafSystem):
         return energies[0] - energies[1]
 
     def _calc_command(self, context, output) -> None:
-        zone, previous, weight, s, _, _ = self._state(context)
+        zone, previous, weight, s, *_ = self._state(context)
         X_WV = self._pose_port.Eval(context)
         proxy = self._proxy(context)
         command = self._policy.command(Zone(int(zone)), X_WV, s, proxy)
