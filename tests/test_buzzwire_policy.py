@@ -113,28 +113,37 @@ def test_zone_c_proxy_guide_tracks_the_proxy():
 
 
 class PoseScript(LeafSystem):
-    """X_WV following ``positions`` (one per millisecond) with the ring's start orientation."""
+    """X_WV following ``positions`` (one per millisecond) with the ring's start orientation, and V_WV (the
+    positions' differences over a millisecond)."""
 
     def __init__(self, positions, R):
         super().__init__()
+        velocities = np.vstack([np.diff(positions, axis=0) / 0.001, np.zeros((1, 3))])  # per millisecond
+
+        def index(context):
+            return min(int(context.get_time() * 1000), len(positions) - 1)
+
         self.DeclareAbstractOutputPort(
             "X_WV",
             lambda: AbstractValue.Make(RigidTransform()),
-            lambda c, o: o.set_value(
-                RigidTransform(R, positions[min(int(c.get_time() * 1000), len(positions) - 1)])
-            ),
+            lambda c, o: o.set_value(RigidTransform(R, positions[index(c)])),
+        )
+        self.DeclareVectorOutputPort(
+            "V_WV", 6, lambda c, o: o.SetFromVector(np.concatenate([np.zeros(3), velocities[index(c)]]))
         )
 
 
 def test_selector_tracks_zones_and_blends_after_a_switch():
-    """The GuideSelector's zone output runs A, B, C, B, A along the route; right after each switch its
-    command blends the old zone's into the new one's."""
+    """The GuideSelector's zone output runs A, B, C, B, A along the route, travelled at 0.1 m/s (a switch
+    waits for the blend before it, so a ring crossing zone B's 2 cm in less than the blend time would be
+    seen in B late); right after each switch its command blends the old zone's into the new one's."""
     rule = policy()
-    route = ring_route(rule)
+    route = np.repeat(ring_route(rule), 10, axis=0)
     builder = DiagramBuilder()
     selector = builder.AddSystem(GuideSelector(rule))
     script = builder.AddSystem(PoseScript(route, rule.R_0))
     builder.Connect(script.GetOutputPort("X_WV"), selector.GetInputPort("X_WV"))
+    builder.Connect(script.GetOutputPort("V_WV"), selector.GetInputPort("V_WV"))
     zero = builder.AddSystem(ConstantVectorSource(np.zeros(6)))
     builder.Connect(zero.get_output_port(), selector.GetInputPort("wrench"))
     simulator = Simulator(builder.Build())
