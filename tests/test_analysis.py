@@ -11,12 +11,19 @@ from pydrake.systems.primitives import LinearSystem
 
 from vg_drake.analysis.linearize import LinearModel, drake_linearize, linearize
 from vg_drake.analysis.passivity import frequency_test, kyp_certificate, passivity_report
-from vg_drake.analysis.subsystems import closed_loop_model, path_proxy_model, virtual_robot_model
+from vg_drake.analysis.responses import admittance_step, virtual_robot_response
+from vg_drake.analysis.subsystems import (
+    buzzwire_zone_models,
+    closed_loop_model,
+    path_proxy_model,
+    virtual_robot_model,
+)
 from vg_drake.diagrams.station import StationConfig
-from vg_drake.guides import GuideCommand
+from vg_drake.guides import AxisGains, GuideCommand
 from vg_drake.kinematics import damped_inverse
 from vg_drake.models import add_arm_with_tool, tool_pose
 from vg_drake.path import RbfPath
+from vg_drake.scenario import load_scenario
 from vg_drake.systems.path_proxy import PathProxyConfig
 from vg_drake.systems.virtual_robot import VirtualRobotConfig
 
@@ -270,3 +277,37 @@ def test_sampled_loop_with_the_stiff_arm_loses_passivity_at_high_frequency():
     assert 2 * np.pi * 20 < report.frequency.omega_rad_per_s < np.pi / H
     G = model.without_hidden_boundary_modes().frequency_response([2 * np.pi * 1.0])[0]
     assert np.linalg.eigvalsh(0.5 * (G + G.conj().T))[0] > 0
+
+
+@pytest.mark.parametrize(
+    "config, force_filter",
+    [
+        (VirtualRobotConfig(time_step=H), False),
+        (VirtualRobotConfig(time_step=H, force_filter=True), True),
+        (VirtualRobotConfig(time_step=H, level="acceleration"), False),
+    ],
+)
+def test_simulated_step_responses_follow_the_closed_forms(config, force_filter):
+    """The virtual robot alone under a 2 N push, M = 1 kg, D = 20 N s/m, K = 200 N/m, at 1 kHz: within 2 %
+    of the final displacement of Eq. 13, 20 and 17 (the sampling's error: K h / D = 1 %)."""
+    command = GuideCommand(
+        X_WD=tool_pose("lwr4", Q),
+        mass=AxisGains(1.0, 0.05),
+        damping=AxisGains(20.0, 2.0),
+        stiffness=AxisGains(200.0, 50.0),
+    )
+    t, p = virtual_robot_response(config, command, [0, 0, 0, 2.0, 0, 0], 0.5, Q)
+    x = p[:, 0] - tool_pose("lwr4", Q).translation()[0]
+    expected = admittance_step(config.level, 1.0, 20.0, 200.0, 2.0, t, force_filter)
+    np.testing.assert_allclose(x, expected, atol=0.02 * 2.0 / 200.0)
+
+
+def test_buzzwire_zone_commands_are_certified_or_refuted():
+    """Continuous, velocity level with the filter: zones B and C (springs and dead-zones only) get a
+    verified storage matrix; zone A does not, and the frequency test shows where: at low frequency, where
+    the posture task's virtual force (Eq. 25-26, 54) drives the tool, an active element by design."""
+    models = buzzwire_zone_models(load_scenario(guides="admittance"), 0.0)
+    assert kyp_certificate(models["B"]).passive and kyp_certificate(models["C"]).passive
+    zone_a = passivity_report(models["A"])
+    assert not zone_a.passive and zone_a.tests_agree
+    assert zone_a.frequency.omega_rad_per_s < 2 * np.pi * 1.0

@@ -64,9 +64,10 @@ class LinearModel:
     def poles(self) -> np.ndarray:
         return np.linalg.eigvals(self.A)
 
-    def without_hidden_boundary_modes(self, tolerance: float = 1e-7) -> "LinearModel":
-        """This model without the modes on the stability boundary (Re s = 0, or |z| = 1 discrete, within
-        ``tolerance``) that the input does not excite or the output does not see: the self-motion of a
+    def without_hidden_boundary_modes(self, tolerance: float = 1e-5) -> "LinearModel":
+        """This model without the modes on the stability boundary (Re s = 0 within ``tolerance`` times
+        max(1, |A|), the finite differences' error, or |z| = 1 within ``tolerance``, discrete) that the
+        input does not excite or the output does not see: the self-motion of a
         redundant arm, which the task-space port neither drives nor measures, is such a mode. The transfer
         function is unchanged (those modes cancel from it); what is left can be tested for stability and
         passivity. Uses the ordered real Schur form: with the boundary block last, the block is not excited
@@ -76,7 +77,8 @@ class LinearModel:
         if n == 0:
             return self
         if self.continuous:
-            off = lambda re, im: abs(re) > tolerance  # noqa: E731 (the sort key Schur wants)
+            band = tolerance * max(1.0, float(np.linalg.norm(self.A, 2)))
+            off = lambda re, im: abs(re) > band  # noqa: E731 (the sort key Schur wants)
         else:
             off = lambda re, im: abs(np.hypot(re, im) - 1.0) > tolerance  # noqa: E731
         on = lambda re, im: not off(re, im)  # noqa: E731
