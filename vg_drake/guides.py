@@ -125,6 +125,15 @@ def _is_proper_rotation(matrix: np.ndarray) -> bool:
     return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0
 
 
+def _set_given(target, **fields) -> bool:
+    """Sets the fields given (not None) on ``target``, a copy of a frozen dataclass being moved; returns
+    whether any was given (then the caller re-checks them)."""
+    given = {name: value for name, value in fields.items() if value is not None}
+    for name, value in given.items():
+        object.__setattr__(target, name, value)
+    return bool(given)
+
+
 def _rotation(name: str, value) -> RotationMatrix:
     R = value if isinstance(value, RotationMatrix) else None
     matrix = R.matrix() if R is not None else np.asarray(value, dtype=float)
@@ -199,17 +208,9 @@ class DeadZoneRegion:
         """This region with new frames and/or bounds where given (checked as the constructor does); the
         stiffness is shared. For a region that moves with the tool or the path at every step."""
         region = copy.copy(self)
-        if lower is not None or upper is not None:
-            if lower is not None:
-                object.__setattr__(region, "lower", lower)
-            if upper is not None:
-                object.__setattr__(region, "upper", upper)
+        if _set_given(region, lower=lower, upper=upper):
             region._check_bounds()
-        if R_WR_translation is not None or R_WR_rotation is not None:
-            if R_WR_translation is not None:
-                object.__setattr__(region, "R_WR_translation", R_WR_translation)
-            if R_WR_rotation is not None:
-                object.__setattr__(region, "R_WR_rotation", R_WR_rotation)
+        if _set_given(region, R_WR_translation=R_WR_translation, R_WR_rotation=R_WR_rotation):
             region._check_frames()
         return region
 
@@ -367,14 +368,9 @@ class GuideCommand:
         object.__setattr__(command, "V_WD", V_WD if V_WD is not None else zero[0])
         object.__setattr__(command, "A_WD", A_WD if A_WD is not None else zero[1])
         command._check_motion()
-        if R_WK_translation is not None or R_WK_rotation is not None:
-            if R_WK_translation is not None:
-                object.__setattr__(command, "R_WK_translation", R_WK_translation)
-            if R_WK_rotation is not None:
-                object.__setattr__(command, "R_WK_rotation", R_WK_rotation)
+        if _set_given(command, R_WK_translation=R_WK_translation, R_WK_rotation=R_WK_rotation):
             command._check_frames()
-        if regions is not None:
-            object.__setattr__(command, "regions", regions)
+        if _set_given(command, regions=regions):
             command._check_regions()
         return command
 
