@@ -187,10 +187,12 @@ def kyp_certificate(model: LinearModel, *, margin: float = 1e-9) -> KypResult:
         return KypResult(np.zeros((0, 0)) if ok else None, "closed form", "static gain")
     prog = MathematicalProgram()
     P = prog.NewSymmetricContinuousVariables(n, "P")
-    prog.AddPositiveSemidefiniteConstraint(P - margin * np.eye(n))
     feedthrough = D + D.T
     # NumPy flags 'invalid value' on object arrays of symbolic expressions (its float checks do not apply).
     with np.errstate(invalid="ignore"):
+        prog.AddPositiveSemidefiniteConstraint(P - margin * np.eye(n))
+        # A bounded P keeps the problem away from the unbounded directions of a marginal model.
+        prog.AddLinearConstraint(np.trace(P) <= 1e6 * n)
         if scaled.continuous and np.abs(feedthrough).max() <= 1e-12:
             # No feedthrough: the LMI's lower-right block is zero, so it holds iff P B = C^T and
             # A^T P + P A <= 0. Posed so, the equality is linear (an SDP with an equality inside an LMI block
@@ -209,8 +211,6 @@ def kyp_certificate(model: LinearModel, *, margin: float = 1e-9) -> KypResult:
             prog.AddPositiveSemidefiniteConstraint(
                 -np.block([[top_left, top_right], [top_right.T, bottom_right]])
             )
-    # A bounded P keeps the problem away from the unbounded directions of a marginal model.
-    prog.AddLinearConstraint(np.trace(P) <= 1e6 * n)
     last = None
     options = SolverOptions()
     options.SetOption(ScsSolver().solver_id(), "max_iters", 5000)
