@@ -25,7 +25,7 @@ thousand co-contracted: Mussa-Ivaldi et al. 1985, Perreault et al. 2004), dampin
 al. 1995: 5-30 N s/m in a posture task), mass 1-3 kg (Tsuji et al. 1995).
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
@@ -195,7 +195,3 @@ def hand_grid(points: int = 40) -> tuple[np.ndarray, np.ndarray]:
         np.geomspace(*HAND_STIFFNESS_RANGE, points),
         np.geomspace(*HAND_DAMPING_RANGE, points),
     )
-
-
-def continuous_of(axis: CoupledAxis) -> CoupledAxis:
-    return replace(axis, time_step=0.0)

@@ -161,7 +161,8 @@ def linearize(
 ) -> LinearModel:
     """The linearisation of ``system`` about ``context`` (see the module doc) with the named vector input
     and output ports stacked in the given order. ``time_step`` is the period of a discrete system (default:
-    its unique periodic discrete update's). ``context`` is left as it was given."""
+    its unique periodic discrete update's). The state is restored afterwards, and the named inputs are left
+    fixed at their operating-point values (a connected input is thereby fixed in ``context``)."""
     if not (np.isfinite(step) and step > 0):
         raise ValueError(f"step must be positive, got {step!r}")
     inputs = [system.GetInputPort(name) for name in input_ports]
@@ -188,7 +189,6 @@ def linearize(
         )
 
     x0, u0 = get_x().copy(), get_u().copy()
-    fixed = [port.Eval(context).copy() for port in inputs]
     try:
         set_u(u0)
         f0, y0 = f().copy(), g().copy()
@@ -213,8 +213,7 @@ def linearize(
         B, D = columns(u0, set_u)
     finally:
         set_x(x0)
-        for port, value in zip(inputs, fixed, strict=True):
-            port.FixValue(context, value)
+        set_u(u0)
     return LinearModel(A, B, C, D, time_step, x0, u0, y0)
 
 

@@ -111,8 +111,8 @@ def frequency_test(
     model = model.without_hidden_boundary_modes()
     stable = model.stability_margin() < 0 if model.A.size else True
     if model.continuous:
-        fastest = max(float(np.max(np.abs(model.poles()))) if model.A.size else 1.0, 1e-3)
-        slowest = max(float(np.min(np.abs(model.poles()))) if model.A.size else 1.0, 1e-12)
+        magnitudes = np.abs(model.poles()) if model.A.size else np.ones(1)
+        fastest, slowest = max(float(magnitudes.max()), 1e-3), max(float(magnitudes.min()), 1e-12)
         low, high = min(slowest, 1.0) * 1e-3, max(fastest, 1.0) * 1e3
     else:
         nyquist = math.pi / model.time_step

@@ -14,7 +14,7 @@ into the springs. That energy is taken from the tank, and the advance is cut to 
 is refilled, up to that level, by what the virtual robot's damping dissipates (``D_min |v|^2`` per
 second, with D_min the command's smallest damping, at the virtual tool's velocity ``V_WV``). So the
 switches never put into the guide more than the damping has taken out plus ``switch_energy_max_J``:
-switching keeps the guide passive but for that much. A zone switch waits until the blend before it is
+switching keeps the guide passive but for that much. A zone switch waits until the previous blend is
 complete, so blends never nest.
 
 .. pydrake_system::
@@ -84,7 +84,7 @@ class GuideSelector(LeafSystem):
         self._proxy_velocity_port = self.DeclareVectorInputPort("proxy_V_WP", 6)
         self._proxy_acceleration_port = self.DeclareVectorInputPort("proxy_A_WP", 6)
         self._proxy_s_port = self.DeclareVectorInputPort("proxy_s", 1)
-        self.DeclareAbstractOutputPort(
+        self._command_port = self.DeclareAbstractOutputPort(
             "guide_command",
             lambda: AbstractValue.Make(
                 policy.command(initial_zone, RigidTransform(policy.p_A), 0.0, None)
@@ -165,7 +165,7 @@ class GuideSelector(LeafSystem):
         p = self._pose_port.Eval(context).translation()
         s_next = self._policy.path.project(p, s).s if self._policy.uses_projection() else s
         zone_next = zone
-        if weight >= 1.0:  # a switch waits until the blend before it is complete
+        if weight >= 1.0:  # a switch waits until the previous blend is complete
             # Only zone C's rule reads "leaving"; elsewhere the proxy's ports need not be evaluated.
             leaving = zone == Zone.C and self._leaving(context)
             zone_next = self._policy.next_zone(Zone(int(zone)), p, leaving)
@@ -181,7 +181,7 @@ class GuideSelector(LeafSystem):
         if not self._velocity_port.HasValue(context):
             return 0.0
         V = self._velocity_port.Eval(context)
-        command = self.GetOutputPort("guide_command").Eval(context)
+        command = self._command_port.Eval(context)
         gains = [command.damping] + (
             [command.damping_negative] if command.damping_negative is not None else []
         )
@@ -191,14 +191,15 @@ class GuideSelector(LeafSystem):
 
     def _excess_energy(self, context) -> float:
         """S_new - S_old: the stiffness potential (:func:`stiffness_potential`) of this zone's command in
-        excess of the previous zone's, both at the virtual tool's pose [J]."""
-        zone, previous, _, s, *_ = self._state(context)
+        excess of the previous zone's, both at the virtual tool's pose [J]. Both commands are the parts of
+        the blended ``guide_command`` output (already evaluated this tick); 0 when it is not blending."""
+        blended = self._command_port.Eval(context)
+        if blended.blend_from is None:
+            return 0.0
         X_WV = self._pose_port.Eval(context)
-        proxy = self._proxy(context)
         R, p = X_WV.rotation().matrix(), X_WV.translation()
         energies = []
-        for z in (zone, previous):
-            command = self._policy.command(Zone(int(z)), X_WV, s, proxy)
+        for command in (blended, blended.blend_from):
             e_x = pose_error_from_parts(command.desired_rotation(), command.desired_position(), R, p)
             energies.append(stiffness_potential(e_x, command, p))
         return energies[0] - energies[1]

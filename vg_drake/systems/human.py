@@ -50,14 +50,14 @@ class HumanOperator(LeafSystem):
         self._route, self._config, self._h = route, config, time_step
         self._imperfections = Imperfections(config.imperfections, config.seed, duration_s + 1.0, time_step)
         self._delay_steps = max(1, round(config.visual_delay_s / time_step))
-        start, _ = route.at(0.0)
+        start, start_tangent = route.at(0.0)
         # Discrete state: [sigma, sigma_dot, correction (3), step count, v_hand (3), t_hand (3), then per
         # delayed step the seen tool position (3) and the route point and tangent it was compared with (6)],
         # a ring buffer.
         self._history = slice(12, 12 + 9 * self._delay_steps)
         self._motor_decay = np.exp(-time_step / config.motor_time_constant_s)
         initial = np.zeros(12 + 9 * self._delay_steps)
-        initial[9:12] = route.at(0.0)[1]
+        initial[9:12] = start_tangent
         seen = np.tile(np.r_[start, start, 1.0, 0.0, 0.0], self._delay_steps)
         initial[self._history] = seen
         self._state_index = self.DeclareDiscreteState(initial)
