@@ -112,11 +112,25 @@ def test_damped_inverse_is_exact_away_from_singularities():
     """Above the threshold the inverse is Moore-Penrose and N projects onto the null space of J."""
     J = RNG.normal(size=(6, 7))
     inverse = damped_inverse(J, singular_value_threshold=1e-3)
-    assert np.min(inverse.singular_values) > 1e-3
+    assert np.min(np.linalg.svd(J, compute_uv=False)) > 1e-3 and not inverse.damped
     np.testing.assert_allclose(inverse.pinv, np.linalg.pinv(J), atol=1e-10)
     np.testing.assert_allclose(J @ inverse.null_space(), np.zeros((6, 7)), atol=1e-10)
     N = inverse.null_space()
     np.testing.assert_allclose(N @ N, N, atol=1e-10)
+
+
+def test_damped_inverse_just_above_the_threshold_is_moore_penrose():
+    """sigma_min 0.1 % above the threshold (the Cholesky path's worst conditioning): still J's pseudo-inverse,
+    to 1e-10, and undamped; 0.1 % below it the SVD path damps."""
+    U, s, Vt = np.linalg.svd(RNG.normal(size=(6, 7)))
+    for factor, damped in ((1.001, False), (0.999, True)):
+        s_mod = s.copy()
+        s_mod[-1] = 0.05 * factor
+        J = (U * s_mod) @ Vt[:6]
+        inverse = damped_inverse(J, singular_value_threshold=0.05, max_damping=0.05)
+        assert inverse.damped == damped
+        if not damped:
+            np.testing.assert_allclose(inverse.pinv, np.linalg.pinv(J), atol=1e-10)
 
 
 def test_damped_inverse_is_bounded_at_singularities():

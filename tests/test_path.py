@@ -67,6 +67,20 @@ def test_path_jacobian_and_its_derivative_match_finite_differences(name):
         np.testing.assert_allclose(here.dJ_s, dJ, atol=1e-5 * max(1.0, np.linalg.norm(dJ)))
 
 
+def test_position_and_tangent_agree_with_the_point_and_a_central_difference():
+    """position_and_tangent(s) is point(s)'s position and its normalized J_sp (exactly: the same sums), and
+    the tangent matches a central difference of the positions (h = 1e-6 m, to 1e-6)."""
+    path = RbfPath.fit(*samples("wiggle"), num_kernels=40)
+    h = 1e-6
+    for s in np.linspace(0.01, path.length - 0.01, 9):
+        p, tangent = path.position_and_tangent(s)
+        point = path.point(s)
+        np.testing.assert_array_equal(p, point.X_WP.translation())
+        np.testing.assert_array_equal(tangent, point.J_s[3:] / np.linalg.norm(point.J_s[3:]))
+        difference = (path.position_and_tangent(s + h)[0] - path.position_and_tangent(s - h)[0]) / (2 * h)
+        np.testing.assert_allclose(tangent, difference / np.linalg.norm(difference), atol=1e-6)
+
+
 def test_orientation_turns_through_more_than_pi_without_a_singularity():
     """Along the circle the ring frame turns by 324 deg: every orientation is a proper rotation and the
     angular rate per metre stays the curvature 1/r = 5 rad/m about W z."""

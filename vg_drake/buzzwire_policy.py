@@ -39,6 +39,8 @@ from vg_drake.path import RbfPath
 from vg_drake.scenario import BuzzWireScenario
 from vg_drake.spatial import rotation_with_axis_along
 
+_INF = float("inf")
+
 
 class Zone(IntEnum):
     A = 0
@@ -182,8 +184,8 @@ class BuzzWirePolicy:
         a = self.scenario.zones.roll_gain_rad_per_m * max(s, 0.0)
         return self._roll_region.moved(
             R_WR_rotation=R_WP,
-            lower=AxisBounds(-np.inf, [-a, -np.inf, -np.inf]),
-            upper=AxisBounds(np.inf, [a, np.inf, np.inf]),
+            lower=AxisBounds.of_floats((-a, -_INF, -_INF), (-_INF, -_INF, -_INF)),
+            upper=AxisBounds.of_floats((a, _INF, _INF), (_INF, _INF, _INF)),
         )
 
     def _on_tangent(self, s: float) -> GuideCommand:

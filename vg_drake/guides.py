@@ -7,7 +7,6 @@ frame K whose rotation is ``R_WK_translation`` (the paper's R_p) and ``R_WK_rota
 Ready-made guides of the paper are in :mod:`vg_drake.guide_library`.
 """
 
-import copy
 import math
 from dataclasses import dataclass, field
 
@@ -73,6 +72,17 @@ class AxisBounds:
         """The six bounds in Drake order (do not modify)."""
         return self._vector
 
+    @classmethod
+    def of_floats(cls, rotational: tuple[float, float, float], translational: tuple[float, float, float]):
+        """Bounds from six Python floats known not to be NaN (e.g. computed at each control step from
+        checked settings), without the constructor's conversion: about a tenth of its cost."""
+        bounds = object.__new__(cls)
+        vector = np.array((*rotational, *translational))
+        object.__setattr__(bounds, "rotational", vector[:3])
+        object.__setattr__(bounds, "translational", vector[3:])
+        object.__setattr__(bounds, "_vector", vector)
+        return bounds
+
 
 UNBOUNDED_BELOW = AxisBounds(-np.inf, -np.inf)
 UNBOUNDED_ABOVE = AxisBounds(np.inf, np.inf)
@@ -125,13 +135,20 @@ def _is_proper_rotation(matrix: np.ndarray) -> bool:
     return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0
 
 
-def _set_given(target, **fields) -> bool:
+def _copy(frozen):
+    """A shallow copy of a frozen dataclass (what ``copy.copy`` makes, at a fifth of its cost)."""
+    new = object.__new__(type(frozen))
+    new.__dict__.update(frozen.__dict__)
+    return new
+
+
+def _set_given(target, **fields) -> list[str]:
     """Sets the fields given (not None) on ``target``, a copy of a frozen dataclass being moved; returns
-    whether any was given (then the caller re-checks them)."""
-    given = {name: value for name, value in fields.items() if value is not None}
-    for name, value in given.items():
-        object.__setattr__(target, name, value)
-    return bool(given)
+    their names (the caller re-checks them)."""
+    given = [name for name, value in fields.items() if value is not None]
+    for name in given:
+        object.__setattr__(target, name, fields[name])
+    return given
 
 
 def _rotation(name: str, value) -> RotationMatrix:
@@ -180,6 +197,10 @@ class DeadZoneRegion:
 
     def _check_bounds(self) -> None:
         lower, upper = self.lower.vector(), self.upper.vector()
+        if not ((lower <= upper) & (lower < np.inf) & (upper > -np.inf)).all():
+            self._raise_bad_bounds(lower, upper)
+
+    def _raise_bad_bounds(self, lower: np.ndarray, upper: np.ndarray) -> None:
         if np.any(lower > upper):
             raise ValueError(
                 f"lower (e_min) must not exceed upper (e_max), got lower={self.lower!r}, upper={self.upper!r}"
@@ -190,8 +211,8 @@ class DeadZoneRegion:
                 f"got lower={self.lower!r}, upper={self.upper!r}"
             )
 
-    def _check_frames(self) -> None:
-        for name in ("R_WR_translation", "R_WR_rotation"):
+    def _check_frames(self, names=("R_WR_translation", "R_WR_rotation")) -> None:
+        for name in names:
             object.__setattr__(self, name, _rotation(name, getattr(self, name)))
         object.__setattr__(
             self, "_rotation6", block_rotation(self.R_WR_rotation.matrix(), self.R_WR_translation.matrix())
@@ -207,11 +228,11 @@ class DeadZoneRegion:
     ) -> "DeadZoneRegion":
         """This region with new frames and/or bounds where given (checked as the constructor does); the
         stiffness is shared. For a region that moves with the tool or the path at every step."""
-        region = copy.copy(self)
+        region = _copy(self)
         if _set_given(region, lower=lower, upper=upper):
             region._check_bounds()
-        if _set_given(region, R_WR_translation=R_WR_translation, R_WR_rotation=R_WR_rotation):
-            region._check_frames()
+        if frames := _set_given(region, R_WR_translation=R_WR_translation, R_WR_rotation=R_WR_rotation):
+            region._check_frames(frames)
         return region
 
     def region_rotation(self) -> np.ndarray:
@@ -252,6 +273,10 @@ PAPER_STIFFNESS = AxisGains(translational=2000.0, rotational=50.0)
 PAPER_MASS = AxisGains(translational=20.0 / 400.0, rotational=2.0 / 400.0)
 # Virtual-force limits F_n,max (Eq. 26), ours: a tenth of a typical hand push and twist.
 DEFAULT_VIRTUAL_FORCE_LIMIT = AxisGains(translational=2.0, rotational=0.2)
+
+
+# The motion moved() gives when none is given (never modified: commands copy the coefficients).
+_ZERO_VELOCITY, _ZERO_ACCELERATION = SpatialVelocity.Zero(), SpatialAcceleration.Zero()
 
 
 @dataclass(frozen=True)
@@ -331,8 +356,8 @@ class GuideCommand:
         object.__setattr__(self, "_V_WD", self.V_WD.get_coeffs().copy())
         object.__setattr__(self, "_A_WD", self.A_WD.get_coeffs().copy())
 
-    def _check_frames(self) -> None:
-        for name in ("R_WK_translation", "R_WK_rotation"):
+    def _check_frames(self, names=("R_WK_translation", "R_WK_rotation")) -> None:
+        for name in names:
             object.__setattr__(self, name, _rotation(name, getattr(self, name)))
         object.__setattr__(
             self,
@@ -362,14 +387,13 @@ class GuideCommand:
         changed fields get the constructor's checks; the others were checked when this one was built.
         A guide that moves with the tool or the path is built once and moved at every step, which costs a
         fraction of a new construction."""
-        command = copy.copy(self)
-        zero = SpatialVelocity.Zero(), SpatialAcceleration.Zero()
+        command = _copy(self)
         object.__setattr__(command, "X_WD", X_WD)
-        object.__setattr__(command, "V_WD", V_WD if V_WD is not None else zero[0])
-        object.__setattr__(command, "A_WD", A_WD if A_WD is not None else zero[1])
+        object.__setattr__(command, "V_WD", V_WD if V_WD is not None else _ZERO_VELOCITY)
+        object.__setattr__(command, "A_WD", A_WD if A_WD is not None else _ZERO_ACCELERATION)
         command._check_motion()
-        if _set_given(command, R_WK_translation=R_WK_translation, R_WK_rotation=R_WK_rotation):
-            command._check_frames()
+        if frames := _set_given(command, R_WK_translation=R_WK_translation, R_WK_rotation=R_WK_rotation):
+            command._check_frames(frames)
         if _set_given(command, regions=regions):
             command._check_regions()
         return command
@@ -399,6 +423,20 @@ class GuideCommand:
         if self.blend_from is None or self.blend >= 1.0:
             return [(self, 1.0)]
         return [(self, self.blend), (self.blend_from, 1.0 - self.blend)]
+
+    def smallest_damping(self) -> tuple[float, float]:
+        """The smallest rotational and translational damping over ``damping`` and ``damping_negative``
+        (the least the virtual robot dissipates per unit of speed squared); kept once computed (moved
+        copies share the gains)."""
+        smallest = self.__dict__.get("_smallest_damping")
+        if smallest is None:
+            gains = [self.damping] + ([self.damping_negative] if self.damping_negative is not None else [])
+            smallest = (
+                min(float(g.rotational.min()) for g in gains),
+                min(float(g.translational.min()) for g in gains),
+            )
+            object.__setattr__(self, "_smallest_damping", smallest)
+        return smallest
 
     def virtual_force_gains(self) -> np.ndarray:
         """A of Eq. 25 in Drake order (D when not given)."""

@@ -4,26 +4,20 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg.lapack import dgesvd
+from scipy.linalg.lapack import dgesvd, dpotrf, dpotrs
 
 
 class DampedInverse(NamedTuple):
-    """A generalized inverse ``J^#`` of J, built by :func:`damped_inverse`.
-
-    ``singular_values`` are those of J, ``damping`` the lambda used on each, ``row_space`` the right
-    singular vectors (rows of V^T).
-    """
+    """A generalized inverse ``J^#`` of J, built by :func:`damped_inverse`; ``damped`` tells whether any
+    direction was damped (J near a singularity)."""
 
     pinv: np.ndarray
-    singular_values: np.ndarray
-    damping: np.ndarray
-    row_space: np.ndarray
+    jacobian: np.ndarray
+    damped: bool
 
     def null_space(self) -> np.ndarray:
-        """``N = I - J^# J = I - V diag(sigma_i^2 / (sigma_i^2 + lambda_i^2)) V^T`` (n x n)."""
-        sigma, V_t = self.singular_values, self.row_space
-        projected = sigma**2 / (sigma**2 + self.damping**2)
-        return np.eye(V_t.shape[1]) - (V_t.T * projected) @ V_t
+        """``N = I - J^# J`` (n x n); by the SVD, ``I - V diag(sigma^2 / (sigma^2 + lambda^2)) V^T``."""
+        return np.eye(self.jacobian.shape[1]) - self.pinv @ self.jacobian
 
 
 def damped_inverse(
@@ -38,21 +32,32 @@ def damped_inverse(
     ``1 / (2 max_damping)``, so ``|J^# x| <= |x| / (2 max_damping)`` whatever the configuration. Rows of
     zeros (deselected task directions) get sigma = 0 and drop out. Units: J maps rad/s to [rad/s; m/s],
     so the threshold and damping carry the units of J's entries (m for the translational rows).
+
+    Computation: all sigma_i exceed the threshold t exactly when ``J J^T - t^2 I`` is positive definite,
+    which a Cholesky factorization tells; then ``J^# = J^T (J J^T)^-1`` from a second one (the common case,
+    half the cost of an SVD; with sigma_i >= t the normal equations lose at most a factor
+    ``(sigma_max / t)^2`` of precision). Otherwise the SVD gives the damped form.
     """
     if not (singular_value_threshold > 0 and max_damping > 0):
         raise ValueError(
             f"singular_value_threshold and max_damping must be positive, got "
             f"{singular_value_threshold!r} and {max_damping!r}"
         )
+    gram = J @ J.T
+    _, shifted = dpotrf(gram - singular_value_threshold**2 * np.eye(len(gram)))
+    if shifted == 0:  # every sigma_i > t: no damping
+        factor, info = dpotrf(gram)
+        if info == 0:
+            solution, info = dpotrs(factor, J)
+            if info == 0:
+                return DampedInverse(solution.T, J, False)
     U, sigma, V_t, info = dgesvd(J, full_matrices=0)
     if info != 0:
         raise np.linalg.LinAlgError(f"the SVD of J did not converge (LAPACK info {info})")
-    if sigma[-1] >= singular_value_threshold:  # the common case: no damping at all
-        return DampedInverse((V_t.T / sigma) @ U.T, sigma, sigma * 0.0, V_t)
     ratio = np.minimum(sigma / singular_value_threshold, 1.0)
     damping_sq = max_damping**2 * (1.0 - ratio**2)
     gain = sigma / (sigma**2 + damping_sq)
-    return DampedInverse((V_t.T * gain) @ U.T, sigma, np.sqrt(damping_sq), V_t)
+    return DampedInverse((V_t.T * gain) @ U.T, J, bool(np.any(damping_sq > 0)))
 
 
 @dataclass(frozen=True)

@@ -61,9 +61,8 @@ class TaskRoute:
             direction = (b - a) / max(np.linalg.norm(b - a), 1e-12)
             return a + local * direction, direction
         sign = 1.0 if b >= a else -1.0
-        point = self.path.point(min(max(a + sign * local, 0.0), self.path.length))
-        tangent = point.J_s[3:] / np.linalg.norm(point.J_s[3:])
-        return point.X_WP.translation(), sign * tangent
+        point, tangent = self.path.position_and_tangent(min(max(a + sign * local, 0.0), self.path.length))
+        return point, sign * tangent
 
 
 @dataclass

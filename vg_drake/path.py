@@ -302,10 +302,17 @@ class RbfPath:
         f = self._derivatives_at(s)
         p, dp, ddp = f[:, :3]
         q, w_s, dw_s = _normalized_quaternion_rates(*f[:, 3:].tolist())
-        X_WP = RigidTransform(Quaternion(q), p)
+        X_WP = RigidTransform(Quaternion(*q), p)  # (four floats: a list argument converts ten times slower)
         point = PathPoint(s=s, X_WP=X_WP, J_s=np.concatenate([w_s, dp]), dJ_s=np.concatenate([dw_s, ddp]))
         object.__setattr__(self, "_last_point", point)
         return point
+
+    def position_and_tangent(self, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """p(s) and the unit tangent p'(s) / |p'(s)|: what a point on the wire needs without its frame (about
+        a third of :meth:`point`'s cost)."""
+        f = self._derivatives_at(self._check(s))
+        dp = f[1, :3]
+        return f[0, :3], dp / math.sqrt(dp @ dp)
 
     def speed_error(self, samples: int = 2000) -> float:
         """max over s of | |dp/ds| - 1 |: how far the refit is from an exact arc-length parametrization."""

@@ -14,7 +14,8 @@ import numpy as np
 
 def task_speed_bound(J_s: np.ndarray, linear_speed_max: float, angular_speed_max: float) -> float:
     """Eq. 38 [m/s of s]: J_s = [J_so; J_sp] (Drake order), bounds in m/s and rad/s."""
-    rotational, translational = np.linalg.norm(J_s[:3]), np.linalg.norm(J_s[3:])
+    w, v = J_s[:3], J_s[3:]
+    rotational, translational = math.sqrt(w @ w), math.sqrt(v @ v)
     bounds = [math.inf]
     if translational > 0:
         bounds.append(linear_speed_max / translational)
@@ -28,9 +29,7 @@ def joint_speed_bound(J_pinv: np.ndarray, J_s: np.ndarray, joint_speed_max: np.n
     Jacobian at the current configuration (n x 6, Drake order)."""
     rates = np.abs(J_pinv @ J_s)
     moving = rates > 0
-    if not np.any(moving):
-        return math.inf
-    return float(np.min(joint_speed_max[moving] / rates[moving]))
+    return float(np.divide(joint_speed_max, rates, out=np.full(len(rates), math.inf), where=moving).min())
 
 
 def path_speed_bound(

@@ -21,17 +21,18 @@ from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.ik import tool_pose_configuration
 from vg_drake.operator_model import TaskRoute
 from vg_drake.path import RbfPath
+from vg_drake.port_energy import port_energy
 from vg_drake.scenario import BuzzWireScenario
 from vg_drake.systems.guide_selector import GuideSelector
 from vg_drake.systems.human import HumanOperator
 from vg_drake.systems.interactive_hand import InteractiveHand
-from vg_drake.systems.passivity_observer import PassivityObserver
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
 CONTROL_PERIOD_S = 0.001
 RECORD_PERIOD_S = 0.01
 COMMANDED_MOTION_LOG = "commanded_motion"
+HAND_WRENCH_LOG, TOOL_VELOCITY_LOG = "hand_port_wrench", "hand_port_velocity"
 
 
 @dataclass
@@ -49,7 +50,9 @@ class BuzzWireSetup:
 @dataclass
 class Record:
     """Signals sampled every RECORD_PERIOD_S (one row per sample). :func:`run_buzzwire` adds the commanded
-    tool velocity at the control rate: ``commanded_t`` [s] and ``commanded_V_WV`` (rows [w; v])."""
+    tool velocity at the control rate, ``commanded_t`` [s] and ``commanded_V_WV`` (rows [w; v]), and the
+    hand port's energy ``port_energy`` [J] at the record times (from the 1 kHz logs of the hand wrench and
+    the tool velocity, :func:`~vg_drake.port_energy.port_energy`)."""
 
     t: list = field(default_factory=list)
     p_T: list = field(default_factory=list)
@@ -63,7 +66,6 @@ class Record:
     proxy_speed: list = field(default_factory=list)
     joint_speed: list = field(default_factory=list)
     progress: list = field(default_factory=list)
-    port_energy: list = field(default_factory=list)
     switch_energy: list = field(default_factory=list)
     energy_tank: list = field(default_factory=list)
     tank_credit: list = field(default_factory=list)
@@ -89,7 +91,6 @@ class BuzzWireRecorder(LeafSystem):
         self._bound = self.DeclareVectorInputPort("s_dot_max", 1)
         self._proxy_speed = self.DeclareVectorInputPort("s_dot", 1)
         self._progress = self.DeclareVectorInputPort("progress", 1)
-        self._port_energy = self.DeclareVectorInputPort("port_energy", 1)
         self._switch_energy = self.DeclareVectorInputPort("switch_energy", 3)
         self._blend_weight = self.DeclareVectorInputPort("blend_weight", 1)
         self.DeclarePeriodicPublishEvent(RECORD_PERIOD_S, 0.0, self._sample)
@@ -113,7 +114,6 @@ class BuzzWireRecorder(LeafSystem):
         record.proxy_speed.append(float(self._proxy_speed.Eval(context)[0]))
         record.joint_speed.append(self._desired.Eval(context)[7:].copy())
         record.progress.append(float(self._progress.Eval(context)[0]))
-        record.port_energy.append(float(self._port_energy.Eval(context)[0]))
         injected, tank, credit = self._switch_energy.Eval(context)
         record.switch_energy.append(float(injected))
         record.energy_tank.append(float(tank))
@@ -214,15 +214,18 @@ def make_buzzwire(
     builder.Connect(proxy.GetOutputPort("s_dot_max"), recorder.GetInputPort("s_dot_max"))
     builder.Connect(proxy.GetOutputPort("s_dot"), recorder.GetInputPort("s_dot"))
     builder.Connect(progress, recorder.GetInputPort("progress"))
-    observer = builder.AddNamedSystem("passivity_observer", PassivityObserver(CONTROL_PERIOD_S))
-    builder.Connect(human.GetOutputPort("applied_wrench"), observer.GetInputPort("wrench"))
-    builder.Connect(station.GetOutputPort("V_WT"), observer.GetInputPort("velocity"))
-    builder.Connect(observer.GetOutputPort("energy"), recorder.GetInputPort("port_energy"))
     builder.Connect(selector.GetOutputPort("switch_energy"), recorder.GetInputPort("switch_energy"))
     builder.Connect(selector.GetOutputPort("blend_weight"), recorder.GetInputPort("blend_weight"))
     # The commanded tool motion at the control rate (a C++ logger: cheap), for the zone-switch metric.
-    commanded = LogVectorOutput(robot.GetOutputPort("V_WV"), builder, CONTROL_PERIOD_S)
-    commanded.set_name(COMMANDED_MOTION_LOG)
+    # The hand port's power, F . V, at the control rate (its energy is summed after the run: the loggers
+    # sample the wrench the plant applies and the velocity it applies it at, before the plant's step; an
+    # observer system updating after the step would recompute the operator's wrench once more per tick).
+    for port, name in (
+        (robot.GetOutputPort("V_WV"), COMMANDED_MOTION_LOG),
+        (human.GetOutputPort("applied_wrench"), HAND_WRENCH_LOG),
+        (station.GetOutputPort("V_WT"), TOOL_VELOCITY_LOG),
+    ):
+        LogVectorOutput(port, builder, CONTROL_PERIOD_S).set_name(name)
 
     if meshcat is not None:
         from vg_drake.visualization import add_buzzwire_visuals
@@ -347,6 +350,17 @@ def run_buzzwire(
         meshcat.StopRecording()
         meshcat.PublishRecording()
     record = recorder.record.arrays()
-    log = diagram.GetSubsystemByName(COMMANDED_MOTION_LOG).FindLog(simulator.get_context())
+    logs = {
+        name: diagram.GetSubsystemByName(name).FindLog(simulator.get_context())
+        for name in (COMMANDED_MOTION_LOG, HAND_WRENCH_LOG, TOOL_VELOCITY_LOG)
+    }
+    log = logs[COMMANDED_MOTION_LOG]
     record["commanded_t"], record["commanded_V_WV"] = log.sample_times().copy(), log.data().T.copy()
+    energy = port_energy(logs[HAND_WRENCH_LOG].data().T, logs[TOOL_VELOCITY_LOG].data().T, CONTROL_PERIOD_S)
+    # At a record time t the energy holds the samples before t (as an observer's state at t would); the
+    # half period keeps a sample at t itself out whatever its rounding.
+    samples_before = np.searchsorted(
+        logs[HAND_WRENCH_LOG].sample_times(), record["t"] - 0.5 * CONTROL_PERIOD_S
+    )
+    record["port_energy"] = energy[samples_before]
     return buzzwire_metrics(record, setup, wall), record, setup

@@ -39,6 +39,7 @@ from vg_drake.models import ARM_URLS, add_arm_with_tool
 from vg_drake.systems.applied_wrench import ToolWrenchApplicator
 from vg_drake.systems.external_torque import ExternalTorqueEstimator
 from vg_drake.systems.ft_sensor import COMPENSATIONS, ForceTorqueSensor
+from vg_drake.systems.plant_probe import PlantProbe
 from vg_drake.systems.tool_kinematics import FrameKinematics
 from vg_drake.validation import require_positive
 
@@ -130,10 +131,12 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
     builder.Connect(torque, plant.get_actuation_input_port())
 
     hand = builder.AddNamedSystem("hand_wrench", ToolWrenchApplicator(plant, model.tool_frame))
+    # The sensors read the same plant state: one probe context serves them all (see PlantProbe).
+    probe = PlantProbe(plant)
     builder.Connect(hand.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
 
     sensor = builder.AddNamedSystem(
-        "ft_sensor", ForceTorqueSensor(plant, model.sensor, config.ft_compensation)
+        "ft_sensor", ForceTorqueSensor(plant, model.sensor, config.ft_compensation, probe)
     )
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("plant_state"))
@@ -142,10 +145,10 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
         sensor.GetInputPort("generalized_acceleration"),
     )
 
-    tool = builder.AddNamedSystem("tool_kinematics", FrameKinematics(plant, model.tool_frame))
+    tool = builder.AddNamedSystem("tool_kinematics", FrameKinematics(plant, model.tool_frame, probe))
     builder.Connect(plant.get_state_output_port(), tool.GetInputPort("plant_state"))
 
-    torque = builder.AddNamedSystem("external_torque", ExternalTorqueEstimator(plant))
+    torque = builder.AddNamedSystem("external_torque", ExternalTorqueEstimator(plant, probe))
     builder.Connect(plant.get_state_output_port(), torque.GetInputPort("plant_state"))
     builder.Connect(
         plant.get_generalized_acceleration_output_port(),

@@ -30,7 +30,10 @@ class ToolWrenchApplicator(LeafSystem):
         self._force.p_BoBq_B = tool_frame.GetFixedPoseInBodyFrame().translation()
         self._input = self.DeclareVectorInputPort("applied_wrench", 6)
         self.DeclareAbstractOutputPort(
-            "spatial_forces", lambda: AbstractValue.Make([self._force]), self._calc
+            "spatial_forces",
+            lambda: AbstractValue.Make([self._force]),
+            self._calc,
+            {self.all_input_ports_ticket()},
         )
 
     def _calc(self, context, output) -> None:

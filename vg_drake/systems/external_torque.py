@@ -25,18 +25,19 @@ from vg_drake.systems.plant_probe import PlantProbe
 
 
 class ExternalTorqueEstimator(LeafSystem):
-    """tau_ext [N m] from the inverse dynamics of the measured motion minus the actuation."""
+    """tau_ext [N m] from the inverse dynamics of the measured motion minus the actuation; ``probe`` may be
+    shared with other systems reading the same plant state (see :class:`PlantProbe`)."""
 
-    def __init__(self, plant: MultibodyPlant):
+    def __init__(self, plant: MultibodyPlant, probe: PlantProbe | None = None):
         super().__init__()
-        self._probe = PlantProbe(plant)
+        self._probe = probe if probe is not None else PlantProbe(plant)
         self._no_forces = MultibodyForces(plant)
         self._B = plant.MakeActuationMatrix()
         n = plant.num_velocities()
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._acceleration = self.DeclareVectorInputPort("generalized_acceleration", n)
         self._actuation = self.DeclareVectorInputPort("net_actuation", plant.num_actuated_dofs())
-        self.DeclareVectorOutputPort("external_torque", n, self._calc)
+        self.DeclareVectorOutputPort("external_torque", n, self._calc, {self.all_input_ports_ticket()})
 
     def _calc(self, context, output) -> None:
         plant = self._probe.plant

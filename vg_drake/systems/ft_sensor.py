@@ -31,9 +31,12 @@ COMPENSATIONS = ("none", "gravity", "gravity_and_inertia")
 
 
 class ForceTorqueSensor(LeafSystem):
-    """The F/T reading at frame S of the weld between the flange and the tool body."""
+    """The F/T reading at frame S of the weld between the flange and the tool body; ``probe`` may be shared
+    with other systems reading the same plant state (see :class:`PlantProbe`)."""
 
-    def __init__(self, plant: MultibodyPlant, sensor_frame: Frame, compensation: str):
+    def __init__(
+        self, plant: MultibodyPlant, sensor_frame: Frame, compensation: str, probe: PlantProbe | None = None
+    ):
         super().__init__()
         if compensation not in COMPENSATIONS:
             raise ValueError(f"compensation must be one of {COMPENSATIONS}, got {compensation!r}")
@@ -49,7 +52,7 @@ class ForceTorqueSensor(LeafSystem):
             raise ValueError(f"the tool body {tool_body.name()!r} must hang on exactly one joint")
         self._joint_index = int(welds[0].index())
         self._compensation = compensation
-        self._probe = PlantProbe(plant)
+        self._probe = probe if probe is not None else PlantProbe(plant)
         spatial_inertia = tool_body.CalcSpatialInertiaInBodyFrame(self._probe.context)
         self._tool = ToolInertia(
             mass=spatial_inertia.get_mass(),
@@ -67,7 +70,7 @@ class ForceTorqueSensor(LeafSystem):
         )
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._acceleration = self.DeclareVectorInputPort("generalized_acceleration", n)
-        self.DeclareVectorOutputPort("measured_wrench", 6, self._calc)
+        self.DeclareVectorOutputPort("measured_wrench", 6, self._calc, {self.all_input_ports_ticket()})
 
     def _calc(self, context, output) -> None:
         F_on_tool = self._reactions.Eval(context)[self._joint_index].get_coeffs()

@@ -142,8 +142,9 @@ class GuideSelector(LeafSystem):
         )
 
     def _leaving(self, context) -> bool:
-        proxy = self._proxy(context)
-        if proxy is None or proxy.s > self._policy.scenario.zones.hysteresis_m:
+        if not self._proxy_s_port.HasValue(context):
+            return False
+        if self._proxy_s_port.Eval(context)[0] > self._policy.scenario.zones.hysteresis_m:
             return False
         return float(self._wrench_port.Eval(context)[3:] @ self._policy.t_0) < -LEAVING_FORCE_N
 
@@ -181,12 +182,7 @@ class GuideSelector(LeafSystem):
         if not self._velocity_port.HasValue(context):
             return 0.0
         V = self._velocity_port.Eval(context)
-        command = self._command_port.Eval(context)
-        gains = [command.damping] + (
-            [command.damping_negative] if command.damping_negative is not None else []
-        )
-        rotational = min(float(g.rotational.min()) for g in gains)
-        translational = min(float(g.translational.min()) for g in gains)
+        rotational, translational = self._command_port.Eval(context).smallest_damping()
         return rotational * float(V[:3] @ V[:3]) + translational * float(V[3:] @ V[3:])
 
     def _excess_energy(self, context) -> float:

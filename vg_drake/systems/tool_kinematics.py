@@ -22,15 +22,20 @@ from vg_drake.systems.plant_probe import PlantProbe
 
 
 class FrameKinematics(LeafSystem):
-    """Reports X_WT and V_WT of ``frame``."""
+    """Reports X_WT and V_WT of ``frame``; ``probe`` may be shared with other systems reading the same
+    plant state (see :class:`PlantProbe`)."""
 
-    def __init__(self, plant: MultibodyPlant, frame: Frame):
+    def __init__(self, plant: MultibodyPlant, frame: Frame, probe: PlantProbe | None = None):
         super().__init__()
-        self._probe = PlantProbe(plant)
+        self._probe = probe if probe is not None else PlantProbe(plant)
         self._frame = frame
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
-        self.DeclareAbstractOutputPort("X_WT", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose)
-        self.DeclareVectorOutputPort("V_WT", 6, self._calc_velocity)
+        # Functions of the input alone: without the prerequisite a new time stamp would recompute them.
+        inputs = {self.all_input_ports_ticket()}
+        self.DeclareAbstractOutputPort(
+            "X_WT", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose, inputs
+        )
+        self.DeclareVectorOutputPort("V_WT", 6, self._calc_velocity, inputs)
 
     def _calc_pose(self, context, output) -> None:
         plant_context = self._probe.load(self._state.Eval(context))

@@ -178,6 +178,7 @@ class _Control(NamedTuple):
 
 
 _ZERO6 = np.zeros(6)
+_ORIGIN = np.zeros(3)  # the tool frame's origin, where its Jacobian is taken
 
 
 def _mix(parts: list, values: list):
@@ -205,6 +206,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._model = add_arm_with_tool(self._plant, config.arm)
         self._plant.Finalize()
         self._plant_context = self._plant.CreateDefaultContext()
+        self._world = self._plant.world_frame()
         n = self._plant.num_positions()
         self._n = n
         q0 = np.asarray(q0, dtype=float)
@@ -355,17 +357,17 @@ class AdmittanceVirtualRobot(LeafSystem):
 
     def _calc_kinematics(self, context, value) -> None:
         x = self._state(context)
-        plant, plant_context, world = self._plant, self._plant_context, self._plant.world_frame()
+        plant, plant_context, world = self._plant, self._plant_context, self._world
         plant.SetPositions(plant_context, x[self._q])
         tool = self._model.tool_frame
         J = plant.CalcJacobianSpatialVelocity(
-            plant_context, JacobianWrtVariable.kV, tool, np.zeros(3), world, world
+            plant_context, JacobianWrtVariable.kV, tool, _ORIGIN, world, world
         )
         bias = None
         if self._acceleration:
             plant.SetVelocities(plant_context, x[self._v])
             bias = plant.CalcBiasSpatialAcceleration(
-                plant_context, JacobianWrtVariable.kV, tool, np.zeros(3), world, world
+                plant_context, JacobianWrtVariable.kV, tool, _ORIGIN, world, world
             ).get_coeffs()
         X_WT = tool.CalcPoseInWorld(plant_context)
         config = self._config
