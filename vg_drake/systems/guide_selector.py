@@ -203,9 +203,11 @@ class GuideSelector(LeafSystem):
     def _calc_command(self, context, output) -> None:
         zone, previous, weight, s, *_ = self._state(context)
         X_WV = self._pose_port.Eval(context)
-        proxy = self._proxy(context)
+        blending = previous != zone and weight < 1.0
+        # Only zone C's command reads the proxy: elsewhere its ports need not be evaluated.
+        proxy = self._proxy(context) if Zone.C in ((zone, previous) if blending else (zone,)) else None
         command = self._policy.command(Zone(int(zone)), X_WV, s, proxy)
-        if previous != zone and weight < 1.0:
+        if blending:
             old = self._policy.command(Zone(int(previous)), X_WV, s, proxy)
             command = self._policy.blend(command, old, weight)
         output.set_value(command)

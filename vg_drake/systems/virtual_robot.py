@@ -294,7 +294,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._velocity_port = self.DeclareVectorOutputPort(
             "V_WV", 6, self._calc_spatial_velocity, {state_ticket, output_ticket}
         )
-        self.DeclareVectorOutputPort(
+        self._wrench_W_port = self.DeclareVectorOutputPort(
             "wrench_W",
             6,
             lambda context, output: output.SetFromVector(
@@ -406,7 +406,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         q = x[self._q]
         kin: _Kinematics = self._kinematics_cache.Eval(context)
         command = self._command(context)
-        F = self._wrench_W(context, kin.R_WT)
+        F = self._wrench_W_port.Eval(context)  # the output's cache: the proxy reads it too
         parts = command.blended()
         secondary = [self._secondary_velocity(context, c, q, kin.J, F) for c, _ in parts]
         F_n = _ZERO6
