@@ -1,51 +1,118 @@
-"""Where a Buzz-Wire run's time goes: cProfile of the default scenario for ``--duration`` seconds (default 4),
-printed as the cumulative time per control step of each system's callbacks, and the top functions.
+"""Where a Buzz-Wire run's time goes: the exclusive wall time per control step of each Python callback of
+the default scenario's systems (and of the path evaluations they call), for ``--duration`` seconds
+(default 6: zones A, B and C).
 
-Run as ``python benchmarks/profile_buzzwire.py``. cProfile roughly doubles the cost of Python code, so read
-the shares, not the absolute times.
+Each listed function is wrapped with a timer that subtracts the time of the listed functions it calls, so
+a row is that function's own time, including the C++ work of the ports it evaluates that are not listed
+(the plant's sampled outputs, the framework). The rest (the plant's step, the position controller, the
+framework between callbacks) is printed last. The wrappers add about 1 us per call.
+
+Run as ``python benchmarks/profile_buzzwire.py`` (``--duration S``, ``--guides MODE``, ``--json FILE``);
+writes JSON (default benchmarks/results/profile_buzzwire.json).
 """
 
 import argparse
-import cProfile
-import pstats
+import json
+import platform
+import time
+from collections import Counter, defaultdict
+from pathlib import Path
 
-from vg_drake.diagrams.buzzwire import CONTROL_PERIOD_S, run_buzzwire
+from vg_drake import buzzwire_policy as policy
+from vg_drake import operator_model, path
+from vg_drake.diagrams import buzzwire
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.scenario import load_scenario
+from vg_drake.systems import (
+    applied_wrench,
+    ft_sensor,
+    guide_selector,
+    human,
+    path_proxy,
+    tool_kinematics,
+    virtual_robot,
+)
 
-CALLBACKS = [
-    ("virtual robot update (pulls the selector's command)", "virtual_robot.py", "_discrete_update"),
-    ("selector command (pulls the proxy's law)", "guide_selector.py", "_calc_command"),
-    ("proxy law", "path_proxy.py", "_calc_control"),
-    ("selector update", "guide_selector.py", "_update"),
-    ("operator wrench", "human.py", "_calc_wrench"),
-    ("operator update", "human.py", "_update"),
-    ("F/T sensor", "ft_sensor.py", "_calc"),
-    ("passivity observer", "passivity_observer.py", "_update"),
-    ("recorder (100 Hz)", "buzzwire.py", "_sample"),
+TIMED = [
+    (
+        virtual_robot.AdmittanceVirtualRobot,
+        ("_discrete_update", "_calc_kinematics", "_calc_spatial_velocity"),
+    ),
+    (guide_selector.GuideSelector, ("_update", "_calc_command")),
+    (policy.BuzzWirePolicy, ("command",)),
+    (path_proxy.PathProxy, ("_discrete_update", "_calc_control", "_calc_point")),
+    (human.HumanOperator, ("_calc_wrench", "_update")),
+    (ft_sensor.ForceTorqueSensor, ("_calc",)),
+    (tool_kinematics.FrameKinematics, ("_calc_pose", "_calc_velocity")),
+    (applied_wrench.ToolWrenchApplicator, ("_calc",)),
+    (buzzwire.BuzzWireRecorder, ("_sample",)),
+    (path.RbfPath, ("point", "project", "position_and_tangent")),
+    (operator_model.TaskRoute, ("at",)),
 ]
+
+
+class ExclusiveTimer:
+    """Wraps methods so that each accumulates its own time, less that of the wrapped methods it calls."""
+
+    def __init__(self):
+        self.seconds = defaultdict(float)
+        self.calls = Counter()
+        self._children = []  # per active call: the time spent in wrapped callees
+
+    def wrap(self, owner, name: str) -> None:
+        function = getattr(owner, name)
+        key = f"{owner.__name__}.{name}"
+
+        def timed(*args, **kwargs):
+            self._children.append(0.0)
+            start = time.perf_counter()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                elapsed = time.perf_counter() - start
+                self.seconds[key] += elapsed - self._children.pop()
+                self.calls[key] += 1
+                if self._children:
+                    self._children[-1] += elapsed
+
+        setattr(owner, name, timed)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--duration", type=float, default=4.0)
+    parser.add_argument("--duration", type=float, default=6.0)
+    parser.add_argument("--guides", default="proxy", choices=("none", "admittance", "proxy"))
+    parser.add_argument("--json", default="benchmarks/results/profile_buzzwire.json")
     args = parser.parse_args()
     use_single_threaded_blas()
-    scenario = load_scenario(duration_s=args.duration)
-    profiler = cProfile.Profile()
-    profiler.enable()
-    metrics, _, _ = run_buzzwire(scenario)
-    profiler.disable()
-    stats = pstats.Stats(profiler)
-    steps = args.duration / CONTROL_PERIOD_S
-    total = max(entry[3] for entry in stats.stats.values())
-    print(f"profiled: {1e6 * total / steps:.0f} us per step ({metrics['realtime_factor']:.2f} x real time)")
-    for label, file, function in CALLBACKS:
-        times = [v for (f, _, name), v in stats.stats.items() if f.endswith(file) and name == function]
-        if times:
-            calls, cumulative = times[0][1], times[0][3]
-            print(f"  {label:55s} {1e6 * cumulative / steps:7.0f} us per step ({calls / steps:.2f} calls)")
-    stats.sort_stats("tottime").print_stats(15)
+    timer = ExclusiveTimer()
+    for owner, names in TIMED:
+        for name in names:
+            timer.wrap(owner, name)
+    metrics, _, _ = buzzwire.run_buzzwire(load_scenario(duration_s=args.duration, guides=args.guides))
+    steps = args.duration / buzzwire.CONTROL_PERIOD_S
+    per_step = 1e6 * metrics["wall_time_s"] / steps
+    rows = sorted(timer.seconds, key=timer.seconds.get, reverse=True)
+    print(f"{args.guides}, {args.duration:g} s: {per_step:.0f} us per step in all (instrumented)")
+    results = {}
+    for key in rows:
+        us, calls = 1e6 * timer.seconds[key] / steps, timer.calls[key] / steps
+        results[key] = {"us_per_step": us, "calls_per_step": calls}
+        print(f"  {key:46s} {us:7.1f} us per step ({calls:.2f} calls)")
+    rest = per_step - sum(entry["us_per_step"] for entry in results.values())
+    print(f"  {'the rest (plant, controller, framework)':46s} {rest:7.1f} us per step")
+    out = Path(args.json)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    report = {
+        "guides": args.guides,
+        "duration_s": args.duration,
+        "us_per_step": per_step,
+        "callbacks": results,
+        "rest_us_per_step": rest,
+        "machine": platform.platform(),
+    }
+    out.write_text(json.dumps(report, indent=2) + "\n")
+    print(f"wrote {out}")
 
 
 if __name__ == "__main__":

@@ -301,6 +301,23 @@ def test_bad_configuration_is_rejected(config, kwargs, message):
         AdmittanceVirtualRobot(config, **arguments)
 
 
+def test_a_bad_input_command_is_rejected_after_good_ones():
+    """The check of an input command is skipped only for the very gain objects that passed before: moved
+    copies of a good command pass, a command with new, zero damping raises, naming the field."""
+    X0 = tool_pose(Q0)
+    good = command_at(X0)
+    robot = AdmittanceVirtualRobot(VirtualRobotConfig(time_step=0.0), q0=Q0, command=good)
+    context = robot.CreateDefaultContext()
+    robot.GetInputPort("measured_wrench").FixValue(context, np.zeros(6))
+    for dz in (0.0, 0.01):
+        moved = good.moved(RigidTransform(X0.rotation(), X0.translation() + np.array([0.0, 0.0, dz])))
+        robot.GetInputPort("guide_command").FixValue(context, moved)
+        robot.GetOutputPort("V_WV").Eval(context)
+    robot.GetInputPort("guide_command").FixValue(context, command_at(X0, damping=AxisGains(0.0, 1.0)))
+    with pytest.raises(ValueError, match="damping must be positive"):
+        robot.GetOutputPort("V_WV").Eval(context)
+
+
 def test_guide_command_input_overrides_default():
     """A connected guide_command replaces the constructor's command (here: a shifted desired pose)."""
     X0 = tool_pose(Q0)

@@ -37,7 +37,7 @@ from vg_drake.guides import (
 )
 from vg_drake.path import RbfPath
 from vg_drake.scenario import BuzzWireScenario
-from vg_drake.spatial import rotation_with_axis_along
+from vg_drake.spatial import norm, rotation_with_axis_along
 
 _INF = float("inf")
 
@@ -136,7 +136,7 @@ class BuzzWirePolicy:
         """The zone after this step, with hysteresis. ``leaving``: the ring is at the wire's start and the
         hand pushes it back off (how it leaves in proxy mode, where the proxy holds it at s >= 0)."""
         r, h = self.scenario.zones.approach_distance_m, self.scenario.zones.hysteresis_m
-        distance = float(np.linalg.norm(p_WT - self.p_0))
+        distance = norm(p_WT - self.p_0)
         along = float((p_WT - self.p_0) @ self.t_0)
         if zone == Zone.A and distance < r - h:
             return Zone.B
@@ -173,7 +173,7 @@ class BuzzWirePolicy:
 
     def _far(self, p_WT: np.ndarray) -> GuideCommand:
         towards = self.p_A - p_WT
-        R_p = rotation_with_axis_along(towards, 2) if np.linalg.norm(towards) > 1e-6 else RotationMatrix()
+        R_p = rotation_with_axis_along(towards, 2) if norm(towards) > 1e-6 else RotationMatrix()
         return self._far_command.moved(self._far_command.X_WD, R_WK_translation=R_p)
 
     def _approach(self) -> GuideCommand:

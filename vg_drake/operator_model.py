@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vg_drake.path import RbfPath
+from vg_drake.spatial import norm
 
 PHASES = ("reach", "insert", "forward", "back", "remove", "retreat")
 
@@ -58,7 +59,7 @@ class TaskRoute:
         _, kind, a, b = self._legs[index]
         local = sigma - self._starts[index]
         if kind == "line":
-            direction = (b - a) / max(np.linalg.norm(b - a), 1e-12)
+            direction = (b - a) / max(norm(b - a), 1e-12)
             return a + local * direction, direction
         sign = 1.0 if b >= a else -1.0
         point, tangent = self.path.position_and_tangent(min(max(a + sign * local, 0.0), self.path.length))

@@ -30,6 +30,8 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
 
+from vg_drake.spatial import norm
+
 _ARC_SAMPLES_PER_KERNEL = 200
 _REFIT_SAMPLES_PER_KERNEL = 20
 # Kernels added beyond each end (see the module doc).
@@ -345,13 +347,13 @@ class RbfPath:
         step = max_step_m if max_step_m is not None else self.centers[1] - self.centers[0]
         if s_guess is not None:
             s = self._newton(p_W, self._check(s_guess), step)
-            distance = float(np.linalg.norm(self._derivatives_at(s)[0, :3] - p_W))
+            distance = norm(self._derivatives_at(s)[0, :3] - p_W)
             if distance <= lost_distance_m:
                 return Projection(s, distance, False)
         grid = np.linspace(0.0, self.length, max(2, math.ceil(self.length / grid_m) + 1))
         distances = np.linalg.norm(self.positions(grid) - p_W, axis=1)
         s = self._newton(p_W, float(grid[int(np.argmin(distances))]), grid[1] - grid[0])
-        return Projection(s, float(np.linalg.norm(self._derivatives_at(s)[0, :3] - p_W)), True)
+        return Projection(s, norm(self._derivatives_at(s)[0, :3] - p_W), True)
 
     def _newton(self, p_W: np.ndarray, s: float, max_step: float, iterations: int = 30) -> float:
         for _ in range(iterations):

@@ -74,6 +74,12 @@ def block_rotation(R_rotational: np.ndarray, R_translational: np.ndarray) -> np.
     return R
 
 
+def norm(v: np.ndarray) -> float:
+    """The Euclidean norm of a float vector: ``np.linalg.norm``'s value (the same ``sqrt(v . v)``) without
+    its dispatch, for the per-tick paths."""
+    return math.sqrt(v.dot(v))
+
+
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a x b`` for 3-vectors (ten times faster than ``np.cross`` on single vectors)."""
     a0, a1, a2 = a
@@ -94,7 +100,7 @@ def rotation_with_axis_along(direction: np.ndarray, axis: int) -> RotationMatrix
     them.
     """
     direction = np.asarray(direction, dtype=float)
-    norm = float(np.linalg.norm(direction))
-    if direction.shape != (3,) or not np.isfinite(norm) or norm < 1e-12:
+    length = norm(direction) if direction.shape == (3,) else math.nan
+    if not math.isfinite(length) or length < 1e-12:
         raise ValueError(f"direction must be a finite non-zero 3-vector, got {direction!r}")
-    return RotationMatrix.MakeFromOneVector(direction / norm, axis)
+    return RotationMatrix.MakeFromOneVector(direction / length, axis)

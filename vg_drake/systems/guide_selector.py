@@ -43,8 +43,8 @@ leave the wire in proxy mode), the ``proxy_*`` inputs the :class:`PathProxy` out
 it). ``V_WV`` (optional) is the virtual tool's velocity, for the tank's refill. ``blend_weight`` is w (1
 when not blending). ``switch_energy`` [J] is three numbers: the energy all zone switches have put into the
 guide springs so far (the sum of ``(S_new - S_old) dw`` where positive), the tank's level, and the energy
-the damping has credited to the tank (a passivity account of the switching itself; the hand's port energy
-is :class:`PassivityObserver`'s).
+the damping has credited to the tank (a passivity account of the switching itself; for the hand's port
+energy see :mod:`vg_drake.port_energy`).
 """
 
 import numpy as np

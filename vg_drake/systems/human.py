@@ -37,6 +37,7 @@ from pydrake.systems.framework import LeafSystem
 
 from vg_drake.operator_model import PHASES, Imperfections, TaskRoute, lateral
 from vg_drake.scenario import OperatorConfig
+from vg_drake.spatial import norm
 
 
 class HumanOperator(LeafSystem):
@@ -99,9 +100,7 @@ class HumanOperator(LeafSystem):
         sigma, correction, step = state[0], state[2:5], int(state[5])
         p_T = self._pose_port.Eval(context).translation()
         point, tangent = self._route.at(sigma)
-        sigma_dot = config.preferred_speed_m_per_s * max(
-            0.0, 1.0 - np.linalg.norm(point - p_T) / config.lead_m
-        )
+        sigma_dot = config.preferred_speed_m_per_s * max(0.0, 1.0 - norm(point - p_T) / config.lead_m)
         if sigma >= self._route.length:
             sigma_dot = 0.0
         # What the operator sees now happened visual_delay_s ago: the slot about to be overwritten.
@@ -111,9 +110,9 @@ class HumanOperator(LeafSystem):
         correction = correction + h * config.correction_gain_per_s * lateral(
             seen_point - seen_tool, seen_tangent
         )
-        norm = np.linalg.norm(correction)
-        if norm > config.correction_limit_m:
-            correction *= config.correction_limit_m / norm
+        length = norm(correction)
+        if length > config.correction_limit_m:
+            correction *= config.correction_limit_m / length
         history[slot] = np.concatenate([p_T, point, tangent])
         state[0] = min(sigma + h * sigma_dot, self._route.length)
         state[1] = sigma_dot
@@ -122,8 +121,8 @@ class HumanOperator(LeafSystem):
         decay = self._motor_decay  # the exact step of the first-order motor lag
         state[6:9] = decay * state[6:9] + (1.0 - decay) * tangent * sigma_dot
         direction = decay * state[9:12] + (1.0 - decay) * tangent
-        norm = np.linalg.norm(direction)
-        if norm > 1e-9:  # (a reversal passes through zero: keep the last direction for that step)
-            state[9:12] = direction / norm
+        length = norm(direction)
+        if length > 1e-9:  # (a reversal passes through zero: keep the last direction for that step)
+            state[9:12] = direction / length
         state[self._history] = history.reshape(-1)
         discrete_state.set_value(self._state_index, state)

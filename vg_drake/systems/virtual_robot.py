@@ -200,6 +200,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         command: GuideCommand,
     ):
         super().__init__()
+        self._passed_parts: tuple = ()  # the last few (damping, damping_negative, null_space) checked
         self._config = config = config if config is not None else VirtualRobotConfig()
         config.validate()
         self._plant = MultibodyPlant(time_step=0.0)
@@ -337,6 +338,15 @@ class AdmittanceVirtualRobot(LeafSystem):
     def _check_command(self, command: GuideCommand) -> None:
         if command.blend_from is not None:
             self._check_command(command.blend_from)
+        # What is checked here are shared objects: a command moved every tick keeps its gains and task, so
+        # the last ones that passed (held, so their identity cannot be reused) pass again without a check.
+        parts = (command.damping, command.damping_negative, command.null_space)
+        if any(all(a is b for a, b in zip(parts, passed, strict=True)) for passed in self._passed_parts):
+            return
+        self._check_command_parts(command)
+        self._passed_parts = (*self._passed_parts[-3:], parts)
+
+    def _check_command_parts(self, command: GuideCommand) -> None:
         if self._config.level == "velocity":
             command.damping.require("damping", positive=True)
             if command.damping_negative is not None:
@@ -355,8 +365,14 @@ class AdmittanceVirtualRobot(LeafSystem):
             return motion
         return np.concatenate((motion, context.get_discrete_state(self._filter_group).value()))
 
+    def _motion(self, context) -> np.ndarray:
+        """``[q; (v)]``: the state without the filter's part (in discrete mode its group, not a copy)."""
+        if self._continuous:
+            return self._state(context)
+        return context.get_discrete_state(self._motion_group).value()
+
     def _calc_kinematics(self, context, value) -> None:
-        x = self._state(context)
+        x = self._motion(context)
         plant, plant_context, world = self._plant, self._plant_context, self._world
         plant.SetPositions(plant_context, x[self._q])
         tool = self._model.tool_frame
@@ -566,11 +582,11 @@ class AdmittanceVirtualRobot(LeafSystem):
 
     def _joint_velocity(self, context) -> np.ndarray:
         if self._v is not None:
-            return self._state(context)[self._v]
+            return self._motion(context)[self._v]
         return self._control_cache.Eval(context).rate
 
     def _calc_desired_state(self, context, output) -> None:
-        q = self._state(context)[self._q]
+        q = self._motion(context)[self._q]
         output.SetFromVector(np.concatenate([q, self._joint_velocity(context)]))
 
     def _calc_pose(self, context, output) -> None:
