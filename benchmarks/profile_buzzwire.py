@@ -5,7 +5,8 @@ the default scenario's systems (and of the path evaluations they call), for ``--
 Each listed function is wrapped with a timer that subtracts the time of the listed functions it calls, so
 a row is that function's own time, including the C++ work of the ports it evaluates that are not listed
 (the plant's sampled outputs, the framework). The rest (the plant's step, the position controller, the
-framework between callbacks) is printed last. The wrappers add about 1 us per call.
+framework between callbacks) is printed last, and the station alone with constant inputs (the floor of a
+step) before the run. The wrappers add about 1 us per call.
 
 Run as ``python benchmarks/profile_buzzwire.py`` (``--duration S``, ``--guides MODE``, ``--json FILE``);
 writes JSON (default benchmarks/results/profile_buzzwire.json).
@@ -18,9 +19,15 @@ import time
 from collections import Counter, defaultdict
 from pathlib import Path
 
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
 from vg_drake import buzzwire_policy as policy
 from vg_drake import operator_model, path
 from vg_drake.diagrams import buzzwire
+from vg_drake.diagrams.station import DEFAULT_Q0, StationConfig, make_arm_station
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.scenario import load_scenario
 from vg_drake.systems import (
@@ -78,6 +85,22 @@ class ExclusiveTimer:
         setattr(owner, name, timed)
 
 
+def station_alone_us_per_step(duration_s: float = 2.0) -> float:
+    """The arm station (plant, position controller, the hand wrench's applicator) driven by constant
+    inputs, no sensor output read: the floor of a Buzz-Wire step [us]."""
+    builder = DiagramBuilder()
+    station = builder.AddSystem(make_arm_station(StationConfig()))
+    desired = builder.AddSystem(ConstantVectorSource(np.r_[DEFAULT_Q0, np.zeros(7)]))
+    wrench = builder.AddSystem(ConstantVectorSource(np.zeros(6)))
+    builder.Connect(desired.get_output_port(), station.GetInputPort("desired_state"))
+    builder.Connect(wrench.get_output_port(), station.GetInputPort("applied_wrench"))
+    simulator = Simulator(builder.Build())
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(duration_s)
+    return 1e6 * (time.perf_counter() - start) / (duration_s / buzzwire.CONTROL_PERIOD_S)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--duration", type=float, default=6.0)
@@ -85,6 +108,7 @@ def main() -> None:
     parser.add_argument("--json", default="benchmarks/results/profile_buzzwire.json")
     args = parser.parse_args()
     use_single_threaded_blas()
+    station_us = min(station_alone_us_per_step() for _ in range(3))  # the best of 3 (the first is cold)
     timer = ExclusiveTimer()
     for owner, names in TIMED:
         for name in names:
@@ -101,6 +125,7 @@ def main() -> None:
         print(f"  {key:46s} {us:7.1f} us per step ({calls:.2f} calls)")
     rest = per_step - sum(entry["us_per_step"] for entry in results.values())
     print(f"  {'the rest (plant, controller, framework)':46s} {rest:7.1f} us per step")
+    print(f"the station alone (constant inputs, no sensor read): {station_us:.1f} us per step")
     out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     report = {
@@ -109,6 +134,7 @@ def main() -> None:
         "us_per_step": per_step,
         "callbacks": results,
         "rest_us_per_step": rest,
+        "station_alone_us_per_step": station_us,
         "machine": platform.platform(),
     }
     out.write_text(json.dumps(report, indent=2) + "\n")
