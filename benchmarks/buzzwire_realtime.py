@@ -7,11 +7,9 @@ Prints one line per run and the median; writes JSON (default benchmarks/results/
 """
 
 import argparse
-import json
-import platform
-from pathlib import Path
 
 import numpy as np
+from report import write_report
 
 from vg_drake.diagrams.buzzwire import run_buzzwire
 from vg_drake.realtime import use_single_threaded_blas
@@ -40,10 +38,7 @@ def main() -> None:
     median = float(np.median([run["realtime_factor"] for run in runs]))
     verdict = "met" if median >= TARGET else "not met"
     print(f"median real-time factor {median:.2f} (target {TARGET:g}: {verdict})")
-    result = {"runs": runs, "median_realtime_factor": median, "target": TARGET}
-    result["machine"] = platform.platform()
-    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.json).write_text(json.dumps(result, indent=2))
+    write_report(args.json, {"runs": runs, "median_realtime_factor": median, "target": TARGET})
 
 
 if __name__ == "__main__":

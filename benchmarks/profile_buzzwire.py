@@ -13,16 +13,14 @@ writes JSON (default benchmarks/results/profile_buzzwire.json).
 """
 
 import argparse
-import json
-import platform
 import time
 from collections import Counter, defaultdict
-from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
+from report import write_report
 
 from vg_drake import buzzwire_policy as policy
 from vg_drake import operator_model, path
@@ -126,8 +124,6 @@ def main() -> None:
     rest = per_step - sum(entry["us_per_step"] for entry in results.values())
     print(f"  {'the rest (plant, controller, framework)':46s} {rest:7.1f} us per step")
     print(f"the station alone (constant inputs, no sensor read): {station_us:.1f} us per step")
-    out = Path(args.json)
-    out.parent.mkdir(parents=True, exist_ok=True)
     report = {
         "guides": args.guides,
         "duration_s": args.duration,
@@ -135,10 +131,8 @@ def main() -> None:
         "callbacks": results,
         "rest_us_per_step": rest,
         "station_alone_us_per_step": station_us,
-        "machine": platform.platform(),
     }
-    out.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_report(args.json, report)
 
 
 if __name__ == "__main__":

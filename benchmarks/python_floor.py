@@ -15,8 +15,6 @@ benchmarks/results/python_floor.json).
 """
 
 import argparse
-import json
-import platform
 import sys
 import time
 import timeit
@@ -27,6 +25,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from report import write_report
 
 from vg_drake.diagrams.buzzwire import make_buzzwire, run_buzzwire
 from vg_drake.realtime import use_single_threaded_blas
@@ -147,18 +146,14 @@ def main() -> None:
         print(f"  {calls:5.2f}  {name}")
     alone, in_loop = in_loop_slowdown()
     print(f"tool-load math: {alone:.1f} us alone, {in_loop:.1f} us inside the loop ({in_loop / alone:.1f}x)")
-    out = Path(args.json)
-    out.parent.mkdir(parents=True, exist_ok=True)
     report = {
         "framework_us_per_system_step": framework,
         "callbacks_per_step": total,
         "callbacks": callbacks,
         "tool_load_us_alone": alone,
         "tool_load_us_in_loop": in_loop,
-        "machine": platform.platform(),
     }
-    out.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_report(args.json, report)
 
 
 if __name__ == "__main__":
