@@ -4,6 +4,9 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.spatial import shift_wrench
@@ -144,6 +147,45 @@ def test_external_torque_at_rest_is_jacobian_transpose_of_the_push():
     )
     np.testing.assert_allclose(station.GetOutputPort("external_torque").Eval(context), J.T @ F_T_W, atol=1e-3)
     assert np.linalg.norm(J.T @ F_T_W) > 1.0
+
+
+class _StateReader(LeafSystem):
+    """Records, at each 1 kHz update, the station's measured state as a discrete update reads it."""
+
+    def __init__(self):
+        super().__init__()
+        self.seen = []
+        self._state = self.DeclareVectorInputPort("measured_state", 14)
+        self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(0.001, 0.0, self._update)
+
+    def _update(self, context, discrete_state) -> None:
+        self.seen.append(self._state.Eval(context).copy())
+
+
+def test_other_systems_update_on_the_stepped_plant_state():
+    """The discrete plant (sampled output ports) steps first at each time stamp: a discrete update at t_k
+    reads the state a logger samples at t_(k+1), x_(k+1), while the plant's step used the inputs at x_k. So
+    the virtual robot steps on the F/T reading of the step just taken (the one-tick delay the coupled-loop
+    model has), and a monitor updating at t_k would see the stepped state (why the Buzz-Wire port energy is
+    summed from loggers). Exactly equal: the same values."""
+    builder = DiagramBuilder()
+    station = builder.AddSystem(make_arm_station(StationConfig()))
+    q_d = np.array(StationConfig().q0) + 0.2 * np.eye(7)[0]
+    desired = builder.AddSystem(ConstantVectorSource(np.r_[q_d, np.zeros(7)]))
+    builder.Connect(desired.get_output_port(), station.GetInputPort("desired_state"))
+    builder.Connect(
+        builder.AddSystem(ConstantVectorSource(np.zeros(6))).get_output_port(),
+        station.GetInputPort("applied_wrench"),
+    )
+    reader = builder.AddSystem(_StateReader())
+    builder.Connect(station.GetOutputPort("measured_state"), reader.get_input_port())
+    logger = LogVectorOutput(station.GetOutputPort("measured_state"), builder, 0.001)
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(0.005)
+    logged = logger.FindLog(simulator.get_context()).data().T
+    assert len(reader.seen) == 5 and len(logged) == 6 and np.abs(logged[1, 7]) > 1e-3
+    np.testing.assert_array_equal(np.array(reader.seen), logged[1:])
 
 
 @pytest.mark.parametrize(
