@@ -556,6 +556,11 @@ def test_moved_command_equals_a_new_construction():
     for a, b in zip(_derived(moved), _derived(fresh), strict=True):
         np.testing.assert_array_equal(a, b)
     assert moved.selection is template.selection and moved.mass is template.mass
+    # Bounds from floats are the constructor's.
+    fast = AxisBounds.of_floats((-0.1, -np.inf, -np.inf), (-np.inf, -np.inf, -np.inf))
+    np.testing.assert_array_equal(fast.vector(), region.lower.vector())
+    np.testing.assert_array_equal(fast.rotational, region.lower.rotational)
+    np.testing.assert_array_equal(fast.translational, region.lower.translational)
     # The template is unchanged, and a move without velocity is at rest.
     np.testing.assert_array_equal(template.desired_position(), P0)
     np.testing.assert_array_equal(template.moved(X).desired_velocity(), np.zeros(6))
@@ -575,6 +580,10 @@ def test_moved_command_equals_a_new_construction():
         (
             lambda c: c.regions[0].moved(R_WR_translation=RotationMatrix(2.0 * np.eye(3))),
             "R_WR_translation must be a proper rotation",
+        ),
+        (
+            lambda c: c.regions[0].moved(lower=AxisBounds.of_floats((np.nan, 0.0, 0.0), (0.0, 0.0, 0.0))),
+            "lower and upper must not be NaN",
         ),
     ],
 )

@@ -210,6 +210,7 @@ class DeadZoneRegion:
                 f"lower must be < +inf and upper > -inf (an infinite bound means no wall on that side), "
                 f"got lower={self.lower!r}, upper={self.upper!r}"
             )
+        raise ValueError(f"lower and upper must not be NaN, got lower={self.lower!r}, upper={self.upper!r}")
 
     def _check_frames(self, names=("R_WR_translation", "R_WR_rotation")) -> None:
         for name in names:
