@@ -150,6 +150,7 @@ class GuideSelector(LeafSystem):
 
     def _update(self, context, discrete_state) -> None:
         zone, previous, weight, s, injected, tank, credited = self._state(context)
+        current = Zone(int(zone))  # (compared as a Zone: an enum against a NumPy float is slow)
         capacity = self._policy.scenario.zones.switch_energy_max_J
         h = self._time_step
         dissipated = h * self._dissipation(context)
@@ -165,12 +166,12 @@ class GuideSelector(LeafSystem):
             weight = min(1.0, weight + step)
         p = self._pose_port.Eval(context).translation()
         s_next = self._policy.path.project(p, s).s if self._policy.uses_projection() else s
-        zone_next = zone
+        zone_next = current
         if weight >= 1.0:  # a switch waits until the previous blend is complete
             # Only zone C's rule reads "leaving"; elsewhere the proxy's ports need not be evaluated.
-            leaving = zone == Zone.C and self._leaving(context)
-            zone_next = self._policy.next_zone(Zone(int(zone)), p, leaving)
-        if zone_next != zone:
+            leaving = current == Zone.C and self._leaving(context)
+            zone_next = self._policy.next_zone(current, p, leaving)
+        if zone_next != current:
             previous, weight = zone, 0.0
         discrete_state.set_value(
             self._state_index, [float(zone_next), previous, weight, s_next, injected, tank, credited]
@@ -202,12 +203,13 @@ class GuideSelector(LeafSystem):
 
     def _calc_command(self, context, output) -> None:
         zone, previous, weight, s, *_ = self._state(context)
+        current, before = Zone(int(zone)), Zone(int(previous))
         X_WV = self._pose_port.Eval(context)
-        blending = previous != zone and weight < 1.0
+        blending = before != current and weight < 1.0
         # Only zone C's command reads the proxy: elsewhere its ports need not be evaluated.
-        proxy = self._proxy(context) if Zone.C in ((zone, previous) if blending else (zone,)) else None
-        command = self._policy.command(Zone(int(zone)), X_WV, s, proxy)
+        proxy = self._proxy(context) if Zone.C in ((current, before) if blending else (current,)) else None
+        command = self._policy.command(current, X_WV, s, proxy)
         if blending:
-            old = self._policy.command(Zone(int(previous)), X_WV, s, proxy)
+            old = self._policy.command(before, X_WV, s, proxy)
             command = self._policy.blend(command, old, weight)
         output.set_value(command)

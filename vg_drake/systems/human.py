@@ -104,7 +104,7 @@ class HumanOperator(LeafSystem):
         if sigma >= self._route.length:
             sigma_dot = 0.0
         # What the operator sees now happened visual_delay_s ago: the slot about to be overwritten.
-        history = state[self._history].reshape(self._delay_steps, 9)
+        history = state[self._history].reshape(self._delay_steps, 9)  # a view: writing it writes the state
         slot = step % self._delay_steps
         seen_tool, seen_point, seen_tangent = history[slot, :3], history[slot, 3:6], history[slot, 6:]
         correction = correction + h * config.correction_gain_per_s * lateral(
@@ -124,5 +124,4 @@ class HumanOperator(LeafSystem):
         length = norm(direction)
         if length > 1e-9:  # (a reversal passes through zero: keep the last direction for that step)
             state[9:12] = direction / length
-        state[self._history] = history.reshape(-1)
         discrete_state.set_value(self._state_index, state)
