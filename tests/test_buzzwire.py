@@ -193,28 +193,38 @@ def test_replay_renders_in_a_headless_browser(tmp_path):
     html.write_text(meshcat.StaticHtml())
     assert html.stat().st_size > 100_000
     png = tmp_path / "replay.png"
-    browser = subprocess.run(
-        [
-            chromium,
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--enable-unsafe-swiftshader",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            f"--user-data-dir={tmp_path / 'profile'}",
-            "--window-size=800,600",
-            "--virtual-time-budget=8000",
-            f"--screenshot={png}",
-            html.as_uri(),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert browser.returncode == 0 and png.is_file(), (browser.returncode, browser.stderr[-2000:])
+    # Headless Chromium renders this page in about 5 s; once in a while it hangs instead (a 300 s time-out
+    # was hit once here), so a hung attempt is ended and the page loaded again, three times at most.
+    outcomes = []
+    for attempt in range(3):
+        try:
+            browser = subprocess.run(
+                [
+                    chromium,
+                    "--headless",
+                    "--no-sandbox",
+                    "--disable-gpu",
+                    "--enable-unsafe-swiftshader",
+                    "--no-first-run",
+                    "--disable-background-networking",
+                    "--disable-component-update",
+                    "--disable-sync",
+                    f"--user-data-dir={tmp_path / f'profile{attempt}'}",
+                    "--window-size=800,600",
+                    "--virtual-time-budget=8000",
+                    f"--screenshot={png}",
+                    html.as_uri(),
+                ],
+                capture_output=True,
+                text=True,
+                timeout=90,
+            )
+        except subprocess.TimeoutExpired:
+            outcomes.append("hung for 90 s")
+            continue
+        outcomes.append((browser.returncode, browser.stderr[-2000:]))
+        break
+    assert png.is_file() and outcomes[-1][0] == 0, outcomes
     from matplotlib.image import imread
 
     image = imread(png)[..., :3]
