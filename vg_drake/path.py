@@ -314,7 +314,7 @@ class RbfPath:
         a third of :meth:`point`'s cost)."""
         f = self._derivatives_at(self._check(s))
         dp = f[1, :3]
-        return f[0, :3], dp / math.sqrt(dp @ dp)
+        return f[0, :3], dp / norm(dp)
 
     def speed_error(self, samples: int = 2000) -> float:
         """max over s of | |dp/ds| - 1 |: how far the refit is from an exact arc-length parametrization."""

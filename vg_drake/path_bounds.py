@@ -11,11 +11,12 @@ import math
 
 import numpy as np
 
+from vg_drake.spatial import norm
+
 
 def task_speed_bound(J_s: np.ndarray, linear_speed_max: float, angular_speed_max: float) -> float:
     """Eq. 38 [m/s of s]: J_s = [J_so; J_sp] (Drake order), bounds in m/s and rad/s."""
-    w, v = J_s[:3], J_s[3:]
-    rotational, translational = math.sqrt(w @ w), math.sqrt(v @ v)
+    rotational, translational = norm(J_s[:3]), norm(J_s[3:])
     bounds = [math.inf]
     if translational > 0:
         bounds.append(linear_speed_max / translational)

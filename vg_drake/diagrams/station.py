@@ -131,9 +131,10 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
     builder.Connect(torque, plant.get_actuation_input_port())
 
     hand = builder.AddNamedSystem("hand_wrench", ToolWrenchApplicator(plant, model.tool_frame))
+    builder.Connect(hand.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+
     # The sensors read the same plant state: one probe context serves them all (see PlantProbe).
     probe = PlantProbe(plant)
-    builder.Connect(hand.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
 
     sensor = builder.AddNamedSystem(
         "ft_sensor", ForceTorqueSensor(plant, model.sensor, config.ft_compensation, probe)

@@ -318,7 +318,6 @@ class AdmittanceVirtualRobot(LeafSystem):
             {self._kinematics_cache.ticket()},
         )
         self._warned = False
-        self._last_checked_command = None
 
     @property
     def plant(self) -> MultibodyPlant:
@@ -360,15 +359,16 @@ class AdmittanceVirtualRobot(LeafSystem):
         """The whole state as one vector ``[q; (v); (F_hat)]`` (see the slices set in the constructor)."""
         if self._continuous:
             return context.get_continuous_state_vector().CopyToVector()
-        motion = context.get_discrete_state(self._motion_group).value()
+        motion = self._motion(context)
         if self._f is None:
             return motion
         return np.concatenate((motion, context.get_discrete_state(self._filter_group).value()))
 
     def _motion(self, context) -> np.ndarray:
-        """``[q; (v)]``: the state without the filter's part (in discrete mode its group, not a copy)."""
+        """``[q; (v)]``, and in continuous mode the filter's part after them (discrete: the motion group
+        itself, not a copy)."""
         if self._continuous:
-            return self._state(context)
+            return context.get_continuous_state_vector().CopyToVector()
         return context.get_discrete_state(self._motion_group).value()
 
     def _calc_kinematics(self, context, value) -> None:
@@ -394,9 +394,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         if not self._command_port.HasValue(context):
             return self._default_command
         command = self._command_port.Eval(context)
-        if command is not self._last_checked_command:
-            self._check_command(command)
-            self._last_checked_command = command
+        self._check_command(command)
         return command
 
     def _wrench_W(self, context, R_WT: np.ndarray) -> np.ndarray:
