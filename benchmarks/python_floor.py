@@ -8,7 +8,8 @@ loop than alone.
 - Callbacks: every call of a function that the framework calls back in the Buzz-Wire systems (calc and
   update methods, lambdas) during one second of zone C, per step.
 - In the loop: the F/T sensor's tool-load compensation math, run once per step inside the sensor's
-  callback during a run, against the same math in a tight loop.
+  callback during a run, against the same math in a tight loop, and in a loop that reads 4 MiB of other
+  data between calls (evicting the core's L2 cache, as the rest of a step does).
 
 Run as ``python benchmarks/python_floor.py`` (``--json FILE``); writes JSON (default
 benchmarks/results/python_floor.json).
@@ -102,8 +103,22 @@ def callbacks_per_step() -> tuple[float, dict]:
     return sum(per_step.values()), per_step
 
 
-def in_loop_slowdown() -> tuple[float, float]:
-    """The tool-load compensation's cost [us] alone (tight loop) and inside a 3 s Buzz-Wire run."""
+def _with_caches_evicted(math, calls: int = 3000) -> float:
+    """The mean cost [us] of ``math()`` when 4 MiB of other data (twice a core's L2 cache here) is read
+    between calls, as the rest of a control step reads its contexts and objects between the callbacks."""
+    other_data = np.ones(4 * 2**20 // 8)
+    spent = 0.0
+    for _ in range(calls):
+        other_data.sum()
+        start = time.perf_counter()
+        math()
+        spent += time.perf_counter() - start
+    return 1e6 * spent / calls
+
+
+def in_loop_slowdown() -> tuple[float, float, float]:
+    """The tool-load compensation's cost [us] alone (tight loop), alone with the caches evicted between
+    calls, and inside a 3 s Buzz-Wire run."""
     tool = ToolInertia(0.5, np.array([0.0, 0.0, 0.05]), 0.001 * np.eye(3))
     rng = np.random.default_rng(0)
     J, v, bias, gravity = rng.random((6, 7)), rng.random(7), rng.random(6), np.array([0.0, 0.0, -9.81])
@@ -113,6 +128,7 @@ def in_loop_slowdown() -> tuple[float, float]:
         return tool_load_wrench_S(tool, np.eye(3), gravity, J[:3] @ v, A[:3], A[3:])
 
     alone = min(timeit.repeat(math_of_the_sensor, number=3000, repeat=3)) / 3000 * 1e6
+    evicted = min(_with_caches_evicted(math_of_the_sensor) for _ in range(3))
     spent = [0.0, 0]
     original = ft_sensor.ForceTorqueSensor._calc
 
@@ -128,7 +144,7 @@ def in_loop_slowdown() -> tuple[float, float]:
         run_buzzwire(load_scenario(duration_s=3.0))
     finally:
         ft_sensor.ForceTorqueSensor._calc = original
-    return alone, 1e6 * spent[0] / spent[1]
+    return alone, evicted, 1e6 * spent[0] / spent[1]
 
 
 def main() -> None:
@@ -144,13 +160,17 @@ def main() -> None:
     print(f"Python callbacks per Buzz-Wire step (zone C): {total:.1f}")
     for name, calls in callbacks.items():
         print(f"  {calls:5.2f}  {name}")
-    alone, in_loop = in_loop_slowdown()
-    print(f"tool-load math: {alone:.1f} us alone, {in_loop:.1f} us inside the loop ({in_loop / alone:.1f}x)")
+    alone, evicted, in_loop = in_loop_slowdown()
+    print(
+        f"tool-load math: {alone:.1f} us alone, {evicted:.1f} us with the caches evicted between calls, "
+        f"{in_loop:.1f} us inside the loop ({in_loop / alone:.1f}x)"
+    )
     report = {
         "framework_us_per_system_step": framework,
         "callbacks_per_step": total,
         "callbacks": callbacks,
         "tool_load_us_alone": alone,
+        "tool_load_us_caches_evicted": evicted,
         "tool_load_us_in_loop": in_loop,
     }
     write_report(args.json, report)
