@@ -57,6 +57,8 @@ class RecordReplay:
         """Call before building the diagram: the callbacks of each build are numbered in their order of
         declaration, so those of the replayed build meet the recorded values of their twins."""
         self.replaying = replaying
+        if not replaying:
+            self._recorded.clear()
         self._next.clear()
         self._ports.clear()
         self.callbacks = 0
