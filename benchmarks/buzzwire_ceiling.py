@@ -46,7 +46,7 @@ class RecordReplay:
         self._recorded: dict[int, list] = {}  # callback number -> its calls (time, value, evaluations)
         self._next: Counter = Counter()  # callback number -> its next call to replay
         self._ports: dict[int, dict] = defaultdict(dict)  # callback number -> the replayed ports
-        self._active: list[list] = []  # per callback being run (recording): the evaluations it made
+        self._active: list[tuple] = []  # per callback being recorded: (its evaluations, whether checked)
         self._originals = {(owner, name): getattr(owner, name) for owner, name in _EVALUATIONS}
         self._owners: dict[int, LeafSystem] = {}  # callback number -> the system that declared it
         self._unowned: list[int] = []  # cache-entry callbacks made, their DeclareCacheEntry to come
