@@ -11,9 +11,9 @@ import argparse
 
 import numpy as np
 
+from vg_drake.buzzwire.scenario import load_scenario
 from vg_drake.diagrams.buzzwire import run_buzzwire
 from vg_drake.realtime import use_single_threaded_blas
-from vg_drake.scenario import load_scenario
 
 MODES = ("none", "admittance", "proxy")
 

@@ -23,9 +23,9 @@ from pydrake.systems.analysis import Simulator
 from vg_drake.cli import PUSH_TIMES, PUSH_WRENCHES
 from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
 from vg_drake.diagrams.station import StationConfig
-from vg_drake.guides import AxisGains, GuideCommand
-from vg_drake.models import add_arm_with_tool, tool_pose
+from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.realtime import use_single_threaded_blas
+from vg_drake.robot.models import add_arm_with_tool, tool_pose
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
 

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from vg_drake.path import RbfPath
-from vg_drake.path_quality import REFERENCE_CURVES, fit_deviation, reference_samples
+from vg_drake.paths.quality import REFERENCE_CURVES, fit_deviation, reference_samples
+from vg_drake.paths.rbf_path import RbfPath
 
 
 def main() -> None:

@@ -22,12 +22,13 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 from report import write_report
 
-from vg_drake import buzzwire_policy as policy
-from vg_drake import operator_model, path
+from vg_drake.buzzwire import operator as operator_model
+from vg_drake.buzzwire import zones as policy
+from vg_drake.buzzwire.scenario import load_scenario
 from vg_drake.diagrams import buzzwire
 from vg_drake.diagrams.station import DEFAULT_Q0, StationConfig, make_arm_station
+from vg_drake.paths import rbf_path as path
 from vg_drake.realtime import use_single_threaded_blas
-from vg_drake.scenario import load_scenario
 from vg_drake.systems import (
     applied_wrench,
     ft_sensor,

@@ -1,1 +1,2 @@
-"""Model files of vg_drake (URDF, package.xml), installed as the package data ``vg_drake_models``."""
+"""Installed as the package ``vg_drake_models`` so ``importlib.resources`` finds the model files (URDF, CSV,
+YAML, ``package.xml``) in any install, which ``package://vg_drake/...`` resolves to offline."""

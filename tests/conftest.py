@@ -11,7 +11,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
 
-from vg_drake.models import add_arm_with_tool
+from vg_drake.robot.models import add_arm_with_tool
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot
 
 _LWR4 = MultibodyPlant(0.0)

@@ -6,8 +6,8 @@ from pydrake.systems.analysis import Simulator
 
 from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
 from vg_drake.diagrams.station import StationConfig
-from vg_drake.guides import AxisGains, GuideCommand
-from vg_drake.models import tool_pose
+from vg_drake.guides.command import AxisGains, GuideCommand
+from vg_drake.robot.models import tool_pose
 from vg_drake.systems.virtual_robot import VirtualRobotConfig
 
 # Push 4 N along -W x (towards the base, away from the stretched singularity), then 4 N along W y,

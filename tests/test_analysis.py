@@ -18,12 +18,12 @@ from vg_drake.analysis.subsystems import (
     path_proxy_model,
     virtual_robot_model,
 )
+from vg_drake.buzzwire.scenario import load_scenario
 from vg_drake.diagrams.station import StationConfig
-from vg_drake.guides import AxisGains, GuideCommand
-from vg_drake.kinematics import damped_inverse
-from vg_drake.models import add_arm_with_tool, tool_pose
-from vg_drake.path import RbfPath
-from vg_drake.scenario import load_scenario
+from vg_drake.guides.command import AxisGains, GuideCommand
+from vg_drake.paths.rbf_path import RbfPath
+from vg_drake.robot.kinematics import damped_inverse
+from vg_drake.robot.models import add_arm_with_tool, tool_pose
 from vg_drake.systems.path_proxy import PathProxyConfig
 from vg_drake.systems.virtual_robot import VirtualRobotConfig
 

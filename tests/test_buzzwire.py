@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from vg_drake.buzzwire.scenario import load_scenario
 from vg_drake.diagrams.buzzwire import (
     RECORD_PERIOD_S,
     SWITCH_SETTLING_S,
@@ -21,7 +22,6 @@ from vg_drake.diagrams.buzzwire import (
     switch_energies,
     switch_windows,
 )
-from vg_drake.scenario import load_scenario
 
 DEFAULT_YAML = Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "default.yaml"
 SWITCH_ACCELERATION_BOUND = 8.0  # m/s^2

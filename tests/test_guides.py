@@ -9,8 +9,17 @@ import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
-from vg_drake.deadzone import dead_zone, region_term, stiffness_potential, stiffness_term
-from vg_drake.guide_library import (
+from vg_drake.guides.command import (
+    POSITIONS_ONLY,
+    AxisBounds,
+    AxisGains,
+    AxisSelection,
+    DeadZoneRegion,
+    GuideCommand,
+    NullSpaceTask,
+)
+from vg_drake.guides.deadzone import dead_zone, region_term, stiffness_potential, stiffness_term
+from vg_drake.guides.library import (
     box_region,
     free_motion,
     line_guide,
@@ -20,18 +29,9 @@ from vg_drake.guide_library import (
     point_attractor,
     slab_region,
 )
-from vg_drake.guides import (
-    POSITIONS_ONLY,
-    AxisBounds,
-    AxisGains,
-    AxisSelection,
-    DeadZoneRegion,
-    GuideCommand,
-    NullSpaceTask,
-)
-from vg_drake.kinematics import damped_inverse
-from vg_drake.models import tool_pose
-from vg_drake.spatial import rotation_error, rotation_with_axis_along
+from vg_drake.robot.kinematics import damped_inverse
+from vg_drake.robot.models import tool_pose
+from vg_drake.robot.spatial import rotation_error, rotation_with_axis_along
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
 from .conftest import CommandSchedule, lwr4_jacobian, simulate_virtual_robot

@@ -7,21 +7,21 @@ from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialForce
 
-from vg_drake.admittance import (
+from vg_drake.guides.admittance import (
     acceleration_level_command,
     force_filter_rate,
     force_filter_step,
     velocity_level_command,
 )
-from vg_drake.kinematics import JointLimits, damped_inverse
-from vg_drake.spatial import (
+from vg_drake.robot.kinematics import JointLimits, damped_inverse
+from vg_drake.robot.spatial import (
     block_rotation,
     pose_error,
     rotation_error,
     rotation_matrix_log,
     shift_wrench,
 )
-from vg_drake.tool_load import ToolInertia, tool_load_wrench_S
+from vg_drake.robot.tool_load import ToolInertia, tool_load_wrench_S
 
 RNG = np.random.default_rng(3)
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
-from vg_drake.models import ARM_URLS, add_arm_with_tool, models_dir
+from vg_drake.robot.models import ARM_URLS, add_arm_with_tool, models_dir
 
 # Standard (distal) DH tables of the LWR/iiwa family: T_i = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i), a_i = 0.
 ALPHA = np.array([-1, 1, 1, -1, -1, 1, 0]) * np.pi / 2

@@ -1,8 +1,8 @@
-"""The simulated operator's seeded imperfections (vg_drake.operator_model.Imperfections)."""
+"""The simulated operator's seeded imperfections (vg_drake.buzzwire.operator.Imperfections)."""
 
 import numpy as np
 
-from vg_drake.operator_model import Imperfections, ImperfectionSettings
+from vg_drake.buzzwire.operator import Imperfections, ImperfectionSettings
 
 SETTINGS = ImperfectionSettings(tracking_error_m=0.003, tracking_error_time_s=0.5, tremor_amplitude_m=0.0003)
 

@@ -6,7 +6,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from vg_drake.port_energy import port_energy
+from vg_drake.guides.energy import port_energy
 from vg_drake.systems.passivity_observer import PassivityObserver
 
 from .conftest import FunctionSource

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from vg_drake.path import RbfPath, tangent_frame_quaternions
-from vg_drake.path_quality import REFERENCE_CURVES, REFERENCE_NORMAL, fit_deviation, reference_samples
-from vg_drake.spatial import rotation_matrix_log
+from vg_drake.paths.quality import REFERENCE_CURVES, REFERENCE_NORMAL, fit_deviation, reference_samples
+from vg_drake.paths.rbf_path import RbfPath, tangent_frame_quaternions
+from vg_drake.robot.spatial import rotation_matrix_log
 
 CURVES = REFERENCE_CURVES
 NORMAL = REFERENCE_NORMAL

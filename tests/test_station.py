@@ -9,7 +9,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from vg_drake.diagrams.station import StationConfig, make_arm_station
-from vg_drake.spatial import shift_wrench
+from vg_drake.robot.spatial import shift_wrench
 
 from .conftest import station_with_inputs
 

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 
-from vg_drake import models
-from vg_drake.guides import AxisGains, GuideCommand
-from vg_drake.kinematics import damped_inverse
+from vg_drake.guides.command import AxisGains, GuideCommand
+from vg_drake.robot import models
+from vg_drake.robot.kinematics import damped_inverse
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
 from .conftest import lwr4_jacobian, simulate_virtual_robot

@@ -10,9 +10,9 @@ from pydrake.systems.analysis import Simulator
 
 from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
 from vg_drake.diagrams.station import StationConfig
-from vg_drake.guides import AxisGains, GuideCommand
-from vg_drake.models import ARM_URLS, tool_pose
+from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.realtime import use_single_threaded_blas
+from vg_drake.robot.models import ARM_URLS, tool_pose
 from vg_drake.systems.virtual_robot import LEVELS, VirtualRobotConfig
 
 # The default hand script of `vg-drake push`: 4 N towards the base, 4 N sideways, a 0.2 N m twist about
@@ -127,8 +127,8 @@ def _progress(duration_s: float):
 
 def run_buzzwire_command(args) -> int:
     """`vg-drake buzzwire`: one run (or --compare: all three guide modes, same operator and seed)."""
+    from vg_drake.buzzwire.scenario import DEFAULT_SCENARIO, load_scenario
     from vg_drake.diagrams.buzzwire import run_buzzwire
-    from vg_drake.scenario import DEFAULT_SCENARIO, load_scenario
 
     overrides = {}
     if args.duration is not None:
@@ -166,7 +166,7 @@ def run_buzzwire_command(args) -> int:
                 stream.write(meshcat.StaticHtml())
             print(f"wrote {html}", file=sys.stderr)
         if args.plot:
-            from vg_drake.plots import save_buzzwire_figures
+            from vg_drake.buzzwire.figures import save_buzzwire_figures
 
             for path in save_buzzwire_figures(
                 record, setup, args.plot, suffix=f"_{mode}" if len(modes) > 1 else ""

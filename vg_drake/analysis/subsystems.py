@@ -20,14 +20,14 @@ from pydrake.math import RigidTransform
 from pydrake.systems.primitives import PassThrough
 
 from vg_drake.analysis.linearize import LinearModel, linearize
-from vg_drake.buzzwire_policy import ProxyState, Zone
+from vg_drake.buzzwire.scenario import BuzzWireScenario
+from vg_drake.buzzwire.zones import ProxyState, Zone
 from vg_drake.diagrams.admittance_loop import make_admittance_loop
 from vg_drake.diagrams.buzzwire import buzzwire_setup
 from vg_drake.diagrams.station import StationConfig
-from vg_drake.guides import GuideCommand
-from vg_drake.ik import tool_pose_configuration
-from vg_drake.path import RbfPath
-from vg_drake.scenario import BuzzWireScenario
+from vg_drake.guides.command import GuideCommand
+from vg_drake.paths.rbf_path import RbfPath
+from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 

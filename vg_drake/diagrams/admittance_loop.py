@@ -24,8 +24,8 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from vg_drake.diagrams.station import StationConfig, make_arm_station
-from vg_drake.guides import GuideCommand
-from vg_drake.models import tool_pose
+from vg_drake.guides.command import GuideCommand
+from vg_drake.robot.models import tool_pose
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
 

@@ -3,7 +3,7 @@ the stiff arm, the F/T sensor measures it, the guide selector picks the zone's g
 along the wire, and the admittance virtual robot drives the arm (the paper's Fig. 1).
 
 :func:`make_buzzwire` builds it (named "buzzwire") with a recorder; :func:`run_buzzwire` simulates it and
-returns the metrics of ../shared/DESIGN.md section 4 and the recorded signals.
+returns the metrics (defined in the README's metrics table) and the recorded signals.
 """
 
 import time
@@ -16,13 +16,13 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from vg_drake.buzzwire_policy import BuzzWirePolicy, Zone
+from vg_drake.buzzwire.operator import TaskRoute
+from vg_drake.buzzwire.scenario import BuzzWireScenario
+from vg_drake.buzzwire.zones import BuzzWirePolicy, Zone
 from vg_drake.diagrams.station import StationConfig, make_arm_station
-from vg_drake.ik import tool_pose_configuration
-from vg_drake.operator_model import TaskRoute
-from vg_drake.path import RbfPath
-from vg_drake.port_energy import port_energy
-from vg_drake.scenario import BuzzWireScenario
+from vg_drake.guides.energy import port_energy
+from vg_drake.paths.rbf_path import RbfPath
+from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.systems.guide_selector import GuideSelector
 from vg_drake.systems.human import HumanOperator
 from vg_drake.systems.interactive_hand import InteractiveHand
@@ -52,7 +52,7 @@ class Record:
     """Signals sampled every RECORD_PERIOD_S (one row per sample). :func:`run_buzzwire` adds the commanded
     tool velocity at the control rate, ``commanded_t`` [s] and ``commanded_V_WV`` (rows [w; v]), and the
     hand port's energy ``port_energy`` [J] at the record times (from the 1 kHz logs of the hand wrench and
-    the tool velocity, :func:`~vg_drake.port_energy.port_energy`)."""
+    the tool velocity, :func:`~vg_drake.guides.energy.port_energy`)."""
 
     t: list = field(default_factory=list)
     p_T: list = field(default_factory=list)
@@ -140,8 +140,8 @@ def make_buzzwire(
     scenario: BuzzWireScenario, meshcat=None, interactive: bool = False
 ) -> tuple[Diagram, BuzzWireSetup, BuzzWireRecorder]:
     """The Buzz-Wire Diagram, what it was built from, and its recorder. With ``meshcat`` the scene is drawn
-    there (see :mod:`vg_drake.visualization`); with ``interactive`` a person's :class:`InteractiveHand`
-    (Meshcat sliders) replaces the simulated operator."""
+    there (see :mod:`vg_drake.diagrams.visualization`); with ``interactive`` a person's
+    :class:`InteractiveHand` (Meshcat sliders) replaces the simulated operator."""
     if interactive and meshcat is None:
         raise ValueError("interactive=True needs a meshcat to put the hand's sliders in")
     setup = buzzwire_setup(scenario)
@@ -228,7 +228,7 @@ def make_buzzwire(
         LogVectorOutput(port, builder, CONTROL_PERIOD_S).set_name(name)
 
     if meshcat is not None:
-        from vg_drake.visualization import add_buzzwire_visuals
+        from vg_drake.diagrams.visualization import add_buzzwire_visuals
 
         add_buzzwire_visuals(builder, station, human, setup, meshcat)
     diagram = builder.Build()
@@ -282,8 +282,8 @@ def switch_energies(record: dict) -> list[float]:
 
 
 def buzzwire_metrics(record: dict, setup: BuzzWireSetup, wall_time_s: float) -> dict:
-    """The metrics of a recorded run (DESIGN.md section 4), and the commanded tool acceleration over the run
-    and around the zone switches."""
+    """The metrics of a recorded run (the README's metrics table), and the commanded tool acceleration over
+    the run and around the zone switches."""
     t, zone, distance = record["t"], record["zone"], record["distance"]
     dt = RECORD_PERIOD_S
     on_wire = zone == int(Zone.C)

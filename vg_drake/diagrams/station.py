@@ -35,7 +35,7 @@ from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, Multiplexer
 
-from vg_drake.models import ARM_URLS, add_arm_with_tool
+from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
 from vg_drake.systems.applied_wrench import ToolWrenchApplicator
 from vg_drake.systems.external_torque import ExternalTorqueEstimator
 from vg_drake.systems.ft_sensor import COMPENSATIONS, ForceTorqueSensor

@@ -7,7 +7,7 @@ body). Compensation (``compensation``):
 - ``"none"``: the raw reading ``F_hand + F_load``;
 - ``"gravity"``: ``F_load`` is the tool's weight only (what a static calibration removes);
 - ``"gravity_and_inertia"``: ``F_load`` also holds the tool's inertial wrench from its measured motion,
-  so at any motion the reading is the hand wrench alone (see :mod:`vg_drake.tool_load`).
+  so at any motion the reading is the hand wrench alone (see :mod:`vg_drake.robot.tool_load`).
 
 .. pydrake_system::
 
@@ -24,8 +24,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
+from vg_drake.robot.tool_load import ToolInertia, tool_load_wrench_S
 from vg_drake.systems.plant_probe import PlantProbe
-from vg_drake.tool_load import ToolInertia, tool_load_wrench_S
 
 COMPENSATIONS = ("none", "gravity", "gravity_and_inertia")
 

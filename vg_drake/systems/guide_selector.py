@@ -44,7 +44,7 @@ it). ``V_WV`` (optional) is the virtual tool's velocity, for the tank's refill. 
 when not blending). ``switch_energy`` [J] is three numbers: the energy all zone switches have put into the
 guide springs so far (the sum of ``(S_new - S_old) dw`` where positive), the tank's level, and the energy
 the damping has credited to the tank (a passivity account of the switching itself; for the hand's port
-energy see :mod:`vg_drake.port_energy`).
+energy see :mod:`vg_drake.guides.energy`).
 """
 
 import numpy as np
@@ -52,9 +52,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from vg_drake.buzzwire_policy import BuzzWirePolicy, ProxyState, Zone
-from vg_drake.deadzone import stiffness_potential
-from vg_drake.spatial import pose_error_from_parts
+from vg_drake.buzzwire.zones import BuzzWirePolicy, ProxyState, Zone
+from vg_drake.guides.deadzone import stiffness_potential
+from vg_drake.robot.spatial import pose_error_from_parts
 
 # A backward push above this [N] at the wire's start takes the ring off the wire in proxy mode.
 LEAVING_FORCE_N = 1.0

@@ -35,9 +35,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from vg_drake.operator_model import PHASES, Imperfections, TaskRoute, lateral
-from vg_drake.scenario import OperatorConfig
-from vg_drake.spatial import norm
+from vg_drake.buzzwire.operator import PHASES, Imperfections, TaskRoute, lateral
+from vg_drake.buzzwire.scenario import OperatorConfig
+from vg_drake.robot.spatial import norm
 
 
 class HumanOperator(LeafSystem):

@@ -7,7 +7,7 @@ Law (periodic, period ``time_step``)::
 F is the effort (the hand's wrench on the tool, ``[tau; f]`` [N m; N]) and V the flow (the tool's spatial
 velocity ``[w; v]`` [rad/s; m/s]) at the port, so E [J] is the work the hand has done on the robot. A
 robot that is passive at the port, starting with no stored energy, keeps E >= 0: a negative E is energy
-the robot has put out that it never received. :func:`vg_drake.port_energy.port_energy` is the same sum
+the robot has put out that it never received. :func:`vg_drake.guides.energy.port_energy` is the same sum
 over recorded samples.
 
 .. pydrake_system::

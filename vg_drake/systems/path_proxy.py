@@ -23,7 +23,7 @@ guide fades out while the proxy brakes, instead of its velocity dropping to zero
 The bound acts on the speed reached after one step (``time_step``, or ``braking_time`` in continuous
 time), so ``|s_dot| <= s_dot_max`` at every step; near the ends the speed towards them is also capped at
 ``end_gain * distance``, so s never leaves [0, s_max] (with ``end_gain * time_step <= 1``). These are the
-bounds of :class:`vg_drake.kinematics.JointLimits` applied to the one coordinate s.
+bounds of :class:`vg_drake.robot.kinematics.JointLimits` applied to the one coordinate s.
 
 .. pydrake_system::
 
@@ -51,10 +51,10 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from vg_drake.kinematics import JointLimits
-from vg_drake.models import ARM_URLS, add_arm_with_tool
-from vg_drake.path import PathPoint, RbfPath
-from vg_drake.path_bounds import path_speed_bound
+from vg_drake.paths.bounds import path_speed_bound
+from vg_drake.paths.rbf_path import PathPoint, RbfPath
+from vg_drake.robot.kinematics import JointLimits
+from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
 from vg_drake.validation import require_positive
 
 

@@ -27,15 +27,15 @@ velocity qdot_n = K1 (q_opt - q_v) + K2 tau_body (Eq. 54, with tau_body from the
 acts twice: on the intrinsic redundancy through N, and on the task axes that the selection S leaves out
 through the virtual force F_n = R_t A (R_t^T J)(I - J_T^# J_T) qdot_n / alpha, J_T = S R_t^T J (Eq. 24-26),
 so the inverse kinematics keeps all six rows when S changes. ``^#`` is the singular-value-filtered damped
-least-squares inverse of :func:`vg_drake.kinematics.damped_inverse`: exact away from singularities, bounded
-near them.
+least-squares inverse of :func:`vg_drake.robot.kinematics.damped_inverse`: exact away from singularities,
+bounded near them.
 
 Joint limits: the commanded joint velocity is scaled as a whole so that no joint exceeds its speed limit
 (the direction, hence the task path, is kept), then clipped per joint by the position-limit velocity damper
-of :class:`vg_drake.kinematics.JointLimits`. At the acceleration level the same bounds act on the velocity
-reached after one step (``time_step``, or ``braking_time`` in continuous time). So ``desired_state`` never
-carries a speed above the limits. If the wrench or the law is not finite, the robot holds (velocity level:
-zero velocity; acceleration level: brakes within one step), and a warning names the time and the cause.
+of :class:`vg_drake.robot.kinematics.JointLimits`. At the acceleration level the same bounds act on the
+velocity reached after one step (``time_step``, or ``braking_time`` in continuous time). So ``desired_state``
+never carries a speed above the limits. If the wrench or the law is not finite, the robot holds (velocity
+level: zero velocity; acceleration level: brakes within one step), and a warning names the time and the cause.
 
 ``time_step = 0`` makes q_v continuous state for Drake's integrators; ``time_step > 0`` a periodic discrete
 update (velocity level: ``q += h qdot``; acceleration level: semi-implicit Euler; force filter: exact
@@ -77,18 +77,18 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from vg_drake.admittance import (
+from vg_drake.guides.admittance import (
     acceleration_level_command,
     force_filter_rate,
     force_filter_step,
     velocity_level_command,
     virtual_force,
 )
-from vg_drake.deadzone import stiffness_term
-from vg_drake.guides import GuideCommand
-from vg_drake.kinematics import DampedInverse, JointLimits, damped_inverse
-from vg_drake.models import ARM_URLS, add_arm_with_tool
-from vg_drake.spatial import pose_error_from_parts
+from vg_drake.guides.command import GuideCommand
+from vg_drake.guides.deadzone import stiffness_term
+from vg_drake.robot.kinematics import DampedInverse, JointLimits, damped_inverse
+from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
+from vg_drake.robot.spatial import pose_error_from_parts
 from vg_drake.validation import require_positive
 
 _LOG = logging.getLogger(__name__)

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from vg_drake.spatial import norm
+from vg_drake.robot.spatial import norm
 
 
 def task_speed_bound(J_s: np.ndarray, linear_speed_max: float, angular_speed_max: float) -> float:

@@ -13,7 +13,7 @@ from pydrake.geometry import Box, Cylinder, MeshcatVisualizer, MeshcatVisualizer
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from vg_drake.spatial import rotation_with_axis_along
+from vg_drake.robot.spatial import rotation_with_axis_along
 
 WIRE_COLOR = Rgba(0.85, 0.55, 0.2, 1.0)
 ZONE_B_COLOR = Rgba(0.2, 0.6, 1.0, 0.25)

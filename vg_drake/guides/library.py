@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from vg_drake.guides import (
+from vg_drake.guides.command import (
     PAPER_DAMPING,
     PAPER_MASS,
     PAPER_STIFFNESS,
@@ -20,7 +20,7 @@ from vg_drake.guides import (
     DeadZoneRegion,
     GuideCommand,
 )
-from vg_drake.spatial import rotation_with_axis_along
+from vg_drake.robot.spatial import rotation_with_axis_along
 
 NO_STIFFNESS = AxisGains(0.0, 0.0)
 

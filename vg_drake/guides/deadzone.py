@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from vg_drake.guides import DeadZoneRegion, GuideCommand
+from vg_drake.guides.command import DeadZoneRegion, GuideCommand
 
 
 def dead_zone(

@@ -26,8 +26,8 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
-from vg_drake.guide_library import NO_STIFFNESS, orientation_cone, plane_wall
-from vg_drake.guides import (
+from vg_drake.buzzwire.scenario import BuzzWireScenario
+from vg_drake.guides.command import (
     POSITIONS_ONLY,
     AxisBounds,
     AxisGains,
@@ -35,9 +35,9 @@ from vg_drake.guides import (
     GuideCommand,
     NullSpaceTask,
 )
-from vg_drake.path import RbfPath
-from vg_drake.scenario import BuzzWireScenario
-from vg_drake.spatial import norm, rotation_with_axis_along
+from vg_drake.guides.library import NO_STIFFNESS, orientation_cone, plane_wall
+from vg_drake.paths.rbf_path import RbfPath
+from vg_drake.robot.spatial import norm, rotation_with_axis_along
 
 _INF = float("inf")
 

@@ -3,13 +3,13 @@
 All 6-vectors are ``[rotational; translational]`` and expressed in W unless their name starts with ``t_``
 (task frame K). ``R_t`` is the 6x6 task rotation of Eq. 23 whose columns are K's axes in W, so
 ``R_t.T @ x`` expresses a W vector in K. Gains are per-axis 6-vectors in K (from :class:`AxisGains`).
-``drive`` is the sum ``u_s + F_ext + F_n`` of Eq. 48: the stiffness term (:mod:`vg_drake.deadzone`), the hand
-wrench at the tool and the virtual force.
+``drive`` is the sum ``u_s + F_ext + F_n`` of Eq. 48: the stiffness term (:mod:`vg_drake.guides.deadzone`),
+the hand wrench at the tool and the virtual force.
 """
 
 import numpy as np
 
-from vg_drake.kinematics import damped_inverse
+from vg_drake.robot.kinematics import damped_inverse
 
 
 def velocity_level_command(

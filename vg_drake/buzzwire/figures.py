@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from vg_drake.buzzwire_policy import Zone
+from vg_drake.buzzwire.zones import Zone
 
 
 def save_buzzwire_figures(record: dict, setup, directory, suffix: str = "") -> list[Path]:

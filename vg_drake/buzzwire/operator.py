@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vg_drake.path import RbfPath
-from vg_drake.spatial import norm
+from vg_drake.paths.rbf_path import RbfPath
+from vg_drake.robot.spatial import norm
 
 PHASES = ("reach", "insert", "forward", "back", "remove", "retreat")
 

@@ -8,8 +8,8 @@ from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RotationMatrix
 from scipy.spatial import cKDTree
 
-from vg_drake.path import RbfPath, tangent_frame_quaternions
-from vg_drake.spatial import rotation_matrix_log
+from vg_drake.paths.rbf_path import RbfPath, tangent_frame_quaternions
+from vg_drake.robot.spatial import rotation_matrix_log
 
 Curve = Callable[[np.ndarray], np.ndarray]
 

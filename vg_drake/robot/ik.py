@@ -6,7 +6,7 @@ from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.solvers import Solve
 
-from vg_drake.models import add_arm_with_tool
+from vg_drake.robot.models import add_arm_with_tool
 
 # A relaxed posture of the 7-DOF arms holding the ring on a downward stem in front of the base.
 RELAXED_Q = np.array([0.0, 0.8, 0.0, -1.2, 0.0, 1.0, 0.0])

@@ -30,7 +30,7 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
 
-from vg_drake.spatial import norm
+from vg_drake.robot.spatial import norm
 
 _ARC_SAMPLES_PER_KERNEL = 200
 _REFIT_SAMPLES_PER_KERNEL = 20

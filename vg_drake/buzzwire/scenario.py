@@ -14,9 +14,9 @@ import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform, RotationMatrix
 
-from vg_drake.models import models_dir
-from vg_drake.operator_model import ImperfectionSettings
-from vg_drake.path import END_KERNELS, RbfPath, tangent_frame_quaternions
+from vg_drake.buzzwire.operator import ImperfectionSettings
+from vg_drake.paths.rbf_path import END_KERNELS, RbfPath, tangent_frame_quaternions
+from vg_drake.robot.models import models_dir
 
 GUIDE_MODES = ("none", "admittance", "proxy")
 DEFAULT_SCENARIO = "package://vg_drake/buzzwire/default.yaml"

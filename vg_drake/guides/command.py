@@ -4,7 +4,7 @@ A virtual guide, from free motion to a forbidden region, is one choice of these 
 :class:`GuideCommand` may change at every control step. Gains are given per task axis as named
 translational and rotational triples (:class:`AxisGains`), never as bare 6-vectors, and act in the task
 frame K whose rotation is ``R_WK_translation`` (the paper's R_p) and ``R_WK_rotation`` (R_o), Eq. 23.
-Ready-made guides of the paper are in :mod:`vg_drake.guide_library`.
+Ready-made guides of the paper are in :mod:`vg_drake.guides.library`.
 """
 
 import math
@@ -14,7 +14,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
-from vg_drake.spatial import block_rotation
+from vg_drake.robot.spatial import block_rotation
 
 
 def _triple(name: str, value, *, allow_infinite: bool = False) -> np.ndarray:

@@ -1,0 +1,71 @@
+"""The package's floors: every module imports only from its own floor or the floors below it."""
+
+import ast
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1] / "vg_drake"
+
+# Lowest first. Top-level helpers (validation, realtime) are at the bottom; the command line at the top.
+FLOORS = {
+    "vg_drake.validation": 0,
+    "vg_drake.realtime": 0,
+    "vg_drake.robot": 1,
+    "vg_drake.guides": 2,
+    "vg_drake.paths": 2,
+    "vg_drake.buzzwire": 3,
+    "vg_drake.systems": 4,
+    "vg_drake.diagrams": 5,
+    "vg_drake.analysis": 6,
+    "vg_drake.cli": 7,
+}
+
+
+def floor_of(module: str) -> int:
+    for prefix, floor in FLOORS.items():
+        if module == prefix or module.startswith(prefix + "."):
+            return floor
+    raise AssertionError(f"{module} is on no floor of FLOORS")
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def test_no_module_imports_from_a_floor_above_its_own():
+    """Parses every module's imports (also those inside functions): none reaches a higher floor, and
+    guides and paths (one floor) do not import each other."""
+    offences = []
+    modules = [p for p in PACKAGE.rglob("*.py") if p.name != "__init__.py" or p.parent != PACKAGE]
+    assert len(modules) > 40
+    for path in modules:
+        importer = module_name(path)
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("vg_drake"):
+                imported = node.module
+            elif isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names if alias.name.startswith("vg_drake")]
+                if not names:
+                    continue
+                (imported,) = names
+            else:
+                continue
+            above = floor_of(imported) > floor_of(importer)
+            sideways = {importer.split(".")[1], imported.split(".")[1]} == {"guides", "paths"}
+            if above or sideways:
+                offences.append(f"{importer} imports {imported}")
+    assert not offences, offences
+
+
+def test_every_subpackage_says_what_it_holds_and_re_exports_its_names():
+    """Each subpackage's __init__ has a docstring, and every name in its __all__ is importable from it."""
+    for init in PACKAGE.glob("*/__init__.py"):
+        tree = ast.parse(init.read_text())
+        assert ast.get_docstring(tree), f"{init} has no docstring"
+        exported = [
+            node for node in tree.body if isinstance(node, ast.Assign) and node.targets[0].id == "__all__"
+        ]
+        if exported:
+            module = __import__(module_name(init), fromlist=["*"])
+            for name in module.__all__:
+                assert hasattr(module, name), f"{module_name(init)} does not define {name}"
