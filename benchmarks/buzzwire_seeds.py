@@ -1,7 +1,8 @@
 """The Buzz-Wire comparison of README.md: seeds 0-9 of the simulated operator with each guide mode (none,
 admittance, proxy) on the default scenario; per mode, how many runs completed, touched the wire (and how
-often), the path errors, the operator's effort, the virtual robot's peak joint speed, the peak commanded
-tool acceleration around zone switches and the real-time factor.
+often), the tracking error on the wire after the entry and the entry error, the operator's effort, the
+virtual robot's peak joint speed, the path rate against the local Eq. 42 bound, the peak commanded tool
+acceleration around zone switches and the real-time factor (the README's metrics table defines each).
 
 Run as ``python benchmarks/buzzwire_seeds.py`` (``--seeds 0 1 2`` for a subset, ``--json FILE``; several
 processes can split the seeds and ``--merge`` their JSON files). Prints a Markdown table.
@@ -22,10 +23,10 @@ MODES = ("none", "admittance", "proxy")
 
 def table(runs: list[dict]) -> str:
     lines = [
-        "| guides | completed | runs with contact | contacts (total) | max path error [mm] | "
-        "mean rms path error [mm] | mean effort [N s] | max joint speed [rad/s] | "
-        "max accel. at switches [m/s^2] | mean real-time factor |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| guides | completed | runs with contact | contacts (total) | max tracking error [mm] | "
+        "mean rms tracking error [mm] | max entry error [mm] | mean effort [N s] | max joint speed [rad/s] | "
+        "max path-speed ratio | max accel. at switches [m/s^2] | mean real-time factor |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for mode in MODES:
         rows = [r for r in runs if r["guides"] == mode]
@@ -37,8 +38,10 @@ def table(runs: list[dict]) -> str:
             f"{sum(r['contacts'] for r in rows)} | "
             f"{1e3 * max(r['max_path_error_m'] or 0 for r in rows):.2f} | "
             f"{1e3 * np.mean([r['rms_path_error_m'] or 0 for r in rows]):.2f} | "
+            f"{1e3 * max(r['entry_path_error_m'] or 0 for r in rows):.2f} | "
             f"{np.mean([r['operator_effort_Ns'] for r in rows]):.1f} | "
             f"{max(r['max_joint_speed_rad_s'] for r in rows):.2f} | "
+            f"{max(r['max_path_speed_ratio'] or 0 for r in rows):.2f} | "
             f"{max(r['max_switch_acceleration_mps2'] for r in rows):.1f} | "
             f"{np.mean([r['realtime_factor'] for r in rows]):.2f} |"
         )

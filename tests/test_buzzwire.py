@@ -149,7 +149,8 @@ def test_a_second_wire_works_from_its_csv():
 @pytest.mark.parametrize(
     "old, new, message",
     [
-        ("  wall_stiffness: 2000.0\n", "", "The fields \\['wall_stiffness'\\] were missing"),
+        ("  wall_stiffness: 2000.0\n", "  wall_stiffnes: 2000.0\n", "wall_stiffnes"),
+        ("guides: proxy", "guides: [proxy", "scenario file .*broken.yaml"),
         ("start_W: [0.55, -0.2, 0.35]", "start_W: [0.55, -0.2]", "wire.start_W must be three finite numbers"),
         ("ring_inner_radius_m: 0.008", "ring_inner_radius_m: 0.001", "wire clearance must be positive"),
         ("damping: 20.0 ", "damping: -20.0 ", "admittance.damping must be a positive number, got -20.0"),

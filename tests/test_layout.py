@@ -21,6 +21,8 @@ FLOORS = {
 
 
 def floor_of(module: str) -> int:
+    if module == "vg_drake":  # the package's own __init__: its version, nothing else
+        return 0
     for prefix, floor in FLOORS.items():
         if module == prefix or module.startswith(prefix + "."):
             return floor
@@ -51,7 +53,7 @@ def test_no_module_imports_from_a_floor_above_its_own():
             else:
                 continue
             above = floor_of(imported) > floor_of(importer)
-            sideways = {importer.split(".")[1], imported.split(".")[1]} == {"guides", "paths"}
+            sideways = {*importer.split(".")[1:2], *imported.split(".")[1:2]} == {"guides", "paths"}
             if above or sideways:
                 offences.append(f"{importer} imports {imported}")
     assert not offences, offences

@@ -1,13 +1,20 @@
-"""The ``vg-drake`` command line."""
+"""The ``vg-drake`` command line: the Buzz-Wire experiment, the Fig. 1 push, and the passivity table."""
 
 import argparse
+import dataclasses
 import json
+import math
+import os
+import socket
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
+from vg_drake import __version__
 from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
 from vg_drake.diagrams.station import StationConfig
 from vg_drake.guides.command import AxisGains, GuideCommand
@@ -85,15 +92,18 @@ METRIC_ORDER = (
     "contacts",
     "max_path_error_m",
     "rms_path_error_m",
+    "entry_path_error_m",
     "operator_effort_Ns",
     "operator_work_J",
     "min_port_energy_J",
     "switch_energy_J",
     "max_switch_energy_J",
     "max_path_speed_mps",
+    "max_path_speed_ratio",
     "path_speed_bound_mps",
     "max_joint_speed_rad_s",
     "zone_sequence",
+    "start_commanded_acceleration_mps2",
     "max_commanded_acceleration_mps2",
     "max_switch_acceleration_mps2",
     "sim_time_s",
@@ -125,116 +135,345 @@ def _progress(duration_s: float):
     return report
 
 
-def run_buzzwire_command(args) -> int:
-    """`vg-drake buzzwire`: one run (or --compare: all three guide modes, same operator and seed)."""
-    from vg_drake.buzzwire.scenario import DEFAULT_SCENARIO, load_scenario
-    from vg_drake.diagrams.buzzwire import run_buzzwire
+class CommandError(Exception):
+    """A user's mistake the command line reports in one line (exit status 2)."""
 
-    overrides = {}
-    if args.duration is not None:
-        overrides["duration_s"] = args.duration
-    scenario = load_scenario(args.scenario or DEFAULT_SCENARIO, **overrides)
+
+def _writable_file(option: str, name: str | None) -> Path | None:
+    """The path of an output file, checked before anything runs: its folder exists and is writable."""
+    if name is None:
+        return None
+    path = Path(name)
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise CommandError(f"{option} {name!r} is a directory, not a file")
+    if not folder.is_dir():
+        raise CommandError(f"{option} {name!r}: the folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise CommandError(f"{option} {name!r}: the folder {str(folder)!r} is not writable")
+    return path
+
+
+def _writable_folder(option: str, name: str | None) -> Path | None:
+    if name is None:
+        return None
+    path = Path(name)
+    if path.exists() and not path.is_dir():
+        raise CommandError(f"{option} {name!r} is a file, not a folder")
+    existing = next(p for p in (path, *path.parents) if p.exists() or str(p) in (".", ""))
+    if existing.exists() and not os.access(existing, os.W_OK):
+        raise CommandError(f"{option} {name!r}: {str(existing)!r} is not writable")
+    return path
+
+
+def per_mode(path: Path, mode: str, modes: list[str]) -> Path:
+    """``x.html`` for one run; ``x_<mode>.html`` beside it for each run of --compare."""
+    return path if len(modes) == 1 else path.with_name(f"{path.stem}_{mode}{path.suffix}")
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Writes ``text`` to a temporary file beside ``path`` and renames it over ``path``, so a reader sees
+    the old file or the new one, never a part."""
+    with tempfile.NamedTemporaryFile("w", dir=path.parent or ".", delete=False, suffix=".tmp") as stream:
+        stream.write(text)
+        temporary = stream.name
+    os.replace(temporary, path)
+
+
+def run_record(metrics: dict, scenario) -> dict:
+    """One run as --json writes it: the metrics' keys, the scenario that was run, the package version."""
+    return {**metrics, "scenario": dataclasses.asdict(scenario), "vg_drake_version": __version__}
+
+
+def _start_meshcat(live: bool):
+    """Meshcat for a live view (the usual port, 7000 and up) or only for recording a replay (a free port,
+    so that a replay does not take 7000); both on localhost."""
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    params = MeshcatParams()
+    params.host = "localhost"
+    if not live:
+        with socket.socket() as probe:
+            probe.bind(("localhost", 0))
+            params.port = probe.getsockname()[1]
+    return Meshcat(params)
+
+
+def _wait_for_browser(meshcat, timeout_s: float | None) -> None:
+    print(f"\n  Meshcat: open {meshcat.web_url()} in a browser\n", file=sys.stderr, flush=True)
+    deadline = math.inf if timeout_s is None else time.monotonic() + timeout_s
+    while meshcat.GetNumActiveConnections() == 0 and time.monotonic() < deadline:
+        time.sleep(0.1)
+
+
+def _scenario(args):
+    from vg_drake.buzzwire.scenario import apply_setting, load_scenario
+
+    overrides = {} if args.duration is None else {"duration_s": args.duration}
+    scenario = load_scenario(args.scenario, **overrides)
     if args.seed is not None:
         scenario.operator.seed = args.seed
     if args.wire is not None:
-        scenario.wire.csv = args.wire
+        scenario.wire.csv = str(Path(args.wire).resolve())
+    for setting in args.set or []:
+        apply_setting(scenario, setting)
     scenario.validate()
-    modes = ["none", "admittance", "proxy"] if args.compare else [args.guides or scenario.guides]
-    meshcat = None
-    if args.meshcat or args.html or args.interactive:
-        from pydrake.geometry import StartMeshcat
+    return scenario
 
-        meshcat = StartMeshcat()
+
+def run_buzzwire_command(args) -> int:
+    """`vg-drake buzzwire`: one run (or --compare: all three guide modes, same operator and seed)."""
+    from vg_drake.diagrams.buzzwire import run_buzzwire
+
+    if args.interactive and args.compare:
+        raise CommandError("--interactive runs one mode: drop --compare")
+    json_path = _writable_file("--json", args.json)
+    html_path = _writable_file("--html", args.html)
+    plot_dir = _writable_folder("--plot", args.plot)
+    scenario = _scenario(args)
+    if args.guides is not None:
+        scenario.guides = args.guides
+    modes = ["none", "admittance", "proxy"] if args.compare else [scenario.guides]
+    live = args.meshcat or args.interactive
+    meshcat = _start_meshcat(live) if (live or html_path) else None
+    interactive_tty = sys.stdin.isatty() and sys.stderr.isatty()
+    if live:
+        timeout = (
+            args.browser_timeout if args.browser_timeout is not None else (None if interactive_tty else 0)
+        )
+        _wait_for_browser(meshcat, timeout)
+    realtime_rate = args.realtime_rate if args.realtime_rate is not None else (1.0 if live else None)
     results = []
-    for mode in modes:
-        scenario.guides = mode
-        print(
-            f"vg-drake buzzwire: guides={mode}, seed={scenario.operator.seed}, {scenario.duration_s:g} s",
-            file=sys.stderr,
-        )
-        if meshcat is not None:
-            meshcat.Delete()
-        metrics, record, setup = run_buzzwire(
-            scenario, meshcat=meshcat, progress=_progress(scenario.duration_s)
-        )
-        if sys.stderr.isatty():
-            print(file=sys.stderr)
-        results.append(metrics)
-        if args.html:
-            html = args.html if len(modes) == 1 else args.html.replace(".html", f"_{mode}.html")
-            with open(html, "w") as stream:
-                stream.write(meshcat.StaticHtml())
-            print(f"wrote {html}", file=sys.stderr)
-        if args.plot:
-            from vg_drake.buzzwire.figures import save_buzzwire_figures
+    try:
+        for mode in modes:
+            scenario.guides = mode
+            until = " (or until the task is done)" if args.until_complete and not args.interactive else ""
+            print(
+                f"vg-drake buzzwire: guides={mode}, seed={scenario.operator.seed}, "
+                f"{scenario.duration_s:g} s{until}",
+                file=sys.stderr,
+            )
+            if meshcat is not None:
+                meshcat.Delete()
+            metrics, record, setup = run_buzzwire(
+                scenario,
+                meshcat=meshcat,
+                progress=_progress(scenario.duration_s),
+                interactive=args.interactive,
+                until_complete=args.until_complete and not args.interactive,
+                realtime_rate=realtime_rate,
+            )
+            if sys.stderr.isatty():
+                print(file=sys.stderr)
+            results.append(run_record(metrics, scenario))
+            if html_path is not None:
+                html = per_mode(html_path, mode, modes)
+                write_atomically(html, meshcat.StaticHtml())
+                print(f"wrote {html}", file=sys.stderr)
+            if plot_dir is not None:
+                from vg_drake.buzzwire.figures import save_buzzwire_figures
 
-            for path in save_buzzwire_figures(
-                record, setup, args.plot, suffix=f"_{mode}" if len(modes) > 1 else ""
-            ):
-                print(f"wrote {path}", file=sys.stderr)
+                suffix = f"_{mode}" if len(modes) > 1 else ""
+                for path in save_buzzwire_figures(record, setup, plot_dir, suffix=suffix):
+                    print(f"wrote {path}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print(
+            f"\nvg-drake buzzwire: interrupted; {len(results)} of {len(modes)} runs finished", file=sys.stderr
+        )
+        if json_path is not None and results:
+            write_atomically(json_path, json.dumps(results, indent=2))
+            print(f"wrote {json_path}", file=sys.stderr)
+        return 130
+    _print_metrics(results)
+    if json_path is not None:
+        write_atomically(json_path, json.dumps(results, indent=2))
+    keep_open = args.keep_open if args.keep_open is not None else (live and interactive_tty)
+    if live and keep_open:
+        print(f"  Meshcat stays at {meshcat.web_url()}: Ctrl-C to end", file=sys.stderr, flush=True)
+        try:
+            while True:
+                time.sleep(0.5)
+        except KeyboardInterrupt:
+            print(file=sys.stderr)
+    return 0
+
+
+def _print_metrics(results: list[dict]) -> None:
     width = max(len(key) for key in METRIC_ORDER)
     if len(results) == 1:
         for key in METRIC_ORDER:
             print(f"{key:<{width}}  {_shown(results[0][key])}")
-    else:
-        print(f"{'metric':<{width}}  " + "  ".join(f"{r['guides']:>12}" for r in results))
-        for key in METRIC_ORDER[1:]:
-            print(f"{key:<{width}}  " + "  ".join(f"{_shown(r[key]):>12}" for r in results))
+        return
+    print(f"{'metric':<{width}}  " + "  ".join(f"{r['guides']:>12}" for r in results))
+    for key in METRIC_ORDER[1:]:
+        print(f"{key:<{width}}  " + "  ".join(f"{_shown(r[key]):>12}" for r in results))
+
+
+def run_passivity_command(args) -> int:
+    from vg_drake.analysis.report import markdown_table, passivity_rows, plain_table, standard_models
+
+    rows = passivity_rows(standard_models(include_arm=not args.no_arm))
+    print(markdown_table(rows) if args.markdown else plain_table(rows))
     if args.json:
         with open(args.json, "w") as stream:
-            json.dump(results[0] if len(results) == 1 else results, stream, indent=2)
+            json.dump([row.as_dict() for row in rows], stream, indent=2)
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="vg-drake", description=__doc__)
-    commands = parser.add_subparsers(dest="command", required=True)
+EXAMPLES = """examples:
+  vg-drake buzzwire                                   the built-in scenario (proxy guides): its metrics
+  vg-drake buzzwire --compare --json runs.json        none, admittance and proxy on the same operator
+  vg-drake buzzwire --set operator.preferred_speed_m_per_s=0.3 --guides admittance
+  vg-drake buzzwire --scenario my.yaml --html replay.html --plot figures/
+  vg-drake buzzwire --meshcat                         watch it live (paced at real time)
+  vg-drake buzzwire --interactive                     be the operator: Meshcat's sliders move the hand
+  vg-drake push --arm iiwa14 --level acceleration
+  vg-drake passivity --markdown
+"""
+
+
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows an option's default where it has one worth showing (not None, not a plain flag's False)."""
+
+    def _get_help_string(self, action) -> str:
+        if action.default in (None, False) or "default:" in (action.help or ""):
+            return action.help
+        return super()._get_help_string(action)
+
+
+def _parser() -> argparse.ArgumentParser:
+    formatter = _Formatter
+    parser = argparse.ArgumentParser(
+        prog="vg-drake",
+        description="Unified virtual guides (Zlajpah & Petric, Robotica 2020) as Drake systems.",
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"vg-drake {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     buzzwire = commands.add_parser(
         "buzzwire",
         help="the paper's Buzz-Wire experiment (Sec. 4) with a simulated operator; prints its metrics",
+        description="Runs the Buzz-Wire experiment (the paper's Sec. 4) and prints the metrics that the "
+        "README's metrics table defines. The scenario is the built-in one (the paper's values), "
+        "overlaid by --scenario, then --seed, --wire, --duration and --set.",
+        formatter_class=formatter,
     )
-    buzzwire.add_argument("--guides", choices=["none", "admittance", "proxy"], help="default: the scenario's")
+    buzzwire.add_argument(
+        "--guides", choices=["none", "admittance", "proxy"], help="guide mode (default: the scenario's)"
+    )
     buzzwire.add_argument("--compare", action="store_true", help="run none, admittance and proxy; one table")
     buzzwire.add_argument("--seed", type=int, help="the operator's seed (default: the scenario's)")
-    buzzwire.add_argument("--scenario", metavar="FILE", help="scenario YAML (default: the built-in one)")
+    buzzwire.add_argument(
+        "--scenario", metavar="FILE", help="scenario YAML: any subset of fields, over the built-in scenario"
+    )
     buzzwire.add_argument("--wire", metavar="FILE", help="wire CSV (x,y,z in the wire's plane frame)")
-    buzzwire.add_argument("--duration", type=float, help="simulated time [s]")
-    buzzwire.add_argument("--json", metavar="FILE", help="also write the metrics to FILE")
+    buzzwire.add_argument("--duration", type=float, metavar="S", help="longest simulated time [s]")
+    buzzwire.add_argument(
+        "--set",
+        action="append",
+        metavar="FIELD=VALUE",
+        help="set one scenario field, e.g. operator.preferred_speed_m_per_s=0.3 (repeatable)",
+    )
+    buzzwire.add_argument(
+        "--until-complete",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="end a run when the task is done (--no-until-complete: run the whole duration)",
+    )
+    buzzwire.add_argument("--json", metavar="FILE", help="write the runs (a list) with their scenarios")
     buzzwire.add_argument("--html", metavar="FILE", help="write a self-contained Meshcat replay")
     buzzwire.add_argument("--plot", metavar="DIR", help="write the figures (PNG) to DIR")
     buzzwire.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
     buzzwire.add_argument(
         "--interactive",
         action="store_true",
-        help="you are the operator: move the hand with Meshcat's sliders",
+        help="you are the operator: Meshcat's sliders move the hand (paced at real time)",
+    )
+    buzzwire.add_argument(
+        "--realtime-rate",
+        type=float,
+        metavar="R",
+        help="pace the simulation at R x real time (default: 1 with --meshcat or --interactive, else "
+        "as fast as it goes)",
+    )
+    buzzwire.add_argument(
+        "--browser-timeout",
+        type=float,
+        metavar="S",
+        help="with --meshcat / --interactive, wait this long for a browser (default: until one connects "
+        "when run from a terminal, else not at all)",
+    )
+    buzzwire.add_argument(
+        "--keep-open",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="keep Meshcat up after the run until Ctrl-C (default: yes from a terminal with --meshcat / "
+        "--interactive)",
     )
     push = commands.add_parser(
         "push",
         help="Fig. 1 without guides: a scripted hand pushes the arm through the admittance virtual robot",
+        description="A scripted hand pushes the ring tool towards the base, sideways, twists it and lets "
+        "go; prints the tracking error between the real and the virtual tool, the displacement, the peak "
+        "joint speed and the real-time factor.",
+        formatter_class=formatter,
     )
-    push.add_argument("--arm", choices=sorted(ARM_URLS), default="lwr4")
-    push.add_argument("--level", choices=LEVELS, default="velocity")
-    push.add_argument("--force-filter", action="store_true", help="Eq. 18 (velocity level)")
-    push.add_argument("--duration", type=float, default=3.5, help="simulated time [s]")
+    push.add_argument("--arm", choices=sorted(ARM_URLS), default="lwr4", help="the arm model")
+    push.add_argument("--level", choices=LEVELS, default="velocity", help="admittance level")
+    push.add_argument("--force-filter", action="store_true", help="Eq. 18 (velocity level only)")
+    push.add_argument("--duration", type=float, default=3.5, metavar="S", help="simulated time [s]")
     push.add_argument("--json", metavar="FILE", help="also write the metrics to FILE")
-    args = parser.parse_args(argv)
-    use_single_threaded_blas()
-    if args.duration is not None and args.duration <= 0:
-        parser.error(f"--duration must be positive, got {args.duration!r}")
-    if args.command == "buzzwire":
-        try:
-            return run_buzzwire_command(args)
-        except ValueError as error:
-            parser.exit(2, f"vg-drake buzzwire: {error}\n")
+    passivity = commands.add_parser(
+        "passivity",
+        help="the passivity table: each sub-system model at the hand port (translation, 6-port), both tests",
+        description="Linearises each standard sub-system at rest and tests its passivity at the hand port "
+        "by the frequency test and a verified KYP certificate; prints verdicts, onsets and bands.",
+        formatter_class=formatter,
+    )
+    passivity.add_argument("--markdown", action="store_true", help="print it as a Markdown table")
+    passivity.add_argument(
+        "--no-arm", action="store_true", help="leave out the 1 kHz loops with the arm (the slowest models)"
+    )
+    passivity.add_argument("--json", metavar="FILE", help="also write the rows to FILE")
+    return parser
+
+
+def run_push_command(args) -> int:
+    if args.force_filter and args.level != "velocity":
+        raise CommandError("--force-filter is Eq. 18 of the velocity level: drop it or use --level velocity")
+    json_path = _writable_file("--json", args.json)
     metrics = run_push(args.arm, args.level, args.duration, args.force_filter)
     width = max(len(key) for key in metrics)
     for key, value in metrics.items():
         shown = f"{value:.6g}" if isinstance(value, float) else str(value)
         print(f"{key:<{width}}  {shown}")
-    if args.json:
-        with open(args.json, "w") as stream:
-            json.dump(metrics, stream, indent=2)
+    if json_path is not None:
+        write_atomically(json_path, json.dumps(metrics, indent=2))
     return 0
+
+
+COMMANDS = {"buzzwire": run_buzzwire_command, "push": run_push_command, "passivity": run_passivity_command}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    use_single_threaded_blas()
+    for option in ("duration", "realtime_rate"):
+        value = getattr(args, option, None)
+        if value is not None and not (math.isfinite(value) and value > 0):
+            parser.error(f"--{option.replace('_', '-')} must be positive, got {value!r}")
+    if getattr(args, "browser_timeout", None) is not None and not args.browser_timeout >= 0:
+        parser.error(f"--browser-timeout must be >= 0, got {args.browser_timeout!r}")
+    try:
+        return COMMANDS[args.command](args)
+    except (CommandError, ValueError, OSError) as error:
+        message = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        parser.exit(2, f"vg-drake {args.command}: {message}\n")
+    except KeyboardInterrupt:
+        print(f"\nvg-drake {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

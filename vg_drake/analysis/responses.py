@@ -1,10 +1,10 @@
 """Step responses of the admittance virtual robot: simulated (the LeafSystem alone under a constant wrench)
-and in closed form (paper Eq. 13, 17 and 20), for notebooks and reports.
+and in closed form (paper Eq. 17, 13 and 20), for notebooks and reports.
 
 Closed forms for a step force F along one task axis from rest:
 
-- velocity level (Eq. 13), ``D x' + K x = F``: ``x = F/K (1 - exp(-K t / D))`` (``F t / D`` for K = 0);
-- acceleration level (Eq. 11, 17), ``M x'' + D x' + K x = F``;
+- velocity level (Eq. 15, 17), ``D x' + K x = F``: ``x = F/K (1 - exp(-K t / D))`` (``F t / D`` for K = 0);
+- acceleration level (Eq. 11, 13), ``M x'' + D x' + K x = F``;
 - velocity level with the force filter (Eq. 18-20), ``D x' + K x = F_hat, (M/D) F_hat' = F - F_hat``, i.e.
   ``M x'' + (D + K M / D) x' + K x = F``;
 

@@ -11,6 +11,11 @@ that ``F . V`` is the power the hand puts in.
 - :func:`closed_loop_model`: the sampled implementation: virtual robot and the stiff position-controlled
   arm (MultibodyPlant, F/T sensor, 1 kHz), from the hand wrench on the tool to the real tool velocity
   V_WT; it includes the sensor's and the position loop's lag.
+
+Each model is taken at a rest point: the state given (q, the station's q0, s) is the start of
+:func:`rest_point`'s search, which moves it onto the nearest equilibrium with the hand wrench at zero, to a
+residual below ``REST_TOLERANCE``, and :func:`linearize` refuses the point if it is not at rest. The
+model's ``x0`` is where it was taken.
 """
 
 from dataclasses import replace
@@ -19,7 +24,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.systems.primitives import PassThrough
 
-from vg_drake.analysis.linearize import LinearModel, linearize
+from vg_drake.analysis.linearize import LinearModel, linearize, rest_point
 from vg_drake.buzzwire.scenario import BuzzWireScenario
 from vg_drake.buzzwire.zones import ProxyState, Zone
 from vg_drake.diagrams.admittance_loop import make_admittance_loop
@@ -31,15 +36,23 @@ from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
+REST_TOLERANCE = 1e-9
+
+
+def _at_rest(system, context, inputs: list[str], outputs: list[str]) -> LinearModel:
+    """The linearisation at the rest point nearest the context's state (see the module doc)."""
+    rest_point(system, context, tolerance=REST_TOLERANCE)
+    return linearize(system, context, inputs, outputs, rest_tolerance=REST_TOLERANCE)
+
 
 def virtual_robot_model(config: VirtualRobotConfig, q: np.ndarray, command: GuideCommand) -> LinearModel:
-    """The virtual robot F_T_W -> V_WV about q at rest (state: q, and v at the acceleration level or in
-    discrete time, and F_hat with the force filter; see AdmittanceVirtualRobot)."""
+    """The virtual robot F_T_W -> V_WV at the rest point nearest q (state: q, and v at the acceleration level
+    or in discrete time, and F_hat with the force filter; see AdmittanceVirtualRobot)."""
     robot = AdmittanceVirtualRobot(replace(config, wrench_frame="world"), q0=q, command=command)
     context = robot.CreateDefaultContext()
     robot.GetInputPort("measured_wrench").FixValue(context, np.zeros(6))
     robot.GetInputPort("external_torque").FixValue(context, np.zeros(robot.num_joints()))
-    return linearize(robot, context, ["measured_wrench"], ["V_WV"])
+    return _at_rest(robot, context, ["measured_wrench"], ["V_WV"])
 
 
 def path_proxy_model(path: RbfPath, config: PathProxyConfig, s: float) -> LinearModel:
@@ -47,7 +60,7 @@ def path_proxy_model(path: RbfPath, config: PathProxyConfig, s: float) -> Linear
     proxy = PathProxy(path, replace(config, s0=s))
     context = proxy.CreateDefaultContext()
     proxy.GetInputPort("wrench").FixValue(context, np.zeros(6))
-    return linearize(proxy, context, ["wrench"], ["V_WP"])
+    return _at_rest(proxy, context, ["wrench"], ["V_WP"])
 
 
 def closed_loop_model(
@@ -70,7 +83,7 @@ def closed_loop_model(
     )
     context = loop.CreateDefaultContext()
     loop.GetInputPort("hand_u").FixValue(context, np.zeros(6))
-    return linearize(loop, context, ["hand_u"], ["V_WT"])
+    return _at_rest(loop, context, ["hand_u"], ["V_WT"])
 
 
 def buzzwire_zone_models(scenario: BuzzWireScenario, time_step: float = 0.0) -> dict[str, LinearModel]:

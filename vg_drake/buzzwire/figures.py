@@ -22,10 +22,10 @@ def save_buzzwire_figures(record: dict, setup, directory, suffix: str = "") -> l
     paths = []
 
     figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
-    bound = np.where(on_wire, record["path_speed_bound"], np.nan)
-    top.fill_between(t, -bound, bound, color="tab:green", alpha=0.2, label="allowed by Eq. 42")
-    top.plot(t, np.where(on_wire, record["path_speed"], np.nan), color="tab:blue", label="path speed")
-    top.set_ylabel("path speed [m/s]")
+    bound = np.where(on_wire, record["local_path_speed_bound"], np.nan)
+    top.fill_between(t, -bound, bound, color="tab:green", alpha=0.2, label="allowed by Eq. 42 at the ring")
+    top.plot(t, np.where(on_wire, record["path_rate"], np.nan), color="tab:blue", label="path rate ds/dt")
+    top.set_ylabel("path rate [m/s]")
     top.legend(loc="upper right")
     top.set_title(f"Buzz-Wire ({setup.scenario.guides}): path speed and joint speeds (paper Fig. 9)")
     bottom.plot(t, record["joint_speed"], linewidth=0.8)

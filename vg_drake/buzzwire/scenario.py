@@ -11,7 +11,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.yaml import yaml_load_typed
+import yaml
+from pydrake.common.yaml import yaml_load, yaml_load_typed
 from pydrake.math import RigidTransform, RotationMatrix
 
 from vg_drake.buzzwire.operator import ImperfectionSettings
@@ -38,6 +39,27 @@ def _vector3(owner: str, name: str, value) -> np.ndarray:
     if array.shape != (3,) or not np.all(np.isfinite(array)):
         raise ValueError(f"{owner}.{name} must be three finite numbers, got {value!r}")
     return array
+
+
+def read_points_csv(file: str) -> np.ndarray:
+    """The ``x,y,z`` rows [m] of a CSV with a header line; raises ValueError naming the file and the row
+    (1-based, the header is row 1) of the first line that is not three finite numbers."""
+    points = []
+    with open(resolve(file)) as stream:
+        for row, line in enumerate(stream, start=1):
+            if row == 1 or not line.strip():
+                continue
+            cells = line.strip().split(",")
+            try:
+                values = [float(cell) for cell in cells]
+            except ValueError:
+                values = []
+            if len(values) != 3 or not all(math.isfinite(v) for v in values):
+                raise ValueError(
+                    f"wire.csv {file!r} row {row}: expected three numbers x,y,z, got {line.strip()!r}"
+                )
+            points.append(values)
+    return np.array(points, dtype=float).reshape(-1, 3)
 
 
 @dataclass
@@ -102,9 +124,7 @@ class WireConfig:
 
     def make_path(self) -> RbfPath:
         """The wire as an RbfPath in W, with the ring frame as its orientation."""
-        points_F = np.loadtxt(resolve(self.csv), delimiter=",", skiprows=1, ndmin=2)
-        if points_F.ndim != 2 or points_F.shape[1] != 3:
-            raise ValueError(f"wire.csv {self.csv!r} must have three columns x, y, z")
+        points_F = read_points_csv(self.csv)
         if len(points_F) < self.num_kernels + 2 * END_KERNELS:
             raise ValueError(
                 f"wire.csv {self.csv!r} has {len(points_F)} points, too few for "
@@ -290,27 +310,77 @@ class BuzzWireScenario:
         self.operator.validate()
 
 
-def load_scenario(file: str = DEFAULT_SCENARIO, **overrides) -> BuzzWireScenario:
-    """Reads a scenario YAML and validates it; ``overrides`` replace top-level fields (``guides="none"``).
+def _first_line(error: Exception) -> str:
+    return str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
 
-    The file must give every field (as ``models/buzzwire/default.yaml`` does): a missing or an unknown key
-    is an error naming it, so that no value silently falls back to a default.
+
+def load_scenario(file: str | None = None, **overrides) -> BuzzWireScenario:
+    """Reads a scenario YAML as an overlay on the default scenario and validates it.
+
+    ``file`` (default: the built-in ``models/buzzwire/default.yaml``, the paper's values) may give any
+    subset of the fields; the rest keep the default's values. An unknown key is an error naming it. A
+    relative ``wire.csv`` in the file is taken from the file's folder. ``overrides`` replace top-level
+    fields (``guides="none"``); :func:`apply_setting` changes nested ones.
     """
-    path = resolve(file)
-    if not path.is_file():
-        raise ValueError(f"scenario file {file!r} does not exist")
-    try:
-        scenario = yaml_load_typed(
-            schema=BuzzWireScenario,
-            filename=str(path),
-            allow_schema_with_no_yaml=False,
-            allow_yaml_with_no_schema=False,
-        )
-    except RuntimeError as error:
-        raise ValueError(f"scenario file {file!r}: {error}") from error
+    default_path = resolve(DEFAULT_SCENARIO)
+    scenario = _load_yaml(default_path, DEFAULT_SCENARIO, None)
+    if file is not None and resolve(file) != default_path:
+        path = resolve(file)
+        if not path.is_file():
+            raise ValueError(f"scenario file {file!r} does not exist")
+        default_csv = scenario.wire.csv
+        scenario = _load_yaml(path, file, scenario)
+        csv = scenario.wire.csv
+        if csv != default_csv and not csv.startswith("package://") and not Path(csv).is_absolute():
+            scenario.wire.csv = str((path.parent / csv).resolve())
     for name, value in overrides.items():
-        if not hasattr(scenario, name):
+        if name not in BuzzWireScenario.__dataclass_fields__:
             raise ValueError(f"unknown scenario field {name!r}")
         setattr(scenario, name, value)
     scenario.validate()
     return scenario
+
+
+def _load_yaml(path: Path, name: str, defaults: BuzzWireScenario | None) -> BuzzWireScenario:
+    try:
+        return yaml_load_typed(
+            schema=BuzzWireScenario,
+            filename=str(path),
+            defaults=defaults,
+            allow_schema_with_no_yaml=defaults is not None,
+            allow_yaml_with_no_schema=False,
+        )
+    except (RuntimeError, ValueError, TypeError, yaml.YAMLError) as error:
+        raise ValueError(f"scenario file {name!r}: {_first_line(error)}") from error
+
+
+def apply_setting(scenario: BuzzWireScenario, setting: str) -> None:
+    """Applies one ``path.to.field=value`` setting (``operator.preferred_speed_m_per_s=0.3``): the value
+    is read as YAML (a number, a list ``[0.5, -0.2, 0.35]``, a string) and must have the field's type; an
+    unknown field is an error naming it. The scenario is not validated here (call ``validate``)."""
+    if "=" not in setting:
+        raise ValueError(f"a setting must be FIELD=VALUE, got {setting!r}")
+    dotted, text = setting.split("=", 1)
+    names = dotted.strip().split(".")
+    owner = scenario
+    for depth, name in enumerate(names):
+        fields = getattr(type(owner), "__dataclass_fields__", {})
+        if name not in fields:
+            known = ", ".join(sorted(fields))
+            where = ".".join(names[:depth]) or "the scenario"
+            raise ValueError(f"unknown scenario field {dotted.strip()!r}: {where} has {known}")
+        if depth < len(names) - 1:
+            owner = getattr(owner, name)
+    current = getattr(owner, names[-1])
+    try:
+        value = yaml_load(data=f"value: {text}")["value"]
+    except (RuntimeError, yaml.YAMLError) as error:
+        raise ValueError(f"setting {dotted.strip()!r}: cannot read {text!r}: {_first_line(error)}") from error
+    if isinstance(current, float) and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    expected = list if isinstance(current, list) else type(current)
+    if hasattr(type(current), "__dataclass_fields__") or not isinstance(value, expected):
+        raise ValueError(
+            f"setting {dotted.strip()!r} must be a {type(current).__name__} like {current!r}, got {text!r}"
+        )
+    setattr(owner, names[-1], value)

@@ -21,6 +21,7 @@ from vg_drake.buzzwire.scenario import BuzzWireScenario
 from vg_drake.buzzwire.zones import BuzzWirePolicy, Zone
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.guides.energy import port_energy
+from vg_drake.paths.bounds import path_speed_bound
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.systems.guide_selector import GuideSelector
@@ -63,6 +64,8 @@ class Record:
     distance: list = field(default_factory=list)
     path_speed: list = field(default_factory=list)
     path_speed_bound: list = field(default_factory=list)
+    local_path_speed_bound: list = field(default_factory=list)
+    path_rate: list = field(default_factory=list)
     proxy_speed: list = field(default_factory=list)
     joint_speed: list = field(default_factory=list)
     progress: list = field(default_factory=list)
@@ -76,11 +79,18 @@ class Record:
 
 
 class BuzzWireRecorder(LeafSystem):
-    """Samples the run for the metrics and the figures (a monitor: it changes nothing)."""
+    """Samples the run for the metrics and the figures (a monitor: it changes nothing).
 
-    def __init__(self, setup: BuzzWireSetup):
+    Per sample: the ring's projection s on the wire and its distance from it; its speed along the wire's
+    tangent (``path_speed`` [m/s]) and its path rate ``path_rate`` = ds/dt [m/s of s]; the proxy's Eq. 42
+    bound at the proxy's s (``path_speed_bound``) and the same bound at the ring's s with the virtual robot's
+    J^# (``local_path_speed_bound``, what the ring's path rate is held to)."""
+
+    def __init__(self, setup: BuzzWireSetup, proxy_config: PathProxyConfig):
         super().__init__()
         self._path = setup.path
+        self._proxy_config = proxy_config
+        self._joint_speed = np.asarray(proxy_config.joint_speed_limit, dtype=float)
         self.record = Record()
         self._s = 0.0
         self._pose = self.DeclareAbstractInputPort("X_WT", AbstractValue.Make(RigidTransform()))
@@ -93,6 +103,7 @@ class BuzzWireRecorder(LeafSystem):
         self._progress = self.DeclareVectorInputPort("progress", 1)
         self._switch_energy = self.DeclareVectorInputPort("switch_energy", 3)
         self._blend_weight = self.DeclareVectorInputPort("blend_weight", 1)
+        self._pinv = self.DeclareVectorInputPort("J_pinv", 6 * len(self._joint_speed))
         self.DeclarePeriodicPublishEvent(RECORD_PERIOD_S, 0.0, self._sample)
 
     def _sample(self, context) -> None:
@@ -101,7 +112,10 @@ class BuzzWireRecorder(LeafSystem):
         v = self._velocity.Eval(context)[3:]
         projection = self._path.project(p, self._s)
         self._s = projection.s
-        tangent = self._path.point(projection.s).J_s[3:]
+        J_s = self._path.point(projection.s).J_s
+        tangent = J_s[3:]
+        config = self._proxy_config
+        J_pinv = self._pinv.Eval(context).reshape(len(self._joint_speed), 6)
         record.t.append(context.get_time())
         record.p_T.append(p.copy())
         record.v_T.append(v.copy())
@@ -111,6 +125,12 @@ class BuzzWireRecorder(LeafSystem):
         record.distance.append(projection.distance_m)
         record.path_speed.append(float(v @ tangent / np.linalg.norm(tangent)))
         record.path_speed_bound.append(float(self._bound.Eval(context)[0]))
+        record.path_rate.append(float(v @ tangent / (tangent @ tangent)))
+        record.local_path_speed_bound.append(
+            path_speed_bound(
+                J_s, config.linear_speed_max, config.angular_speed_max, J_pinv, self._joint_speed
+            )
+        )
         record.proxy_speed.append(float(self._proxy_speed.Eval(context)[0]))
         record.joint_speed.append(self._desired.Eval(context)[7:].copy())
         record.progress.append(float(self._progress.Eval(context)[0]))
@@ -166,19 +186,14 @@ def make_buzzwire(
     selector = builder.AddNamedSystem(
         "guide_selector", GuideSelector(setup.policy, time_step=CONTROL_PERIOD_S)
     )
-    proxy = builder.AddNamedSystem(
-        "path_proxy",
-        PathProxy(
-            setup.path,
-            PathProxyConfig(
-                arm=scenario.arm,
-                damping=admittance.damping,
-                linear_speed_max=admittance.path_speed_max_m_per_s,
-                joint_speed_limit=[admittance.joint_speed_max_rad_per_s] * 7,
-                time_step=CONTROL_PERIOD_S,
-            ),
-        ),
+    proxy_config = PathProxyConfig(
+        arm=scenario.arm,
+        damping=admittance.damping,
+        linear_speed_max=admittance.path_speed_max_m_per_s,
+        joint_speed_limit=[admittance.joint_speed_max_rad_per_s] * 7,
+        time_step=CONTROL_PERIOD_S,
     )
+    proxy = builder.AddNamedSystem("path_proxy", PathProxy(setup.path, proxy_config))
     if interactive:
         human = builder.AddNamedSystem("operator", InteractiveHand(meshcat, setup.p_start))
         progress = builder.AddNamedSystem("no_progress", ConstantVectorSource([0.0])).get_output_port()
@@ -205,7 +220,8 @@ def make_buzzwire(
         for name in ("X_WP", "V_WP", "A_WP", "s"):
             builder.Connect(proxy.GetOutputPort(name), selector.GetInputPort(f"proxy_{name}"))
 
-    recorder = builder.AddNamedSystem("recorder", BuzzWireRecorder(setup))
+    recorder = builder.AddNamedSystem("recorder", BuzzWireRecorder(setup, proxy_config))
+    builder.Connect(robot.GetOutputPort("J_pinv"), recorder.GetInputPort("J_pinv"))
     builder.Connect(station.GetOutputPort("X_WT"), recorder.GetInputPort("X_WT"))
     builder.Connect(station.GetOutputPort("V_WT"), recorder.GetInputPort("V_WT"))
     builder.Connect(human.GetOutputPort("applied_wrench"), recorder.GetInputPort("applied_wrench"))
@@ -239,6 +255,13 @@ def make_buzzwire(
 # A zone switch's effect on the commanded motion is looked for from one recorder sample before the recorded
 # switch until this long after its blend has ended [s].
 SWITCH_SETTLING_S = 0.1
+# The ring's entry onto the wire: for this long after the zone turns C [s], the on-wire guide is still
+# fading in (at most 0.15 s) and pulling the approach's error onto the wire; the path error there is
+# reported as the entry error, apart from the tracking error over the rest of the visit.
+ENTRY_TRANSIENT_S = 0.5
+# The start: the hand's initial force steps in over the first steps; the commanded acceleration in this
+# first span [s] is reported apart from the run's.
+START_TRANSIENT_S = 0.1
 
 
 def commanded_accelerations(record: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -281,70 +304,116 @@ def switch_energies(record: dict) -> list[float]:
     ]
 
 
-def buzzwire_metrics(record: dict, setup: BuzzWireSetup, wall_time_s: float) -> dict:
+def entry_windows(record: dict) -> np.ndarray:
+    """Per record sample, whether it lies within ENTRY_TRANSIENT_S after the ring last came onto the wire
+    (the zone turned C): the entry transient, reported apart from the tracking on the wire."""
+    t, on_wire = record["t"], record["zone"] == int(Zone.C)
+    entries = t[np.flatnonzero(on_wire & ~np.concatenate([[False], on_wire[:-1]]))]
+    if not entries.size:
+        return np.zeros(len(t), dtype=bool)
+    last_entry = entries[np.clip(np.searchsorted(entries, t, side="right") - 1, 0, None)]
+    return on_wire & (t >= last_entry) & (t - last_entry < ENTRY_TRANSIENT_S - 1e-9)
+
+
+def buzzwire_metrics(record: dict, setup: BuzzWireSetup, sim_time_s: float, wall_time_s: float) -> dict:
     """The metrics of a recorded run (the README's metrics table), and the commanded tool acceleration over
     the run and around the zone switches."""
     t, zone, distance = record["t"], record["zone"], record["distance"]
     dt = RECORD_PERIOD_S
     on_wire = zone == int(Zone.C)
+    entering = entry_windows(record)
+    tracking = on_wire & ~entering
     clearance = setup.scenario.wire.clearance_m()
     touching = on_wire & (distance > clearance)
     contacts = int(np.sum(touching[1:] & ~touching[:-1]) + (touching[0] if len(touching) else 0))
-    finished = (record["progress"] >= setup.route.length - 1e-3) & (zone == int(Zone.A))
+    finished = task_done(record["progress"], zone, setup)
     completed = bool(np.any(finished))
     sequence = [Zone(int(zone[0])).name] if len(zone) else []
     for z in zone[1:]:
         if Zone(int(z)).name != sequence[-1]:
             sequence.append(Zone(int(z)).name)
     force_norm = np.linalg.norm(record["force"], axis=1) if len(t) else np.zeros(0)
-    sim_time = float(t[-1] + dt) if len(t) else 0.0
-    wire_distance = distance[on_wire]
-    _, accelerations = commanded_accelerations(record)
+    t_a, accelerations = commanded_accelerations(record)
+    starting = t_a < START_TRANSIENT_S
     switches = switch_accelerations(record)
+    speed_ratio = np.abs(record["path_rate"][on_wire]) / record["local_path_speed_bound"][on_wire]
+
+    def largest(values) -> float | None:
+        return float(np.max(values)) if len(values) else None
+
     return {
         "guides": setup.scenario.guides,
         "seed": setup.scenario.operator.seed,
         "completed": completed,
         "completion_time_s": float(t[np.argmax(finished)]) if completed else None,
         "contacts": contacts,
-        "max_path_error_m": float(wire_distance.max()) if wire_distance.size else None,
-        "rms_path_error_m": float(np.sqrt(np.mean(wire_distance**2))) if wire_distance.size else None,
+        "max_path_error_m": largest(distance[tracking]),
+        "rms_path_error_m": float(np.sqrt(np.mean(distance[tracking] ** 2))) if tracking.any() else None,
+        "entry_path_error_m": largest(distance[entering]),
         "operator_effort_Ns": float(np.sum(force_norm) * dt),
         "operator_work_J": float(record["port_energy"][-1]) if len(t) else 0.0,
         "min_port_energy_J": float(np.min(record["port_energy"])) if len(t) else 0.0,
         "switch_energy_J": float(record["switch_energy"][-1]) if len(t) else 0.0,
         "max_switch_energy_J": max(switch_energies(record), default=0.0),
-        "max_path_speed_mps": float(np.max(np.abs(record["path_speed"][on_wire]))) if on_wire.any() else 0.0,
+        "max_path_speed_mps": largest(np.abs(record["path_speed"][on_wire])),
+        "max_path_speed_ratio": largest(speed_ratio),
         "path_speed_bound_mps": setup.scenario.admittance.path_speed_max_m_per_s,
         "max_joint_speed_rad_s": float(np.max(np.abs(record["joint_speed"]))) if len(t) else 0.0,
         "zone_sequence": sequence,
-        "max_commanded_acceleration_mps2": float(accelerations.max()) if accelerations.size else 0.0,
+        "start_commanded_acceleration_mps2": largest(accelerations[starting]) or 0.0,
+        "max_commanded_acceleration_mps2": largest(accelerations[~starting]) or 0.0,
         "max_switch_acceleration_mps2": max(switches) if switches else 0.0,
-        "sim_time_s": sim_time,
+        "sim_time_s": sim_time_s,
         "wall_time_s": wall_time_s,
-        "realtime_factor": sim_time / wall_time_s if wall_time_s > 0 else None,
+        "realtime_factor": sim_time_s / wall_time_s if wall_time_s > 0 else None,
     }
 
 
+def task_done(progress: np.ndarray, zone: np.ndarray, setup: BuzzWireSetup) -> np.ndarray:
+    """Per sample, whether the task is done: the operator's route is complete and the ring is back in
+    zone A."""
+    return (np.asarray(progress) >= setup.route.length - 1e-3) & (np.asarray(zone) == int(Zone.A))
+
+
+# How often run_buzzwire hands back control (progress, completion check, Ctrl-C) [s of simulated time].
+CHUNK_S = 0.1
+
+
 def run_buzzwire(
-    scenario: BuzzWireScenario, meshcat=None, progress=None, interactive: bool = False
+    scenario: BuzzWireScenario,
+    meshcat=None,
+    progress=None,
+    interactive: bool = False,
+    *,
+    until_complete: bool = False,
+    realtime_rate: float | None = None,
 ) -> tuple[dict, dict, BuzzWireSetup]:
     """Simulates a scenario; returns its metrics, the recorded signals and the setup. ``progress(t)`` is
-    called every simulated second. ``interactive`` runs with a person's hand, at real-time pace at most."""
+    called every simulated second. ``interactive`` runs with a person's hand, at real-time pace at most.
+    ``until_complete`` ends the run at the first record sample where the task is done (else it runs for
+    ``scenario.duration_s``). ``realtime_rate`` paces the simulation (1.0: real time; default: as fast as
+    it goes, or 1.0 when interactive)."""
+    if realtime_rate is not None and not (np.isfinite(realtime_rate) and realtime_rate > 0):
+        raise ValueError(f"realtime_rate must be positive, got {realtime_rate!r}")
     diagram, setup, recorder = make_buzzwire(scenario, meshcat, interactive)
     simulator = Simulator(diagram)
-    if interactive:
-        simulator.set_target_realtime_rate(1.0)
+    if realtime_rate is None and interactive:
+        realtime_rate = 1.0
+    if realtime_rate is not None:
+        simulator.set_target_realtime_rate(realtime_rate)
     simulator.Initialize()
     if meshcat is not None:
         meshcat.StartRecording()
     start = time.perf_counter()
-    for second in np.arange(1.0, scenario.duration_s + 1e-9, 1.0):
-        simulator.AdvanceTo(min(second, scenario.duration_s))
-        if progress is not None:
+    chunks = int(np.ceil(scenario.duration_s / CHUNK_S - 1e-9))
+    per_second = round(1.0 / CHUNK_S)
+    for k in range(1, chunks + 1):
+        simulator.AdvanceTo(min(k * CHUNK_S, scenario.duration_s))
+        if progress is not None and (k % per_second == 0 or k == chunks):
             progress(simulator.get_context().get_time())
-    if simulator.get_context().get_time() < scenario.duration_s:
-        simulator.AdvanceTo(scenario.duration_s)
+        samples = recorder.record
+        if until_complete and samples.zone and task_done(samples.progress[-1], samples.zone[-1], setup):
+            break
     wall = time.perf_counter() - start
     if meshcat is not None:
         meshcat.StopRecording()
@@ -363,4 +432,5 @@ def run_buzzwire(
         logs[HAND_WRENCH_LOG].sample_times(), record["t"] - 0.5 * CONTROL_PERIOD_S
     )
     record["port_energy"] = energy[samples_before]
-    return buzzwire_metrics(record, setup, wall), record, setup
+    sim_time = simulator.get_context().get_time()
+    return buzzwire_metrics(record, setup, sim_time, wall), record, setup

@@ -74,3 +74,15 @@ def add_buzzwire_visuals(builder, station, human, setup, meshcat) -> None:
     meshcat.SetTransform("buzzwire/zone_B", RigidTransform(policy.p_0))
     meshcat.SetObject("buzzwire/zone_A_wall", Box(0.5, 0.5, 0.0005), WALL_COLOR)
     meshcat.SetTransform("buzzwire/zone_A_wall", RigidTransform(policy.wall.R_WR_translation, policy.p_A))
+    frame_the_task(meshcat, setup)
+
+
+# Where the camera looks from, relative to the wire's middle [m]: in front of and above the wire, on the
+# arm's side, so that the wire, the ring and the hand-force arrow fill the view.
+CAMERA_OFFSET_M = np.array([0.35, 0.35, 0.4])
+
+
+def frame_the_task(meshcat, setup) -> None:
+    """Points Meshcat's camera at the wire's middle from CAMERA_OFFSET_M (live and in the replay)."""
+    target = setup.path.point(setup.path.length / 2).X_WP.translation()
+    meshcat.SetCameraPose(target + CAMERA_OFFSET_M, target)

@@ -1,0 +1,87 @@
+"""Scenario files as overlays on the default: any subset of fields, relative wire paths from the file's
+folder, unknown fields and bad values named; FIELD=VALUE settings; CSV errors name the row."""
+
+import math
+
+import pytest
+
+from vg_drake.buzzwire.scenario import BuzzWireScenario, apply_setting, load_scenario, read_points_csv
+
+
+def test_a_file_with_one_field_overlays_the_default(tmp_path):
+    """A YAML giving only the operator's speed loads as the default scenario with that one change."""
+    overlay = tmp_path / "fast.yaml"
+    overlay.write_text("operator:\n  preferred_speed_m_per_s: 0.3\n")
+    fast, default = load_scenario(str(overlay)), load_scenario()
+    assert fast.operator.preferred_speed_m_per_s == 0.3
+    fast.operator.preferred_speed_m_per_s = default.operator.preferred_speed_m_per_s
+    assert fast == default
+
+
+def test_a_relative_wire_csv_is_read_from_the_yaml_folder(tmp_path, monkeypatch):
+    """wire.csv: wire.csv in a YAML elsewhere is that folder's file, whatever the working directory."""
+    folder = tmp_path / "study"
+    folder.mkdir()
+    default = load_scenario()
+    (folder / "wire.csv").write_text(open(default.wire.csv.replace("package://vg_drake", "models")).read())
+    (folder / "s.yaml").write_text("wire:\n  csv: wire.csv\n")
+    monkeypatch.chdir(tmp_path)
+    scenario = load_scenario(str(folder / "s.yaml"))
+    assert scenario.wire.csv == str((folder / "wire.csv").resolve())
+    assert scenario.wire.make_path().length == pytest.approx(default.wire.make_path().length)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("operator:\n  speed_mps: 0.3\n", "speed_mps"),
+        (
+            "operator:\n  preferred_speed_m_per_s: -0.3\n",
+            "operator.preferred_speed_m_per_s must be a positive",
+        ),
+        ("guides: [proxy\n", "scenario file '.*bad.yaml'"),
+        ("wire:\n  csv: nowhere.csv\n", "wire.csv '.*nowhere.csv' is not a file"),
+    ],
+)
+def test_bad_overlays_name_the_field_or_file(tmp_path, text, message):
+    """Unknown fields, bad values, malformed YAML and a missing CSV: one ValueError naming it."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text)
+    with pytest.raises(ValueError, match=message) as raised:
+        load_scenario(str(bad))
+    assert "\n" not in str(raised.value)
+
+
+def test_settings_change_nested_fields_with_their_types():
+    """FIELD=VALUE settings: a float (an integer is taken as a float), a list, a string; the wrong type,
+    an unknown field or no '=' is refused naming the field."""
+    scenario = BuzzWireScenario()
+    apply_setting(scenario, "operator.preferred_speed_m_per_s=0.3")
+    apply_setting(scenario, "duration_s=10")
+    apply_setting(scenario, "wire.start_W=[0.5, -0.1, 0.3]")
+    apply_setting(scenario, "guides=admittance")
+    assert scenario.operator.preferred_speed_m_per_s == 0.3 and scenario.duration_s == 10.0
+    assert isinstance(scenario.duration_s, float)
+    assert scenario.wire.start_W == [0.5, -0.1, 0.3] and scenario.guides == "admittance"
+    with pytest.raises(ValueError, match=r"unknown scenario field 'operator\.speed': operator has"):
+        apply_setting(scenario, "operator.speed=1")
+    with pytest.raises(ValueError, match=r"setting 'operator\.seed' must be a int like 0, got 'fast'"):
+        apply_setting(scenario, "operator.seed=fast")
+    with pytest.raises(ValueError, match="setting 'operator' must be a OperatorConfig"):
+        apply_setting(scenario, "operator=1")
+    with pytest.raises(ValueError, match="a setting must be FIELD=VALUE, got 'seed'"):
+        apply_setting(scenario, "seed")
+
+
+def test_csv_errors_name_the_row(tmp_path):
+    """A CSV row that is not three numbers is reported with its 1-based row number (the header is 1)."""
+    csv = tmp_path / "w.csv"
+    csv.write_text("x,y,z\n0,0,0\n0.01,0,0\n0.02,abc,0\n")
+    with pytest.raises(ValueError, match=r"wire.csv '.*w.csv' row 4: expected three numbers x,y,z"):
+        read_points_csv(str(csv))
+    csv.write_text("x,y,z\n0,0,0\n0.01,0\n")
+    with pytest.raises(ValueError, match="row 3"):
+        read_points_csv(str(csv))
+    csv.write_text(f"x,y,z\n0,0,0\n{math.nan},0,0\n")
+    with pytest.raises(ValueError, match="row 3"):
+        read_points_csv(str(csv))
