@@ -180,8 +180,9 @@ def test_missing_scenario_file_and_unknown_override():
 
 
 def test_replay_renders_in_a_headless_browser(tmp_path):
-    """A short run recorded in Meshcat writes a self-contained HTML replay; headless Chromium renders it, and
-    the screenshot is a scene, not a blank page (many distinct colours)."""
+    """A short run recorded in Meshcat writes a self-contained HTML replay; headless Chromium renders it,
+    the screenshot is a scene, not a blank page (many distinct colours), and the task is in view: the wire
+    and the ring beside its start are visible by their colours."""
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     if chromium is None:
         pytest.skip("Chromium is not installed (.ci/run installs Debian's chromium)")
@@ -231,3 +232,17 @@ def test_replay_renders_in_a_headless_browser(tmp_path):
     image = imread(png)[..., :3]
     colours = np.unique((image * 255).astype(np.uint8).reshape(-1, 3), axis=0)
     assert len(colours) > 50
+    # The camera is framed on the task: the magenta wire runs across a good part of the view, and the
+    # brass ring (told apart from the orange arm by its green-to-red ratio) is a small cluster of pixels
+    # where the operator starts, at the wire's start. Measured: 1284 wire pixels over 265 px, 19 ring
+    # pixels within 15 px.
+    r, g, b = image[..., 0], image[..., 1], image[..., 2]
+    wire = (r > 0.45) & (b > 0.3) & (g < 0.6 * np.minimum(r, b))
+    ring = (r > 0.4) & (g > 0.68 * r) & (g < 0.85 * r) & (b < 0.35 * r)
+    wire_y, wire_x = np.nonzero(wire)
+    ring_y, ring_x = np.nonzero(ring)
+    assert wire.sum() > 500 and np.ptp(wire_x) > 150, (wire.sum(), np.ptp(wire_x))
+    assert ring.sum() >= 8, ring.sum()
+    assert np.ptp(ring_x) < 40 and np.ptp(ring_y) < 40, (np.ptp(ring_x), np.ptp(ring_y))
+    start = np.argmin(np.hypot(wire_x - ring_x.mean(), wire_y - ring_y.mean()))
+    assert np.hypot(wire_x[start] - ring_x.mean(), wire_y[start] - ring_y.mean()) < 60

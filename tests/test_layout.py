@@ -16,7 +16,8 @@ FLOORS = {
     "vg_drake.systems": 4,
     "vg_drake.diagrams": 5,
     "vg_drake.analysis": 6,
-    "vg_drake.cli": 7,
+    "vg_drake.study": 7,
+    "vg_drake.cli": 8,
 }
 
 

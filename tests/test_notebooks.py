@@ -1,5 +1,6 @@
-"""The notebooks run start to end (shortened by VG_DRAKE_NOTEBOOK_QUICK=1), in a scratch directory, and
-are committed with their outputs cleared."""
+"""The notebooks run start to end (shortened by VG_DRAKE_NOTEBOOK_QUICK=1) in a scratch directory with
+Jupyter's own inline figures, show the figures (and the Meshcat replay) they are meant to, and are committed
+with their outputs cleared."""
 
 import os
 from pathlib import Path
@@ -10,9 +11,18 @@ from nbclient import NotebookClient
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
 
+# Per notebook: the figures it shows (image outputs) and the inline Meshcat replays (an HTML iframe).
+SHOWN = {
+    "01_admittance_virtual_robot": (1, 0),  # the three step responses against their closed forms
+    "02_virtual_guides": (1, 0),  # the wall
+    "03_buzzwire": (5, 1),  # Fig. 9, path error, zones, hand force; the mode comparison; the replay
+    "04_passivity_and_stability": (3, 0),  # passivity over frequency, stability maps, run-time energy
+    "05_study": (3, 0),  # box plots of contacts, effort and joint speed by mode
+}
 
-def test_there_are_four_notebooks():
-    assert [path.name[:2] for path in NOTEBOOKS] == ["01", "02", "03", "04"]
+
+def test_there_are_the_five_notebooks():
+    assert [path.stem for path in NOTEBOOKS] == sorted(SHOWN)
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda path: path.stem)
@@ -24,18 +34,22 @@ def test_notebook_is_committed_without_outputs(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda path: path.stem)
-def test_notebook_runs(path, tmp_path, monkeypatch):
+def test_notebook_runs_and_shows_its_figures(path, tmp_path, monkeypatch):
+    """No error output, and exactly the figures and replays of SHOWN: the kernel uses Jupyter's inline
+    backend (MPLBACKEND is unset), so a library that switched the backend would show none."""
     monkeypatch.setenv("VG_DRAKE_NOTEBOOK_QUICK", "1")
-    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.delenv("MPLBACKEND", raising=False)
     notebook = nbformat.read(path, as_version=4)
     client = NotebookClient(
         notebook, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
     )
     client.execute(env=dict(os.environ))
-    errors = [
-        output
-        for cell in notebook.cells
-        for output in cell.get("outputs", [])
-        if output.output_type == "error"
-    ]
-    assert not errors
+    outputs = [output for cell in notebook.cells for output in cell.get("outputs", [])]
+    assert not [output for output in outputs if output.output_type == "error"]
+    images = [o for o in outputs if "image/png" in o.get("data", {})]
+    replays = [o for o in outputs if "<iframe srcdoc=" in o.get("data", {}).get("text/html", "")]
+    assert (len(images), len(replays)) == SHOWN[path.stem]
+    for image in images:
+        assert len(image["data"]["image/png"]) > 5000  # a drawn figure, not an empty canvas
+    for replay in replays:
+        assert len(replay["data"]["text/html"]) > 100_000  # the scene and its recording inside

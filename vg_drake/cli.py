@@ -329,6 +329,7 @@ EXAMPLES = """examples:
   vg-drake buzzwire --interactive                     be the operator: Meshcat's sliders move the hand
   vg-drake push --arm iiwa14 --level acceleration
   vg-drake passivity --markdown
+  vg-drake study models/studies/ten_operators.yaml --out out/ten --workers 2
 """
 
 
@@ -436,7 +437,54 @@ def _parser() -> argparse.ArgumentParser:
         "--no-arm", action="store_true", help="leave out the 1 kHz loops with the arm (the slowest models)"
     )
     passivity.add_argument("--json", metavar="FILE", help="also write the rows to FILE")
+    study = commands.add_parser(
+        "study",
+        help="a simulated-operator study (a study YAML) on a Dask cluster; a Parquet table and its summary",
+        description="Runs every run of a study file (a base scenario and the factors to vary) on Dask: a "
+        "LocalCluster with one worker process per core, or an existing scheduler. Results go to "
+        "DIR/runs (one Parquet row per run, written as it finishes; a rerun skips the rows already "
+        "there) and the summary (statistics, mode comparisons, figures) to DIR/summary.",
+        formatter_class=formatter,
+    )
+    study.add_argument("file", nargs="?", metavar="FILE", help="the study YAML")
+    study.add_argument("--out", metavar="DIR", help="where the results and the summary go")
+    study.add_argument(
+        "--workers", type=int, metavar="N", help="LocalCluster worker processes (default: cores)"
+    )
+    study.add_argument("--scheduler", metavar="ADDRESS", help="use this Dask scheduler (tcp://host:8786)")
+    study.add_argument("--summary", metavar="DIR", help="only redraw the summary of the results in DIR")
     return parser
+
+
+def run_study_command(args) -> int:
+    """`vg-drake study FILE --out DIR`: the study's runs on Dask, then its summary; or `--summary DIR`."""
+    from vg_drake.study.runner import print_progress, read_results, run_study
+    from vg_drake.study.spec import load_study
+    from vg_drake.study.summary import mode_table, write_summary
+
+    if (args.file is None) == (args.summary is None):
+        raise CommandError("give a study FILE with --out DIR, or --summary DIR")
+    if args.summary is not None:
+        table = read_results(args.summary)
+        if table.empty:
+            raise CommandError(f"--summary {args.summary!r}: no results under {args.summary!r}/runs")
+        factors = json.loads((Path(args.summary) / "factors.json").read_text())
+        out = Path(args.summary)
+    else:
+        if args.out is None:
+            raise CommandError("--out DIR is needed with a study FILE")
+        study = load_study(args.file)
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        factors = study.factors
+        write_atomically(out / "factors.json", json.dumps(factors))
+        print(f"vg-drake study {study.name}: {len(study.runs)} runs into {out}", file=sys.stderr)
+        table = run_study(study, out, workers=args.workers, scheduler=args.scheduler, progress=print_progress)
+    written = write_summary(table, factors, out / "summary")
+    print(mode_table(table))
+    failed = int((table["error"].fillna("") != "").sum()) if "error" in table else 0
+    print(f"\n{len(table)} runs ({failed} failed); summary in {written['groups'].parent}", file=sys.stderr)
+    return 0
 
 
 def run_push_command(args) -> int:
@@ -453,7 +501,12 @@ def run_push_command(args) -> int:
     return 0
 
 
-COMMANDS = {"buzzwire": run_buzzwire_command, "push": run_push_command, "passivity": run_passivity_command}
+COMMANDS = {
+    "buzzwire": run_buzzwire_command,
+    "push": run_push_command,
+    "passivity": run_passivity_command,
+    "study": run_study_command,
+}
 
 
 def main(argv: list[str] | None = None) -> int:

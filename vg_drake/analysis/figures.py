@@ -4,9 +4,6 @@ passivity of linear models over frequency (:func:`passivity_figure`)."""
 
 from dataclasses import dataclass, replace
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 

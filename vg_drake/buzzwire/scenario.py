@@ -90,6 +90,7 @@ class WireConfig:
     def validate(self) -> None:
         if not resolve(self.csv).is_file():
             raise ValueError(f"wire.csv {self.csv!r} is not a file")
+        read_points_csv(self.csv)
         _vector3("wire", "start_W", self.start_W)
         normal = _vector3("wire", "normal_W", self.normal_W)
         _vector3("wire", "stem_direction_W", self.stem_direction_W)

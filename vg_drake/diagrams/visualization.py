@@ -15,7 +15,7 @@ from pydrake.systems.framework import LeafSystem
 
 from vg_drake.robot.spatial import rotation_with_axis_along
 
-WIRE_COLOR = Rgba(0.85, 0.55, 0.2, 1.0)
+WIRE_COLOR = Rgba(0.85, 0.15, 0.65, 1.0)  # magenta: apart from the brass ring and the orange arm
 ZONE_B_COLOR = Rgba(0.2, 0.6, 1.0, 0.25)
 WALL_COLOR = Rgba(0.9, 0.2, 0.2, 0.15)
 FORCE_COLOR = Rgba(0.1, 0.8, 0.2, 1.0)
@@ -79,10 +79,12 @@ def add_buzzwire_visuals(builder, station, human, setup, meshcat) -> None:
 
 # Where the camera looks from, relative to the wire's middle [m]: in front of and above the wire, on the
 # arm's side, so that the wire, the ring and the hand-force arrow fill the view.
-CAMERA_OFFSET_M = np.array([0.35, 0.35, 0.4])
+CAMERA_OFFSET_M = np.array([0.22, 0.22, 0.24])
 
 
 def frame_the_task(meshcat, setup) -> None:
-    """Points Meshcat's camera at the wire's middle from CAMERA_OFFSET_M (live and in the replay)."""
-    target = setup.path.point(setup.path.length / 2).X_WP.translation()
+    """Points Meshcat's camera at the wire's middle from CAMERA_OFFSET_M, live and in the replay, and hides
+    the world triad, which would stand in the view."""
+    target = np.array(setup.path.point(setup.path.length / 2).X_WP.translation(), dtype=float)
+    meshcat.SetProperty("/Axes", "visible", False)
     meshcat.SetCameraPose(target + CAMERA_OFFSET_M, target)

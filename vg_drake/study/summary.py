@@ -1,0 +1,206 @@
+"""What a study's table says: per group the mean, standard deviation and 95% confidence interval of each
+metric; the guide modes compared pairwise with the Mann-Whitney U test and its effect size; the per-mode
+table of the README; and figures (a box plot per metric by mode and factor, contacts against the
+operator's speed).
+
+The confidence interval is Student's t on the group's runs, ``mean +- t_{0.975, n-1} s / sqrt(n)``. The
+comparison of two modes is two-sided Mann-Whitney U on the runs that succeeded (no normality assumed);
+the effect size is the rank-biserial correlation ``r = 2 U / (n1 n2) - 1`` with U the first mode's statistic
+(Cliff's delta), from -1 (every run of the second mode higher) to 1 (every run of the first higher).
+"""
+
+import itertools
+import math
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import scipy.stats
+
+MODES = ("none", "admittance", "proxy")
+METRICS = (
+    "contacts",
+    "max_path_error_m",
+    "rms_path_error_m",
+    "entry_path_error_m",
+    "operator_effort_Ns",
+    "operator_work_J",
+    "max_path_speed_ratio",
+    "max_joint_speed_rad_s",
+    "max_switch_acceleration_mps2",
+    "completion_time_s",
+)
+
+
+def succeeded(table: pd.DataFrame) -> pd.DataFrame:
+    """The runs without an error."""
+    return table[table["error"].fillna("") == ""] if "error" in table else table
+
+
+def group_statistics(table: pd.DataFrame, by: list[str]) -> pd.DataFrame:
+    """Per group of ``by``: n, and mean, std, ci95_low, ci95_high of each metric (long form: one row per
+    group and metric)."""
+    rows = []
+    ok = succeeded(table)
+    for keys, group in ok.groupby(by, dropna=False, sort=True):
+        keys = keys if isinstance(keys, tuple) else (keys,)
+        for metric in METRICS:
+            if metric not in group:
+                continue
+            values = pd.to_numeric(group[metric], errors="coerce").dropna().to_numpy(dtype=float)
+            n = len(values)
+            mean = float(values.mean()) if n else math.nan
+            std = float(values.std(ddof=1)) if n > 1 else math.nan
+            half = scipy.stats.t.ppf(0.975, n - 1) * std / math.sqrt(n) if n > 1 else math.nan
+            rows.append(
+                {
+                    **dict(zip(by, keys, strict=True)),
+                    "metric": metric,
+                    "n": n,
+                    "mean": mean,
+                    "std": std,
+                    "ci95_low": mean - half,
+                    "ci95_high": mean + half,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def compare_modes(table: pd.DataFrame) -> pd.DataFrame:
+    """Every pair of guide modes for every metric: the medians, Mann-Whitney U, its two-sided p-value and
+    the rank-biserial effect size (see the module doc)."""
+    ok = succeeded(table)
+    modes = [mode for mode in MODES if mode in set(ok["guides"])]
+    rows = []
+    for first, second in itertools.combinations(modes, 2):
+        for metric in METRICS:
+            if metric not in ok:
+                continue
+            a = pd.to_numeric(ok.loc[ok["guides"] == first, metric], errors="coerce").dropna().to_numpy(float)
+            b = (
+                pd.to_numeric(ok.loc[ok["guides"] == second, metric], errors="coerce")
+                .dropna()
+                .to_numpy(float)
+            )
+            if not len(a) or not len(b):
+                continue
+            if np.all(a == a[0]) and np.all(b == a[0]):
+                u, p = len(a) * len(b) / 2.0, 1.0  # all equal: no difference to test
+            else:
+                u, p = scipy.stats.mannwhitneyu(a, b, alternative="two-sided")
+            rows.append(
+                {
+                    "first": first,
+                    "second": second,
+                    "metric": metric,
+                    "n_first": len(a),
+                    "n_second": len(b),
+                    "median_first": float(np.median(a)),
+                    "median_second": float(np.median(b)),
+                    "U": float(u),
+                    "p_value": float(p),
+                    "rank_biserial": float(2.0 * u / (len(a) * len(b)) - 1.0),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def mode_table(table: pd.DataFrame) -> str:
+    """The README's per-mode table (Markdown): completed runs, runs with contact, contacts, the largest
+    tracking and entry errors, the mean rms tracking error and effort, the largest joint speed, path-speed
+    ratio and switch acceleration, the mean real-time factor."""
+    lines = [
+        "| guides | completed | runs with contact | contacts (total) | max tracking error [mm] | "
+        "mean rms tracking error [mm] | max entry error [mm] | mean effort [N s] | max joint speed [rad/s] | "
+        "max path-speed ratio | max accel. at switches [m/s²] | mean real-time factor |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    ok = succeeded(table)
+    for mode in MODES:
+        rows = ok[ok["guides"] == mode]
+        if rows.empty:
+            continue
+        n = len(rows)
+        lines.append(
+            f"| {mode} | {int(rows['completed'].sum())}/{n} | {int((rows['contacts'] > 0).sum())}/{n} | "
+            f"{int(rows['contacts'].sum())} | {1e3 * rows['max_path_error_m'].fillna(0).max():.2f} | "
+            f"{1e3 * rows['rms_path_error_m'].fillna(0).mean():.2f} | "
+            f"{1e3 * rows['entry_path_error_m'].fillna(0).max():.2f} | "
+            f"{rows['operator_effort_Ns'].mean():.1f} | {rows['max_joint_speed_rad_s'].max():.2f} | "
+            f"{rows['max_path_speed_ratio'].fillna(0).max():.2f} | "
+            f"{rows['max_switch_acceleration_mps2'].max():.1f} | {rows['realtime_factor'].mean():.2f} |"
+        )
+    return "\n".join(lines)
+
+
+def save_figures(table: pd.DataFrame, factors: list[str], directory: str | Path) -> list[Path]:
+    """A box plot per metric by guide mode (one box per mode and value of the first other factor, if
+    any), and contacts against the operator's speed when the study varies it; returns the PNG paths."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    ok = succeeded(table)
+    modes = [mode for mode in MODES if mode in set(ok["guides"])]
+    others = [f for f in factors if f not in ("guides", "operator.seed") and f in ok and ok[f].nunique() > 1]
+    hue = others[0] if others else None
+    paths = []
+    for metric in METRICS:
+        if metric not in ok or ok[metric].dropna().empty:
+            continue
+        figure, axis = plt.subplots(figsize=(7, 3.5))
+        groups, labels = [], []
+        for mode in modes:
+            rows = ok[ok["guides"] == mode]
+            for value in sorted(rows[hue].unique(), key=str) if hue else [None]:
+                selected = rows if value is None else rows[rows[hue] == value]
+                groups.append(pd.to_numeric(selected[metric], errors="coerce").dropna().to_numpy(float))
+                labels.append(mode if value is None else f"{mode}\n{hue}={value}")
+        axis.boxplot(groups, tick_labels=labels, showmeans=True)
+        axis.set_title(f"{metric} by guide mode" + (f" and {hue}" if hue else ""))
+        axis.tick_params(axis="x", labelsize=7)
+        figure.tight_layout()
+        path = out / f"box_{metric}.png"
+        figure.savefig(path, dpi=110)
+        plt.close(figure)
+        paths.append(path)
+    speed = "operator.preferred_speed_m_per_s"
+    if speed in ok and ok[speed].nunique() > 1:
+        figure, axis = plt.subplots(figsize=(6, 3.5))
+        for mode in modes:
+            rows = ok[ok["guides"] == mode].groupby(speed)["contacts"]
+            axis.errorbar(
+                rows.mean().index,
+                rows.mean().to_numpy(),
+                yerr=rows.std().fillna(0).to_numpy(),
+                marker="o",
+                capsize=3,
+                label=mode,
+            )
+        axis.set_xlabel("operator's preferred speed [m/s]")
+        axis.set_ylabel("contacts per run")
+        axis.legend()
+        figure.tight_layout()
+        path = out / "contacts_by_speed.png"
+        figure.savefig(path, dpi=110)
+        plt.close(figure)
+        paths.append(path)
+    return paths
+
+
+def write_summary(table: pd.DataFrame, factors: list[str], directory: str | Path) -> dict[str, Path]:
+    """Writes groups.csv (statistics per mode and factor), comparisons.csv, modes.md and the figures under
+    ``directory``; returns what it wrote."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    by = ["guides", *[f for f in factors if f not in ("guides", "operator.seed")]]
+    written = {
+        "groups": out / "groups.csv",
+        "comparisons": out / "comparisons.csv",
+        "modes": out / "modes.md",
+    }
+    group_statistics(table, by).to_csv(written["groups"], index=False)
+    compare_modes(table).to_csv(written["comparisons"], index=False)
+    written["modes"].write_text(mode_table(table) + "\n")
+    for path in save_figures(table, factors, out / "figures"):
+        written[path.stem] = path
+    return written
