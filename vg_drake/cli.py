@@ -84,32 +84,8 @@ def run_push(arm: str, level: str, duration_s: float, force_filter: bool) -> dic
     }
 
 
-METRIC_ORDER = (
-    "guides",
-    "seed",
-    "completed",
-    "completion_time_s",
-    "contacts",
-    "max_path_error_m",
-    "rms_path_error_m",
-    "entry_path_error_m",
-    "operator_effort_Ns",
-    "operator_work_J",
-    "min_port_energy_J",
-    "switch_energy_J",
-    "max_switch_energy_J",
-    "max_path_speed_mps",
-    "max_path_speed_ratio",
-    "path_speed_bound_mps",
-    "max_joint_speed_rad_s",
-    "zone_sequence",
-    "start_commanded_acceleration_mps2",
-    "max_commanded_acceleration_mps2",
-    "max_switch_acceleration_mps2",
-    "sim_time_s",
-    "wall_time_s",
-    "realtime_factor",
-)
+# Keys of a --json run that are not metrics (the metrics print in buzzwire_metrics' own order).
+RUN_CONTEXT_KEYS = ("scenario", "vg_drake_version")
 
 
 def _shown(value) -> str:
@@ -299,13 +275,14 @@ def run_buzzwire_command(args) -> int:
 
 
 def _print_metrics(results: list[dict]) -> None:
-    width = max(len(key) for key in METRIC_ORDER)
+    keys = [key for key in results[0] if key not in RUN_CONTEXT_KEYS]
+    width = max(len(key) for key in keys)
     if len(results) == 1:
-        for key in METRIC_ORDER:
+        for key in keys:
             print(f"{key:<{width}}  {_shown(results[0][key])}")
         return
     print(f"{'metric':<{width}}  " + "  ".join(f"{r['guides']:>12}" for r in results))
-    for key in METRIC_ORDER[1:]:
+    for key in keys[1:]:
         print(f"{key:<{width}}  " + "  ".join(f"{_shown(r[key]):>12}" for r in results))
 
 
