@@ -390,9 +390,9 @@ def run_buzzwire(
 ) -> tuple[dict, dict, BuzzWireSetup]:
     """Simulates a scenario; returns its metrics, the recorded signals and the setup. ``progress(t)`` is
     called every simulated second. ``interactive`` runs with a person's hand, at real-time pace at most.
-    ``until_complete`` ends the run at the first record sample where the task is done (else it runs for
-    ``scenario.duration_s``). ``realtime_rate`` paces the simulation (1.0: real time; default: as fast as
-    it goes, or 1.0 when interactive)."""
+    ``until_complete`` ends the run within CHUNK_S (0.1 s) after the first record sample where the task is
+    done (else it runs for ``scenario.duration_s``). ``realtime_rate`` paces the simulation (1.0: real
+    time; default: as fast as it goes, or 1.0 when interactive)."""
     if realtime_rate is not None and not (np.isfinite(realtime_rate) and realtime_rate > 0):
         raise ValueError(f"realtime_rate must be positive, got {realtime_rate!r}")
     diagram, setup, recorder = make_buzzwire(scenario, meshcat, interactive)
