@@ -240,3 +240,20 @@ def test_study_command_runs_and_redraws_its_summary(tmp_path, capsys):
     assert cli.main(["study", "--summary", str(out)]) == 0
     assert capsys.readouterr().out == first and (out / "summary" / "groups.csv").is_file()
     assert json.loads((out / "factors.json").read_text()) == ["guides", "operator.seed"]
+
+
+def test_an_existing_scheduler_runs_the_study(tmp_path):
+    """run_study with the address of a scheduler started elsewhere (here a LocalCluster of this test) uses
+    that cluster and leaves it running; the rows are the same as with run_study's own cluster."""
+    from distributed import LocalCluster
+
+    study = load_study(write(tmp_path, SMALL))
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster:
+        table = run_study(study, tmp_path / "remote", scheduler=cluster.scheduler_address)
+        assert cluster.status.name == "running"
+    own = run_study(study, tmp_path / "own", workers=2)
+    columns = ["key", "contacts", "operator_effort_Ns", "zone_sequence"]
+    pd.testing.assert_frame_equal(
+        table[columns].sort_values("key").reset_index(drop=True),
+        own[columns].sort_values("key").reset_index(drop=True),
+    )
