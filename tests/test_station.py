@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform
-from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
@@ -206,3 +206,29 @@ def test_bad_config_is_rejected(field, value, message):
     setattr(config, field, value)
     with pytest.raises(ValueError, match=message):
         make_arm_station(config)
+
+
+def test_external_torque_is_the_inverse_dynamics_of_the_measured_motion_minus_the_actuation():
+    """While the arm moves under a push and a step of its command, the station's tau_ext (Drake's
+    InverseDynamics system plus -B u) equals H(q) vdot + h(q, v) - tau_g(q) - B u computed with the plant's
+    own methods from its state, generalized acceleration and net actuation, to 1e-9 of |H vdot + h|, at
+    ten instants."""
+    station = make_arm_station()
+    q_step = np.array(Q0) + np.array([0.05, -0.04, 0.03, 0.05, -0.02, 0.04, 0.03])
+    simulator, context = station_with_inputs(station, hold(q_step), np.array([0.0, 0.2, 0.0, 8.0, -4.0, 3.0]))
+    plant = station.GetSubsystemByName("plant")
+    plant_context = station.GetSubsystemContext(plant, context)
+    scratch = plant.CreateDefaultContext()
+    forces = MultibodyForces(plant)
+    moved = 0.0
+    for t in np.linspace(0.05, 0.5, 10):
+        simulator.AdvanceTo(t)
+        plant.SetPositionsAndVelocities(scratch, plant.get_state_output_port().Eval(plant_context))
+        vdot = plant.get_generalized_acceleration_output_port().Eval(plant_context)
+        u = plant.get_net_actuation_output_port().Eval(plant_context)
+        dynamics = plant.CalcInverseDynamics(scratch, vdot, forces)
+        expected = dynamics - plant.CalcGravityGeneralizedForces(scratch) - plant.MakeActuationMatrix() @ u
+        measured = station.GetOutputPort("external_torque").Eval(context)
+        np.testing.assert_allclose(measured, expected, atol=1e-9 * np.linalg.norm(dynamics))
+        moved = max(moved, np.linalg.norm(plant.GetVelocities(scratch)))
+    assert moved > 0.05  # the arm was moving, not at rest

@@ -33,11 +33,10 @@ import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import MatrixGain, Multiplexer
+from pydrake.systems.primitives import Adder, MatrixGain, Multiplexer
 
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
 from vg_drake.systems.applied_wrench import ToolWrenchApplicator
-from vg_drake.systems.external_torque import ExternalTorqueEstimator
 from vg_drake.systems.ft_sensor import COMPENSATIONS, ForceTorqueSensor
 from vg_drake.systems.plant_probe import PlantProbe
 from vg_drake.systems.tool_kinematics import FrameKinematics
@@ -107,10 +106,34 @@ def _add_position_controller(builder: DiagramBuilder, plant, config: StationConf
     return controller.get_output_port_generalized_force(), states.get_input_port(0)
 
 
+def _add_external_torque_estimate(builder, plant):
+    """tau_ext = H(q) vdot + h(q, v) - tau_g(q) - B u [N m] (paper Eq. 1-2: ``sum_i J_i^T F_i``), as a
+    torque-sensing arm estimates it from the motion, in Drake's C++ systems: ``InverseDynamics`` (mode
+    kInverseDynamics: the first three terms) on the plant's state and generalized acceleration, plus
+    ``-B`` times the net actuation. For a discrete plant the state, the step's mean acceleration and the
+    actuation refer to the same step up to one period, so the estimate is exact at rest and first order in
+    the period while moving. Returns the output port."""
+    inverse = builder.AddNamedSystem(
+        "external_torque_dynamics",
+        InverseDynamics(plant, InverseDynamics.InverseDynamicsMode.kInverseDynamics),
+    )
+    builder.Connect(plant.get_state_output_port(), inverse.get_input_port_estimated_state())
+    builder.Connect(
+        plant.get_generalized_acceleration_output_port(), inverse.get_input_port_desired_acceleration()
+    )
+    actuation = builder.AddNamedSystem("external_torque_actuation", MatrixGain(-plant.MakeActuationMatrix()))
+    builder.Connect(plant.get_net_actuation_output_port(), actuation.get_input_port())
+    total = builder.AddNamedSystem("external_torque", Adder(2, plant.num_velocities()))
+    builder.Connect(inverse.get_output_port_generalized_force(), total.get_input_port(0))
+    builder.Connect(actuation.get_output_port(), total.get_input_port(1))
+    return total.get_output_port()
+
+
 def make_arm_station(config: StationConfig | None = None) -> Diagram:
     """Builds the station Diagram named "arm_station"; its subsystems are "plant", "scene_graph",
     "position_error", "position_gains", "position_controller", "hand_wrench", "ft_sensor",
-    "tool_kinematics" and "external_torque". It has no continuous state (every part is discrete or
+    "tool_kinematics", and "external_torque_dynamics", "external_torque_actuation" and "external_torque"
+    (Drake's C++ systems that estimate tau_ext). It has no continuous state (every part is discrete or
     stateless), so a Simulator only steps its 1 kHz updates."""
     config = config if config is not None else StationConfig()
     config.validate()
@@ -149,13 +172,7 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
     tool = builder.AddNamedSystem("tool_kinematics", FrameKinematics(plant, model.tool_frame, probe))
     builder.Connect(plant.get_state_output_port(), tool.GetInputPort("plant_state"))
 
-    torque = builder.AddNamedSystem("external_torque", ExternalTorqueEstimator(plant, probe))
-    builder.Connect(plant.get_state_output_port(), torque.GetInputPort("plant_state"))
-    builder.Connect(
-        plant.get_generalized_acceleration_output_port(),
-        torque.GetInputPort("generalized_acceleration"),
-    )
-    builder.Connect(plant.get_net_actuation_output_port(), torque.GetInputPort("net_actuation"))
+    external_torque = _add_external_torque_estimate(builder, plant)
 
     builder.ExportInput(desired_state, "desired_state")
     builder.ExportInput(hand.GetInputPort("applied_wrench"), "applied_wrench")
@@ -163,7 +180,7 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
     builder.ExportOutput(tool.GetOutputPort("X_WT"), "X_WT")
     builder.ExportOutput(tool.GetOutputPort("V_WT"), "V_WT")
     builder.ExportOutput(sensor.GetOutputPort("measured_wrench"), "measured_wrench")
-    builder.ExportOutput(torque.GetOutputPort("external_torque"), "external_torque")
+    builder.ExportOutput(external_torque, "external_torque")
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
     builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
     diagram = builder.Build()
