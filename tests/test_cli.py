@@ -3,6 +3,7 @@ input a one-line error before anything runs; one JSON layout; --compare file nam
 finished; --until-complete; and --interactive driving the ring from Meshcat's sliders."""
 
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -81,7 +82,7 @@ def test_bad_inputs_are_one_line_errors_before_any_run(argv, message, tmp_path, 
     assert leave.value.code == 2
     error = capsys.readouterr().err.strip()
     assert len(error.splitlines()) == 1, error
-    assert __import__("re").search(message, error), error
+    assert re.search(message, error), error
 
 
 def test_json_is_a_list_of_runs_with_scenario_and_version_and_compare_names_files(tmp_path, capsys):

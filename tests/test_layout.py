@@ -9,6 +9,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "vg_drake"
 FLOORS = {
     "vg_drake.validation": 0,
     "vg_drake.realtime": 0,
+    "vg_drake.files": 0,
     "vg_drake.robot": 1,
     "vg_drake.guides": 2,
     "vg_drake.paths": 2,

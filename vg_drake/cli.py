@@ -7,7 +7,6 @@ import math
 import os
 import socket
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -17,6 +16,7 @@ from pydrake.systems.analysis import Simulator
 from vg_drake import __version__
 from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
 from vg_drake.diagrams.station import StationConfig
+from vg_drake.files import replaced_atomically
 from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.robot.models import ARM_URLS, tool_pose
@@ -148,12 +148,9 @@ def per_mode(path: Path, mode: str, modes: list[str]) -> Path:
 
 
 def write_atomically(path: Path, text: str) -> None:
-    """Writes ``text`` to a temporary file beside ``path`` and renames it over ``path``, so a reader sees
-    the old file or the new one, never a part."""
-    with tempfile.NamedTemporaryFile("w", dir=path.parent or ".", delete=False, suffix=".tmp") as stream:
-        stream.write(text)
-        temporary = stream.name
-    os.replace(temporary, path)
+    """Writes ``text`` to ``path`` whole (see :func:`vg_drake.files.replaced_atomically`)."""
+    with replaced_atomically(path) as temporary:
+        temporary.write_text(text)
 
 
 def run_record(metrics: dict, scenario) -> dict:

@@ -359,8 +359,9 @@ def rest_point(
         simulator.Initialize()
         simulator.AdvanceTo(settled.get_time() + settle_s)
         x_settled = search(get_settled())
-        if largest(x_settled) < best:
-            x, best = x_settled, largest(x_settled)
+        settled_residual = largest(x_settled)
+        if settled_residual < best:
+            x, best = x_settled, settled_residual
     set_x(x)
     if best > tolerance:
         raise NotAtRestError(

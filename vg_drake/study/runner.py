@@ -12,12 +12,10 @@ A row holds: ``key``, ``study``, every setting of the study's factors (dotted fi
 scenario as JSON (``scenario_json``).
 """
 
-import dataclasses
 import json
 import logging
 import os
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -26,7 +24,8 @@ import pandas as pd
 
 from vg_drake import __version__
 from vg_drake.buzzwire.scenario import BuzzWireScenario
-from vg_drake.study.spec import Study, StudyRun
+from vg_drake.files import replaced_atomically
+from vg_drake.study.spec import Study, StudyRun, scenario_json
 
 # The environment of every worker process: one BLAS thread (a 6x7 product is slower with two).
 WORKER_ENVIRONMENT = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -65,7 +64,7 @@ def _row(study: Study, run: StudyRun, result: dict) -> dict:
         "seed": run.scenario.operator.seed,
         **{name: value for name, value in result.items() if name not in ("guides", "seed")},
         "vg_drake_version": __version__,
-        "scenario_json": json.dumps(dataclasses.asdict(run.scenario), sort_keys=True),
+        "scenario_json": scenario_json(run.scenario),
     }
 
 
@@ -75,10 +74,8 @@ def _cell(value):
 
 def _write_row(folder: Path, row: dict) -> None:
     folder.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile(dir=folder, suffix=".tmp", delete=False) as stream:
-        temporary = stream.name
-    pd.DataFrame([row]).to_parquet(temporary, index=False)
-    os.replace(temporary, folder / f"{row['key']}.parquet")
+    with replaced_atomically(folder / f"{row['key']}.parquet") as temporary:
+        pd.DataFrame([row]).to_parquet(temporary, index=False)
 
 
 def read_results(out_dir: str | Path) -> pd.DataFrame:

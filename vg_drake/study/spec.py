@@ -53,10 +53,14 @@ class Study:
     factors: list[str] = field(default_factory=list)
 
 
+def scenario_json(scenario: BuzzWireScenario) -> str:
+    """The whole scenario as JSON, its fields sorted (the same text for the same scenario)."""
+    return json.dumps(dataclasses.asdict(scenario), sort_keys=True, default=float)
+
+
 def scenario_key(scenario: BuzzWireScenario) -> str:
-    """A stable hash of the whole scenario (sorted JSON of its fields): 16 hex digits."""
-    text = json.dumps(dataclasses.asdict(scenario), sort_keys=True, default=float)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    """A stable hash of :func:`scenario_json`: 16 hex digits."""
+    return hashlib.sha256(scenario_json(scenario).encode()).hexdigest()[:16]
 
 
 def _values(name: str, spec) -> list:
