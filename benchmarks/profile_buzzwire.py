@@ -108,6 +108,8 @@ def main() -> None:
     args = parser.parse_args()
     use_single_threaded_blas()
     station_us = min(station_alone_us_per_step() for _ in range(3))  # the best of 3 (the first is cold)
+    # A short run first, so that loading the compiled kernels from numba's cache is not counted.
+    buzzwire.run_buzzwire(load_scenario(duration_s=0.2, guides=args.guides))
     timer = ExclusiveTimer()
     for owner, names in TIMED:
         for name in names:

@@ -152,9 +152,9 @@ def test_selector_tracks_zones_and_blends_after_a_switch():
     for k in range(1, len(route) + 5):
         simulator.AdvanceTo(k * 0.001)
         zone = int(selector.GetOutputPort("zone").Eval(context)[0])
-        command = selector.GetOutputPort("guide_command").Eval(context)
+        guide = selector.GetOutputPort("guide_command").Eval(context).array
         if zone != zones[-1]:
             zones.append(zone)
-            blends += command.blend_from is not None and 0.0 <= command.blend < 1.0
+            blends += 0.0 <= guide[0] < 1.0
     assert zones == [0, 1, 2, 1, 0]
     assert blends == 4

@@ -325,8 +325,8 @@ def rest_point(
     """Moves the state in ``context`` onto an equilibrium near it, with the inputs as they are fixed there.
     Levenberg-Marquardt on the residual (time derivative, or change over one period of ``time_step``, see
     :func:`linearize`) from the context's state; where that stalls (a non-smooth law: dead-zones, limits),
-    the system is first simulated for ``settle_s`` from the state, and the search starts again from where
-    it came to rest. Returns the largest residual component reached; raises :class:`NotAtRestError` (the
+    the system is simulated for ``settle_s`` from the context's state, and the search starts again from
+    where it came to rest. Returns the largest residual component reached; raises :class:`NotAtRestError` (the
     state left at the best point found) if it stays above ``tolerance``."""
     if not (np.isfinite(tolerance) and tolerance > 0):
         raise ValueError(f"tolerance must be positive, got {tolerance!r}")
@@ -349,12 +349,15 @@ def rest_point(
             residual, x0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=max_evaluations
         ).x
 
-    x = search(get_x().copy())
+    start = get_x().copy()
+    x = search(start)
     best = largest(x)
     if best > tolerance and settle_s > 0:
+        # Settle from the given state, not from where the search stalled: on a non-smooth law the search can
+        # wander far off (to a joint limit, measured), and the system's own motion stays near where it began.
         settled = context.Clone()
         get_settled, set_settled = _state_access(system, settled)
-        set_settled(x)
+        set_settled(start)
         simulator = Simulator(system, settled)
         simulator.Initialize()
         simulator.AdvanceTo(settled.get_time() + settle_s)

@@ -36,7 +36,20 @@ from vg_drake.guides.command import (
     NullSpaceTask,
 )
 from vg_drake.guides.library import NO_STIFFNESS, orientation_cone, plane_wall
-from vg_drake.paths.rbf_path import RbfPath
+from vg_drake.guides.packing import (
+    A_WD,
+    P_WD,
+    R_O,
+    R_P,
+    R_WD,
+    REGION_LOWER,
+    REGION_R_ROTATION,
+    REGION_UPPER,
+    V_WD,
+    pack_command,
+    region_offset,
+)
+from vg_drake.paths.rbf_path import POINT_SIZE, RbfPath
 from vg_drake.robot.spatial import norm, rotation_with_axis_along
 
 _INF = float("inf")
@@ -125,6 +138,26 @@ class BuzzWirePolicy:
             damping=self.damping,
             mass=self.mass,
         )
+        # The same templates packed (guides/packing.py), for command_into: a zone's command at a tick is
+        # its template with the moving fields written over.
+        roll = self._roll_zone(self.R_0, 0.0)
+        self._packed = {
+            "none": pack_command(self._free_command),
+            Zone.A: pack_command(self._far_command),
+            Zone.B: pack_command(self._approach_command),
+            "tangent": pack_command(replace(self._tangent_command, regions=(roll,))),
+            "proxy": pack_command(replace(self._proxy_command, regions=(roll,))),
+        }
+        self._point = np.empty(POINT_SIZE)
+        self._smallest_damping = {
+            zone: self.command(
+                zone,
+                RigidTransform(self.R_0, self.p_A),
+                0.0,
+                ProxyState(RigidTransform(self.R_0, self.p_0), np.zeros(6), np.zeros(6), 0.0),
+            ).smallest_damping()
+            for zone in Zone
+        }
 
     def uses_projection(self) -> bool:
         """Whether the commands need the ring's projection on the wire (the proxy guide uses its own s)."""
@@ -204,6 +237,59 @@ class BuzzWirePolicy:
             R_WK_rotation=R_WP,
             regions=(self._roll_zone(R_WP, proxy.s),),
         )
+
+    def smallest_damping(self, zone: Zone) -> tuple[float, float]:
+        """The smallest rotational and translational damping of ``zone``'s command (they do not move)."""
+        return self._smallest_damping[zone]
+
+    def command_into(
+        self,
+        zone: Zone,
+        p_WT: np.ndarray,
+        s_projection: float,
+        proxy: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float] | None,
+        out: np.ndarray,
+    ) -> None:
+        """:meth:`command` packed (:func:`vg_drake.guides.packing.pack_command`) into ``out``, for the ring at
+        ``p_WT``: the zone's packed template with its moving fields written over (what the 1 kHz selector
+        runs). ``proxy`` is ``(R_WP, p_WP, V_WP, A_WP, s)`` of the path proxy (zone C in proxy mode)."""
+        guides = self.scenario.guides
+        if guides == "none":
+            out[:] = self._packed["none"]
+            point = self.path.packed_point(min(max(s_projection, 0.0), self.path.length), self._point)
+            out[R_WD : R_WD + 9] = point[19:28]
+            return
+        if zone == Zone.A:
+            out[:] = self._packed[Zone.A]
+            towards = self.p_A - p_WT
+            if norm(towards) > 1e-6:
+                out[R_P : R_P + 9] = rotation_with_axis_along(towards, 2).matrix().ravel()
+            return
+        if zone == Zone.B:
+            out[:] = self._packed[Zone.B]
+            return
+        if guides == "proxy":
+            if proxy is None:
+                raise ValueError("guides='proxy' needs the path proxy's state on the wire")
+            R_WP, p_WP, V_WP, A_WP, s = proxy
+            out[:] = self._packed["proxy"]
+            out[R_WD : R_WD + 9] = R_WP.ravel()
+            out[P_WD : P_WD + 3] = p_WP
+            out[V_WD : V_WD + 6] = V_WP
+            out[A_WD : A_WD + 6] = A_WP
+            out[R_O : R_O + 9] = R_WP.ravel()
+        else:
+            s = s_projection
+            point = self.path.packed_point(min(max(s, 0.0), self.path.length), self._point)
+            out[:] = self._packed["tangent"]
+            out[R_WD : R_WD + 9] = point[19:28]
+            out[P_WD : P_WD + 3] = point[4:7]
+            out[R_O : R_O + 9] = out[R_P : R_P + 9] = point[19:28]
+        roll = region_offset(0)
+        a = self.scenario.zones.roll_gain_rad_per_m * max(s, 0.0)
+        out[roll + REGION_R_ROTATION : roll + REGION_R_ROTATION + 9] = out[R_O : R_O + 9]
+        out[roll + REGION_LOWER] = -a
+        out[roll + REGION_UPPER] = a
 
     def blend(self, new: GuideCommand, old: GuideCommand, weight: float) -> GuideCommand:
         """``new`` mixed with ``old`` at blend weight ``weight`` in [0, 1] (1: ``new`` alone)."""

@@ -38,7 +38,6 @@ from pydrake.systems.primitives import Adder, MatrixGain, Multiplexer
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
 from vg_drake.systems.applied_wrench import ToolWrenchApplicator
 from vg_drake.systems.ft_sensor import COMPENSATIONS, ForceTorqueSensor
-from vg_drake.systems.plant_probe import PlantProbe
 from vg_drake.systems.tool_kinematics import FrameKinematics
 from vg_drake.validation import require_positive
 
@@ -156,11 +155,8 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
     hand = builder.AddNamedSystem("hand_wrench", ToolWrenchApplicator(plant, model.tool_frame))
     builder.Connect(hand.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
 
-    # The sensors read the same plant state: one probe context serves them all (see PlantProbe).
-    probe = PlantProbe(plant)
-
     sensor = builder.AddNamedSystem(
-        "ft_sensor", ForceTorqueSensor(plant, model.sensor, config.ft_compensation, probe)
+        "ft_sensor", ForceTorqueSensor(plant, model.sensor, config.ft_compensation)
     )
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("plant_state"))
@@ -169,7 +165,7 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
         sensor.GetInputPort("generalized_acceleration"),
     )
 
-    tool = builder.AddNamedSystem("tool_kinematics", FrameKinematics(plant, model.tool_frame, probe))
+    tool = builder.AddNamedSystem("tool_kinematics", FrameKinematics(plant, model.tool_frame))
     builder.Connect(plant.get_state_output_port(), tool.GetInputPort("plant_state"))
 
     external_torque = _add_external_torque_estimate(builder, plant)

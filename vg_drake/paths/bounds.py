@@ -11,37 +11,41 @@ import math
 
 import numpy as np
 
-from vg_drake.robot.spatial import norm
+from vg_drake.jit import kernel
 
 
+@kernel
 def task_speed_bound(J_s: np.ndarray, linear_speed_max: float, angular_speed_max: float) -> float:
     """Eq. 38 [m/s of s]: J_s = [J_so; J_sp] (Drake order), bounds in m/s and rad/s."""
-    rotational, translational = norm(J_s[:3]), norm(J_s[3:])
-    bounds = [math.inf]
+    rotational = math.sqrt(J_s[0] * J_s[0] + J_s[1] * J_s[1] + J_s[2] * J_s[2])
+    translational = math.sqrt(J_s[3] * J_s[3] + J_s[4] * J_s[4] + J_s[5] * J_s[5])
+    bound = math.inf
     if translational > 0:
-        bounds.append(linear_speed_max / translational)
+        bound = min(bound, linear_speed_max / translational)
     if rotational > 0:
-        bounds.append(angular_speed_max / rotational)
-    return min(bounds)
+        bound = min(bound, angular_speed_max / rotational)
+    return bound
 
 
+@kernel
 def joint_speed_bound(J_pinv: np.ndarray, J_s: np.ndarray, joint_speed_max: np.ndarray) -> float:
     """Eq. 40-41: ``min_i q_dot_max_i / |(J^# J_s)_i|`` with J^# the generalized inverse of the tool
     Jacobian at the current configuration (n x 6, Drake order)."""
-    rates = np.abs(J_pinv @ J_s)
-    moving = rates > 0
-    return float(np.divide(joint_speed_max, rates, out=np.full(len(rates), math.inf), where=moving).min())
+    bound = math.inf
+    for i in range(J_pinv.shape[0]):
+        rate = 0.0
+        for k in range(6):
+            rate += J_pinv[i, k] * J_s[k]
+        rate = abs(rate)
+        if rate > 0:
+            bound = min(bound, joint_speed_max[i] / rate)
+    return bound
 
 
-def path_speed_bound(
-    J_s: np.ndarray,
-    linear_speed_max: float,
-    angular_speed_max: float,
-    J_pinv: np.ndarray | None = None,
-    joint_speed_max: np.ndarray | None = None,
-) -> float:
+@kernel
+def path_speed_bound(J_s, linear_speed_max, angular_speed_max, J_pinv=None, joint_speed_max=None) -> float:
     """Eq. 42: the smaller of the task bound and, given J^# and the joint limits, the joint bound."""
     bound = task_speed_bound(J_s, linear_speed_max, angular_speed_max)
-    if J_pinv is not None:
+    if J_pinv is not None and joint_speed_max is not None:
         bound = min(bound, joint_speed_bound(J_pinv, J_s, joint_speed_max))
     return bound

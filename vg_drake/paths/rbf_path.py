@@ -30,6 +30,7 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
 
+from vg_drake.jit import kernel
 from vg_drake.robot.spatial import norm
 
 _ARC_SAMPLES_PER_KERNEL = 200
@@ -273,27 +274,27 @@ class RbfPath:
     def __post_init__(self):
         # Evaluation at one s works on the stacked weights [position | quaternion] (m x 7), and the last
         # point asked for is kept: a control tick asks several systems for the same s.
-        object.__setattr__(self, "_weights", np.hstack([self.position_weights, self.quaternion_weights]))
+        object.__setattr__(
+            self,
+            "_weights",
+            np.ascontiguousarray(np.hstack([self.position_weights, self.quaternion_weights])),
+        )
         object.__setattr__(self, "_inverse_widths", 1.0 / self.widths)
         object.__setattr__(self, "_last_point", None)
 
+    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """What the compiled evaluation takes: the centres, the inverse widths and the stacked weights
+        ``[position | quaternion]`` (m x 7)."""
+        return self.centers, self._inverse_widths, self._weights
+
     def _derivatives_at(self, s: float) -> np.ndarray:
-        """Rows f(s), f'(s), f''(s) of f = Phi w for the stacked weights (3 x 7): Eq. 33-35 and their
-        derivatives, with the normalization applied to the weighted sums (fewer array operations than
-        forming Phi, dPhi and ddPhi as :func:`_basis` does for many s)."""
-        a = self._inverse_widths
-        d = s - self.centers
-        exponent = -0.5 * a * d * d
-        psi = np.exp(exponent - exponent.max())
-        ad = a * d
-        raw = np.array([psi, -ad * psi, (ad * ad - a) * psi])
-        sums = raw.sum(axis=1)
-        weighted = raw @ self._weights
-        total, dtotal, ddtotal = sums
-        f = weighted[0] / total
-        df = (weighted[1] - f * dtotal) / total
-        ddf = (weighted[2] - 2.0 * df * dtotal - f * ddtotal) / total
-        return np.array([f, df, ddf])
+        """Rows f(s), f'(s), f''(s) of f = Phi w for the stacked weights (3 x 7): :func:`rbf_derivatives`."""
+        return rbf_derivatives(self.centers, self._inverse_widths, self._weights, s)
+
+    def packed_point(self, s: float, out: np.ndarray) -> np.ndarray:
+        """The packed point at s (layout at ``POINT_SIZE``) into ``out``: for the 1 kHz path."""
+        path_point_into(self.centers, self._inverse_widths, self._weights, self._check(s), out)
+        return out
 
     def point(self, s: float) -> PathPoint:
         """Pose, J_s and dJ_s/ds at s (Eq. 29-31)."""
@@ -301,11 +302,9 @@ class RbfPath:
         last = self._last_point
         if last is not None and last.s == s:
             return last
-        f = self._derivatives_at(s)
-        p, dp, ddp = f[:, :3]
-        q, w_s, dw_s = _normalized_quaternion_rates(*f[:, 3:].tolist())
-        X_WP = RigidTransform(Quaternion(*q), p)  # (four floats: a list argument converts ten times slower)
-        point = PathPoint(s=s, X_WP=X_WP, J_s=np.concatenate([w_s, dp]), dJ_s=np.concatenate([dw_s, ddp]))
+        packed = np.empty(POINT_SIZE)
+        path_point_into(self.centers, self._inverse_widths, self._weights, s, packed)
+        point = unpack_point(s, packed)
         object.__setattr__(self, "_last_point", point)
         return point
 
@@ -355,20 +354,10 @@ class RbfPath:
         s = self._newton(p_W, float(grid[int(np.argmin(distances))]), grid[1] - grid[0])
         return Projection(s, norm(self._derivatives_at(s)[0, :3] - p_W), True)
 
-    def _newton(self, p_W: np.ndarray, s: float, max_step: float, iterations: int = 30) -> float:
-        for _ in range(iterations):
-            p, dp, ddp = self._derivatives_at(s)[:, :3]
-            r = p - p_W
-            gradient = r @ dp
-            curvature = dp @ dp + r @ ddp
-            # Where the distance is locally concave, Newton would climb: step downhill instead.
-            delta = -gradient / curvature if curvature > 1e-9 else -math.copysign(max_step, gradient)
-            delta = max(-max_step, min(max_step, delta))
-            s_next = min(max(s + delta, 0.0), self.length)
-            if abs(s_next - s) < 1e-12:
-                return s_next
-            s = s_next
-        return s
+    def _newton(self, p_W: np.ndarray, s: float, max_step: float) -> float:
+        return closest_point_newton(
+            self.centers, self._inverse_widths, self._weights, p_W, s, max_step, self.length
+        )
 
 
 def _per_demonstration(name: str, value, count: int | None) -> list:
@@ -384,34 +373,129 @@ def _per_demonstration(name: str, value, count: int | None) -> list:
     return entries
 
 
-def _normalized_quaternion_rates(g, dg, ddg) -> tuple[list, list, list]:
-    """For the fitted quaternion components g(s) and their derivatives (sequences [w, x, y, z]): the unit
-    quaternion q = g / |g|, the angular rate per unit s w_s = 2 vec(q' q*) and its derivative
-    dw_s = 2 vec(q'' q* + q' q'*), in plain floats (a control tick calls this; NumPy's per-call cost on
-    4-vectors is most of the time)."""
+# A packed path point: [quaternion w, x, y, z (4) | p (3) | J_s (6) | dJ_s/ds (6) | R_WP row-major (9)],
+# Drake order.
+POINT_SIZE = 28
+
+
+def unpack_point(s: float, packed: np.ndarray) -> PathPoint:
+    """The PathPoint of a packed path point at s."""
+    w, x, y, z = packed[:4].tolist()  # (four floats: a list argument converts ten times slower)
+    return PathPoint(
+        s=s,
+        X_WP=RigidTransform(Quaternion(w, x, y, z), packed[4:7]),
+        J_s=packed[7:13].copy(),
+        dJ_s=packed[13:19].copy(),
+    )
+
+
+@kernel
+def rbf_derivatives(centers, inverse_widths, weights, s):
+    """Rows f(s), f'(s), f''(s) of f = Phi w (Eq. 33-35 and their derivatives) for the weights (m x k),
+    with the normalization applied to the weighted sums. The exponents are shifted by their maximum: the
+    normalization cancels it and nothing underflows."""
+    m, k = weights.shape
+    exponent = np.empty(m)
+    largest = -np.inf
+    for i in range(m):
+        d = s - centers[i]
+        exponent[i] = -0.5 * inverse_widths[i] * d * d
+        largest = max(largest, exponent[i])
+    sums = np.zeros(3)
+    weighted = np.zeros((3, k))
+    for i in range(m):
+        psi = np.exp(exponent[i] - largest)
+        ad = inverse_widths[i] * (s - centers[i])
+        raw0, raw1, raw2 = psi, -ad * psi, (ad * ad - inverse_widths[i]) * psi
+        sums[0] += raw0
+        sums[1] += raw1
+        sums[2] += raw2
+        for j in range(k):
+            weighted[0, j] += raw0 * weights[i, j]
+            weighted[1, j] += raw1 * weights[i, j]
+            weighted[2, j] += raw2 * weights[i, j]
+    total, dtotal, ddtotal = sums[0], sums[1], sums[2]
+    f = np.empty((3, k))
+    for j in range(k):
+        f[0, j] = weighted[0, j] / total
+        f[1, j] = (weighted[1, j] - f[0, j] * dtotal) / total
+        f[2, j] = (weighted[2, j] - 2.0 * f[1, j] * dtotal - f[0, j] * ddtotal) / total
+    return f
+
+
+@kernel
+def _vector_part_times_conjugate(a, b, scale, out, offset):
+    """``out[offset:offset+3] += scale * vec(a b*)`` for quaternions [w, x, y, z]: a b* = (aw, av)(bw, -bv)
+    has the vector part ``-aw bv + bw av - av x bv``."""
+    aw, ax, ay, az = a[0], a[1], a[2], a[3]
+    bw, bx, by, bz = b[0], b[1], b[2], b[3]
+    out[offset] += scale * (-aw * bx + bw * ax - (ay * bz - az * by))
+    out[offset + 1] += scale * (-aw * by + bw * ay - (az * bx - ax * bz))
+    out[offset + 2] += scale * (-aw * bz + bw * az - (ax * by - ay * bx))
+
+
+@kernel
+def path_point_into(centers, inverse_widths, weights, s, out):
+    """The packed path point at s (Eq. 29-31; layout at ``POINT_SIZE``): the fitted quaternion g(s)
+    normalized, q = g / |g|, the angular rate per unit s ``w_s = 2 vec(q' q*)``, its derivative
+    ``dw_s = 2 vec(q'' q* + q' q'*)``, and p, p', p''."""
+    f = rbf_derivatives(centers, inverse_widths, weights, s)
+    g, dg, ddg = f[0, 3:], f[1, 3:], f[2, 3:]
     gg = g[0] * g[0] + g[1] * g[1] + g[2] * g[2] + g[3] * g[3]
-    n = math.sqrt(gg)
+    n = np.sqrt(gg)
     gdg = g[0] * dg[0] + g[1] * dg[1] + g[2] * dg[2] + g[3] * dg[3]
     dgdg = dg[0] * dg[0] + dg[1] * dg[1] + dg[2] * dg[2] + dg[3] * dg[3]
     gddg = g[0] * ddg[0] + g[1] * ddg[1] + g[2] * ddg[2] + g[3] * ddg[3]
     n3 = n * gg
     c1, c2 = gdg / n3, (dgdg + gddg) / n3 - 3.0 * gdg * gdg / (n3 * gg)
-    q = [gi / n for gi in g]
-    dq = [dgi / n - gi * c1 for gi, dgi in zip(g, dg, strict=True)]
-    ddq = [ddgi / n - 2.0 * dgi * c1 - gi * c2 for gi, dgi, ddgi in zip(g, dg, ddg, strict=True)]
-    w_s = [2.0 * v for v in _vector_part_times_conjugate(dq, q)]
-    first, second = _vector_part_times_conjugate(ddq, q), _vector_part_times_conjugate(dq, dq)
-    dw_s = [2.0 * (a + b) for a, b in zip(first, second, strict=True)]
-    return q, w_s, dw_s
+    q, dq, ddq = np.empty(4), np.empty(4), np.empty(4)
+    for i in range(4):
+        q[i] = g[i] / n
+        dq[i] = dg[i] / n - g[i] * c1
+        ddq[i] = ddg[i] / n - 2.0 * dg[i] * c1 - g[i] * c2
+    out[:] = 0.0
+    out[:4] = q
+    for i in range(3):
+        out[4 + i] = f[0, i]
+        out[10 + i] = f[1, i]
+        out[16 + i] = f[2, i]
+    _vector_part_times_conjugate(dq, q, 2.0, out, 7)
+    _vector_part_times_conjugate(ddq, q, 2.0, out, 13)
+    _vector_part_times_conjugate(dq, dq, 2.0, out, 13)
+    quaternion_to_rotation(q, out[19:28].reshape((3, 3)))
 
 
-def _vector_part_times_conjugate(a, b) -> list:
-    """The vector part of the quaternion product a b* ([w, x, y, z] sequences, plain floats)."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    # a b* = (aw, av) (bw, -bv): vector part -aw bv + bw av - av x bv.
-    return [
-        -aw * bx + bw * ax - (ay * bz - az * by),
-        -aw * by + bw * ay - (az * bx - ax * bz),
-        -aw * bz + bw * az - (ax * by - ay * bx),
-    ]
+@kernel
+def quaternion_to_rotation(quaternion, R) -> None:
+    """R (3x3) of a quaternion [w, x, y, z] scaled to unit norm, by the formula of Drake's
+    ``RotationMatrix(Quaternion)`` (so the two agree to the last bit or two)."""
+    w, x, y, z = quaternion[0], quaternion[1], quaternion[2], quaternion[3]
+    scale = 2.0 / (w * w + x * x + y * y + z * z)
+    sx, sy, sz = scale * x, scale * y, scale * z
+    swx, swy, swz = sx * w, sy * w, sz * w
+    sxx, sxy, sxz = sx * x, sy * x, sz * x
+    syy, syz, szz = sy * y, sz * y, sz * z
+    R[0, 0], R[0, 1], R[0, 2] = 1.0 - syy - szz, sxy - swz, sxz + swy
+    R[1, 0], R[1, 1], R[1, 2] = sxy + swz, 1.0 - sxx - szz, syz - swx
+    R[2, 0], R[2, 1], R[2, 2] = sxz - swy, syz + swx, 1.0 - sxx - syy
+
+
+@kernel
+def closest_point_newton(centers, inverse_widths, weights, p_W, s, max_step, length):
+    """Newton's method on ``g(s) = (p(s) - p_W) . p'(s) = 0`` from s, steps of at most ``max_step``, s kept
+    in [0, length] (30 iterations at most); where the distance is locally concave, Newton would climb, so
+    it steps downhill instead."""
+    for _ in range(30):
+        f = rbf_derivatives(centers, inverse_widths, weights, s)
+        gradient, curvature = 0.0, 0.0
+        for i in range(3):
+            r = f[0, i] - p_W[i]
+            gradient += r * f[1, i]
+            curvature += f[1, i] * f[1, i] + r * f[2, i]
+        delta = -gradient / curvature if curvature > 1e-9 else -math.copysign(max_step, gradient)
+        delta = max(-max_step, min(max_step, delta))
+        s_next = min(max(s + delta, 0.0), length)
+        if abs(s_next - s) < 1e-12:
+            return s_next
+        s = s_next
+    return s

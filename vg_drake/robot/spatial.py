@@ -10,6 +10,8 @@ import math
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
+from vg_drake.jit import kernel
+
 
 def rotation_error(R_WD: RotationMatrix, R_WB: RotationMatrix) -> np.ndarray:
     """The orientation error ``2 log(Q_d * Q^-1)`` of Eq. 9, expressed in W [rad].
@@ -20,13 +22,16 @@ def rotation_error(R_WD: RotationMatrix, R_WB: RotationMatrix) -> np.ndarray:
     return rotation_matrix_log(R_WD.matrix() @ R_WB.matrix().T)
 
 
+@kernel
 def rotation_matrix_log(R: np.ndarray) -> np.ndarray:
     """The rotation vector (angle * axis, angle in [0, pi]) of a 3x3 rotation matrix.
 
     Through the unit quaternion (Shepperd's method, which picks the best-conditioned of four formulas), so it
     is accurate at every angle, including near 0 and pi.
     """
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    r00, r01, r02 = R[0, 0], R[0, 1], R[0, 2]
+    r10, r11, r12 = R[1, 0], R[1, 1], R[1, 2]
+    r20, r21, r22 = R[2, 0], R[2, 1], R[2, 2]
     trace = r00 + r11 + r22
     if trace >= max(r00, r11, r22):
         w = 0.5 * math.sqrt(max(1.0 + trace, 0.0))
@@ -59,11 +64,20 @@ def pose_error(X_WD: RigidTransform, X_WB: RigidTransform) -> np.ndarray:
     )
 
 
+@kernel
 def pose_error_from_parts(
     R_WD: np.ndarray, p_WD: np.ndarray, R_WB: np.ndarray, p_WB: np.ndarray
 ) -> np.ndarray:
     """:func:`pose_error` from 3x3 rotation matrices and positions (the form the 1 kHz law keeps)."""
-    return np.concatenate((rotation_matrix_log(R_WD @ R_WB.T), p_WD - p_WB))
+    R = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = R_WD[i, 0] * R_WB[j, 0] + R_WD[i, 1] * R_WB[j, 1] + R_WD[i, 2] * R_WB[j, 2]
+    e_x = np.empty(6)
+    e_x[:3] = rotation_matrix_log(R)
+    for i in range(3):
+        e_x[3 + i] = p_WD[i] - p_WB[i]
+    return e_x
 
 
 def block_rotation(R_rotational: np.ndarray, R_translational: np.ndarray) -> np.ndarray:
@@ -91,6 +105,26 @@ def shift_wrench(F_Bp: np.ndarray, p_BpBq: np.ndarray) -> np.ndarray:
     """Moves the point of application of a wrench ``[tau; f]`` from Bp to Bq (same expressed-in frame):
     ``tau_Bq = tau_Bp - p_BpBq x f``."""
     return np.concatenate([F_Bp[:3] - cross3(p_BpBq, F_Bp[3:]), F_Bp[3:]])
+
+
+@kernel
+def sensor_wrench_in_world(
+    F_S_S: np.ndarray, R_WT: np.ndarray, R_TS: np.ndarray, p_ST: np.ndarray
+) -> np.ndarray:
+    """F_T_W from a sensor reading F_S_S: the wrench shifted from S to the tool origin T
+    (``tau_T = tau_S - p_ST x f``, in S), then both halves re-expressed in W with ``R_WS = R_WT R_TS``."""
+    tau = np.empty(3)
+    tau[0] = F_S_S[0] - (p_ST[1] * F_S_S[5] - p_ST[2] * F_S_S[4])
+    tau[1] = F_S_S[1] - (p_ST[2] * F_S_S[3] - p_ST[0] * F_S_S[5])
+    tau[2] = F_S_S[2] - (p_ST[0] * F_S_S[4] - p_ST[1] * F_S_S[3])
+    F_T_W = np.empty(6)
+    for i in range(3):
+        R_i = np.empty(3)
+        for j in range(3):
+            R_i[j] = R_WT[i, 0] * R_TS[0, j] + R_WT[i, 1] * R_TS[1, j] + R_WT[i, 2] * R_TS[2, j]
+        F_T_W[i] = R_i[0] * tau[0] + R_i[1] * tau[1] + R_i[2] * tau[2]
+        F_T_W[3 + i] = R_i[0] * F_S_S[3] + R_i[1] * F_S_S[4] + R_i[2] * F_S_S[5]
+    return F_T_W
 
 
 def rotation_with_axis_along(direction: np.ndarray, axis: int) -> RotationMatrix:

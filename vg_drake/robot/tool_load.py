@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vg_drake.jit import kernel
+
 
 @dataclass(frozen=True)
 class ToolInertia:
@@ -28,29 +30,48 @@ def tool_load_wrench_S(
     alpha_WS_W: np.ndarray | None = None,
     a_WCm_W: np.ndarray | None = None,
 ) -> np.ndarray:
-    """F_load at the sensor origin S, expressed in S, ``[tau; f]`` [N m; N].
+    """F_load at the sensor origin S, expressed in S, ``[tau; f]`` [N m; N] (:func:`tool_load_wrench`).
 
-    Without the rates (``None``) only the weight is counted (a static compensation). Everything is worked
-    out in S, where the tool's inertia is constant: ``f = m (g - a_Cm)``,
-    ``tau_Cm = -(I alpha + w x I w)``, then ``tau_S = tau_Cm + p_SCm x f``. The sensor evaluates this at
-    every plant step, so the 3-vector algebra is done on floats (several times faster than NumPy on
-    vectors this small).
-    """
-    R_SW = R_WS.T
-    if w_WS_W is None:
-        f = (tool.mass * (R_SW @ gravity_W)).tolist()
-        return np.array((*_cross(tool.p_SCm_S.tolist(), f), *f))
-    g, w, alpha, a = (R_SW @ np.array((gravity_W, w_WS_W, alpha_WS_W, a_WCm_W)).T).T.tolist()
-    m = tool.mass
-    f = [m * (g[i] - a[i]) for i in range(3)]
-    I = tool.I_Cm_S.tolist()  # noqa: E741 (the inertia matrix)
-    I_alpha = [I[i][0] * alpha[0] + I[i][1] * alpha[1] + I[i][2] * alpha[2] for i in range(3)]
-    I_w = [I[i][0] * w[0] + I[i][1] * w[1] + I[i][2] * w[2] for i in range(3)]
-    moment = _cross(tool.p_SCm_S.tolist(), f)
-    gyroscopic = _cross(w, I_w)
-    tau = [moment[i] - I_alpha[i] - gyroscopic[i] for i in range(3)]
-    return np.array((*tau, *f))
+    Without the rates (``None``) only the weight is counted (a static compensation)."""
+    with_inertia = w_WS_W is not None
+    zero = np.zeros(3)
+    return tool_load_wrench(
+        tool.mass,
+        np.asarray(tool.p_SCm_S, dtype=float),
+        np.asarray(tool.I_Cm_S, dtype=float),
+        np.asarray(R_WS, dtype=float),
+        np.asarray(gravity_W, dtype=float),
+        with_inertia,
+        np.asarray(w_WS_W, dtype=float) if with_inertia else zero,
+        np.asarray(alpha_WS_W, dtype=float) if with_inertia else zero,
+        np.asarray(a_WCm_W, dtype=float) if with_inertia else zero,
+    )
 
 
-def _cross(a: list[float], b: list[float]) -> tuple[float, float, float]:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+@kernel
+def tool_load_wrench(mass, p_SCm_S, I_Cm_S, R_WS, gravity_W, with_inertia, w_WS_W, alpha_WS_W, a_WCm_W):
+    """F_load of the module doc at S, in S. Everything is worked out in S, where the tool's inertia is
+    constant: ``f = m (g - a_Cm)``, ``tau_Cm = -(I alpha + w x I w)``, then ``tau_S = tau_Cm + p_SCm x f``;
+    without inertia (``with_inertia`` False) the weight alone, ``f = m g``."""
+    g, w, alpha, a = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for i in range(3):  # R_SW x = R_WS^T x
+        g[i] = R_WS[0, i] * gravity_W[0] + R_WS[1, i] * gravity_W[1] + R_WS[2, i] * gravity_W[2]
+        w[i] = R_WS[0, i] * w_WS_W[0] + R_WS[1, i] * w_WS_W[1] + R_WS[2, i] * w_WS_W[2]
+        alpha[i] = R_WS[0, i] * alpha_WS_W[0] + R_WS[1, i] * alpha_WS_W[1] + R_WS[2, i] * alpha_WS_W[2]
+        a[i] = R_WS[0, i] * a_WCm_W[0] + R_WS[1, i] * a_WCm_W[1] + R_WS[2, i] * a_WCm_W[2]
+    F = np.zeros(6)
+    for i in range(3):
+        F[3 + i] = mass * (g[i] - a[i]) if with_inertia else mass * g[i]
+    f, p = F[3:], p_SCm_S
+    F[0] = p[1] * f[2] - p[2] * f[1]
+    F[1] = p[2] * f[0] - p[0] * f[2]
+    F[2] = p[0] * f[1] - p[1] * f[0]
+    if with_inertia:
+        I_w = np.empty(3)
+        for i in range(3):
+            I_w[i] = I_Cm_S[i, 0] * w[0] + I_Cm_S[i, 1] * w[1] + I_Cm_S[i, 2] * w[2]
+            F[i] -= I_Cm_S[i, 0] * alpha[0] + I_Cm_S[i, 1] * alpha[1] + I_Cm_S[i, 2] * alpha[2]
+        F[0] -= w[1] * I_w[2] - w[2] * I_w[1]
+        F[1] -= w[2] * I_w[0] - w[0] * I_w[2]
+        F[2] -= w[0] * I_w[1] - w[1] * I_w[0]
+    return F

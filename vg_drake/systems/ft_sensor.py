@@ -20,23 +20,49 @@ body). Compensation (``compensation``):
     - measured_wrench
 """
 
+import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Frame, JacobianWrtVariable
+from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import LeafSystem
 
-from vg_drake.robot.tool_load import ToolInertia, tool_load_wrench_S
-from vg_drake.systems.plant_probe import PlantProbe
+from vg_drake.jit import kernel
+from vg_drake.robot.chain import SerialChain, chain_bias_acceleration, chain_kinematics
+from vg_drake.robot.tool_load import ToolInertia, tool_load_wrench
 
 COMPENSATIONS = ("none", "gravity", "gravity_and_inertia")
 
 
-class ForceTorqueSensor(LeafSystem):
-    """The F/T reading at frame S of the weld between the flange and the tool body; ``probe`` may be shared
-    with other systems reading the same plant state (see :class:`PlantProbe`)."""
+@kernel
+def compensated_reading(
+    raw, compensation, segments, axes, x, vdot, mass, p_SCm_S, I_Cm_S, gravity_W
+) -> np.ndarray:
+    """The reading ``raw - F_load`` (:func:`tool_load_wrench`; compensation 0 none, 1 gravity, 2 gravity and
+    inertia) with the tool's motion from the chain to its centre of mass Cm (orientation of S): R_WS,
+    ``A_WCm = J_Cm vdot + Jdot_Cm v`` and ``w_WS = J_Cm,rot v``."""
+    if compensation == 0:
+        return raw.copy()
+    n = axes.shape[0]
+    R_WS, p_WCm, J = np.empty((3, 3)), np.empty(3), np.empty((6, n))
+    joint_axes, joint_origins = np.empty((n, 3)), np.empty((n, 3))
+    chain_kinematics(segments, axes, x[:n], R_WS, p_WCm, J, joint_axes, joint_origins)
+    A = np.zeros(6)
+    w = np.zeros(3)
+    if compensation == 2:
+        chain_bias_acceleration(joint_axes, joint_origins, p_WCm, x[n:], A)
+        for k in range(6):
+            for i in range(n):
+                A[k] += J[k, i] * vdot[i]
+        for k in range(3):
+            for i in range(n):
+                w[k] += J[k, i] * x[n + i]
+    load = tool_load_wrench(mass, p_SCm_S, I_Cm_S, R_WS, gravity_W, compensation == 2, w, A[:3], A[3:])
+    return raw - load
 
-    def __init__(
-        self, plant: MultibodyPlant, sensor_frame: Frame, compensation: str, probe: PlantProbe | None = None
-    ):
+
+class ForceTorqueSensor(LeafSystem):
+    """The F/T reading at frame S of the weld between the flange and the tool body."""
+
+    def __init__(self, plant: MultibodyPlant, sensor_frame: Frame, compensation: str):
         super().__init__()
         if compensation not in COMPENSATIONS:
             raise ValueError(f"compensation must be one of {COMPENSATIONS}, got {compensation!r}")
@@ -51,9 +77,8 @@ class ForceTorqueSensor(LeafSystem):
         if len(welds) != 1:
             raise ValueError(f"the tool body {tool_body.name()!r} must hang on exactly one joint")
         self._joint_index = int(welds[0].index())
-        self._compensation = compensation
-        self._probe = probe if probe is not None else PlantProbe(plant)
-        spatial_inertia = tool_body.CalcSpatialInertiaInBodyFrame(self._probe.context)
+        self._compensation = COMPENSATIONS.index(compensation)
+        spatial_inertia = tool_body.CalcSpatialInertiaInBodyFrame(plant.CreateDefaultContext())
         self._tool = ToolInertia(
             mass=spatial_inertia.get_mass(),
             p_SCm_S=spatial_inertia.get_com(),
@@ -61,38 +86,31 @@ class ForceTorqueSensor(LeafSystem):
             .CalcRotationalInertia()
             .CopyToFullMatrix3(),
         )
-        self._frame = sensor_frame
+        self._chain = SerialChain.from_plant(plant, sensor_frame, self._tool.p_SCm_S)
         self._gravity = plant.gravity_field().gravity_vector()
         n = plant.num_velocities()
-        self._num_positions = plant.num_positions()
         self._reactions = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
         )
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._acceleration = self.DeclareVectorInputPort("generalized_acceleration", n)
+        self._no_acceleration = np.zeros(n)
         self.DeclareVectorOutputPort("measured_wrench", 6, self._calc, {self.all_input_ports_ticket()})
 
     def _calc(self, context, output) -> None:
         F_on_tool = self._reactions.Eval(context)[self._joint_index].get_coeffs()
-        reading = -F_on_tool
-        if self._compensation != "none":
-            plant, frame = self._probe.plant, self._frame
-            x = self._state.Eval(context)
-            plant_context = self._probe.load(x)
-            R_WS = frame.CalcPoseInWorld(plant_context).rotation().matrix()
-            if self._compensation == "gravity":
-                load = tool_load_wrench_S(self._tool, R_WS, self._gravity)
-            else:
-                world = plant.world_frame()
-                vdot = self._acceleration.Eval(context)
-                J_Cm = plant.CalcJacobianSpatialVelocity(
-                    plant_context, JacobianWrtVariable.kV, frame, self._tool.p_SCm_S, world, world
-                )
-                bias = plant.CalcBiasSpatialAcceleration(
-                    plant_context, JacobianWrtVariable.kV, frame, self._tool.p_SCm_S, world, world
-                ).get_coeffs()
-                A_WCm = J_Cm @ vdot + bias
-                w_WS = J_Cm[:3] @ x[self._num_positions :]  # a body's angular velocity, any point
-                load = tool_load_wrench_S(self._tool, R_WS, self._gravity, w_WS, A_WCm[:3], A_WCm[3:])
-            reading = reading - load
-        output.SetFromVector(reading)
+        tool = self._tool
+        output.SetFromVector(
+            compensated_reading(
+                -F_on_tool,
+                self._compensation,
+                self._chain.segments,
+                self._chain.axes,
+                self._state.Eval(context) if self._compensation else self._no_acceleration,
+                self._acceleration.Eval(context) if self._compensation == 2 else self._no_acceleration,
+                tool.mass,
+                tool.p_SCm_S,
+                tool.I_Cm_S,
+                self._gravity,
+            )
+        )

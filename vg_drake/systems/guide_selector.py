@@ -36,7 +36,9 @@ complete, so blends never nest.
     - blend_weight
     - switch_energy
 
-``X_WV`` is the virtual tool pose, ``wrench`` the hand wrench F_T_W [N m; N] (read only to let the ring
+``guide_command`` is a :class:`vg_drake.guides.packing.PackedGuide` (the zone commands of
+:meth:`BuzzWirePolicy.command_into`, blended), written in place at every tick; ``X_WV`` is the virtual tool
+pose, ``wrench`` the hand wrench F_T_W [N m; N] (read only to let the ring
 leave the wire in proxy mode), the ``proxy_*`` inputs the :class:`PathProxy` outputs of the same name.
 ``zone`` is 0, 1, 2 for A, B, C; ``on_wire`` 1 in zone C, else 0 (the proxy's ``active``);
 ``s_projection`` the ring's projection on the wire [m] (not tracked in proxy mode, where no command needs
@@ -52,8 +54,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from vg_drake.buzzwire.zones import BuzzWirePolicy, ProxyState, Zone
-from vg_drake.guides.deadzone import stiffness_potential
+from vg_drake.buzzwire.zones import BuzzWirePolicy, Zone
+from vg_drake.guides.deadzone import stiffness_potential_packed
+from vg_drake.guides.packing import P_WD, R_WD, PackedGuide, guide_part
 from vg_drake.robot.spatial import pose_error_from_parts
 
 # A backward push above this [N] at the wire's start takes the ring off the wire in proxy mode.
@@ -85,13 +88,7 @@ class GuideSelector(LeafSystem):
         self._proxy_acceleration_port = self.DeclareVectorInputPort("proxy_A_WP", 6)
         self._proxy_s_port = self.DeclareVectorInputPort("proxy_s", 1)
         self._command_port = self.DeclareAbstractOutputPort(
-            "guide_command",
-            lambda: AbstractValue.Make(
-                policy.command(initial_zone, RigidTransform(policy.p_A), 0.0, None)
-                if policy.scenario.guides != "proxy" or initial_zone != Zone.C
-                else None
-            ),
-            self._calc_command,
+            "guide_command", lambda: AbstractValue.Make(PackedGuide()), self._calc_command
         )
         self.DeclareVectorOutputPort(
             "zone",
@@ -131,14 +128,17 @@ class GuideSelector(LeafSystem):
     def _state(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state_index).value()
 
-    def _proxy(self, context) -> ProxyState | None:
+    def _proxy(self, context) -> tuple | None:
+        """(R_WP, p_WP, V_WP, A_WP, s) of the path proxy, or None unconnected."""
         if not self._proxy_pose_port.HasValue(context):
             return None
-        return ProxyState(
-            X_WP=self._proxy_pose_port.Eval(context),
-            V_WP=self._proxy_velocity_port.Eval(context),
-            A_WP=self._proxy_acceleration_port.Eval(context),
-            s=float(self._proxy_s_port.Eval(context)[0]),
+        X_WP = self._proxy_pose_port.Eval(context)
+        return (
+            X_WP.rotation().matrix(),
+            X_WP.translation(),
+            self._proxy_velocity_port.Eval(context),
+            self._proxy_acceleration_port.Eval(context),
+            float(self._proxy_s_port.Eval(context)[0]),
         )
 
     def _leaving(self, context) -> bool:
@@ -179,37 +179,41 @@ class GuideSelector(LeafSystem):
 
     def _dissipation(self, context) -> float:
         """A lower bound of the power the virtual robot's damping dissipates [W]: ``D_min |v|^2 +
-        D_rot,min |w|^2`` with the command's smallest gains (Eq. 50's both sides) at V_WV; 0 unconnected."""
+        D_rot,min |w|^2`` with the current zone's smallest gains (Eq. 50's both sides) at V_WV; 0
+        unconnected."""
         if not self._velocity_port.HasValue(context):
             return 0.0
         V = self._velocity_port.Eval(context)
-        rotational, translational = self._command_port.Eval(context).smallest_damping()
+        rotational, translational = self._policy.smallest_damping(Zone(int(self._state(context)[0])))
         return rotational * float(V[:3] @ V[:3]) + translational * float(V[3:] @ V[3:])
 
     def _excess_energy(self, context) -> float:
-        """S_new - S_old: the stiffness potential (:func:`stiffness_potential`) of this zone's command in
-        excess of the previous zone's, both at the virtual tool's pose [J]. Both commands are the parts of
+        """S_new - S_old: the stiffness potential (:func:`stiffness_potential_packed`) of this zone's command
+        in excess of the previous zone's, both at the virtual tool's pose [J]. Both commands are the parts of
         the blended ``guide_command`` output (already evaluated this tick); 0 when it is not blending."""
-        blended = self._command_port.Eval(context)
-        if blended.blend_from is None:
+        guide = self._command_port.Eval(context).array
+        if guide[0] >= 1.0:
             return 0.0
         X_WV = self._pose_port.Eval(context)
         R, p = X_WV.rotation().matrix(), X_WV.translation()
         energies = []
-        for command in (blended, blended.blend_from):
-            e_x = pose_error_from_parts(command.desired_rotation(), command.desired_position(), R, p)
-            energies.append(stiffness_potential(e_x, command, p))
+        for index in (0, 1):
+            command = guide_part(guide, index)
+            e_x = pose_error_from_parts(
+                command[R_WD : R_WD + 9].reshape(3, 3), command[P_WD : P_WD + 3], R, p
+            )
+            energies.append(stiffness_potential_packed(e_x, command, p))
         return energies[0] - energies[1]
 
     def _calc_command(self, context, output) -> None:
         zone, previous, weight, s, *_ = self._state(context)
         current, before = Zone(int(zone)), Zone(int(previous))
-        X_WV = self._pose_port.Eval(context)
+        p = self._pose_port.Eval(context).translation()
         blending = before != current and weight < 1.0
         # Only zone C's command reads the proxy: elsewhere its ports need not be evaluated.
         proxy = self._proxy(context) if Zone.C in ((current, before) if blending else (current,)) else None
-        command = self._policy.command(current, X_WV, s, proxy)
+        guide = output.get_mutable_value().array
+        self._policy.command_into(current, p, s, proxy, guide_part(guide, 0))
+        guide[0] = max(0.0, weight) if blending else 1.0
         if blending:
-            old = self._policy.command(before, X_WV, s, proxy)
-            command = self._policy.blend(command, old, weight)
-        output.set_value(command)
+            self._policy.command_into(before, p, s, proxy, guide_part(guide, 1))

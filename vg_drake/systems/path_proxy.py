@@ -20,6 +20,8 @@ its own damping (Eq. 49 with F = 0 and s_dot_d = 0: time constant m_s / b_s). Th
 keeps it inactive at the wire's start until the ring is on the wire; when the ring leaves, the on-wire
 guide fades out while the proxy brakes, instead of its velocity dropping to zero in one step.
 
+The law of one tick is the compiled kernel :func:`vg_drake.paths.proxy_law.proxy_law`.
+
 The bound acts on the speed reached after one step (``time_step``, or ``braking_time`` in continuous
 time), so ``|s_dot| <= s_dot_max`` at every step; near the ends the speed towards them is also capped at
 ``end_gain * distance``, so s never leaves [0, s_max] (with ``end_gain * time_step <= 1``). These are the
@@ -43,7 +45,6 @@ bounds of :class:`vg_drake.robot.kinematics.JointLimits` applied to the one coor
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -51,9 +52,8 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from vg_drake.paths.bounds import path_speed_bound
+from vg_drake.paths.proxy_law import proxy_law
 from vg_drake.paths.rbf_path import PathPoint, RbfPath
-from vg_drake.robot.kinematics import JointLimits
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
 from vg_drake.validation import require_positive
 
@@ -109,12 +109,6 @@ class PathProxyConfig:
             raise ValueError(f"s0 must lie on the path, in [0, {path.length!r}] m, got {self.s0!r}")
 
 
-class _Control(NamedTuple):
-    point: PathPoint
-    bound: float
-    s_ddot: float  # after the bounds
-
-
 class PathProxy(LeafSystem):
     """Eq. 49 on an :class:`RbfPath`; the law and the ports are in the module doc."""
 
@@ -140,8 +134,19 @@ class PathProxy(LeafSystem):
                 f"got {config.joint_speed_limit!r}"
             )
         self._joint_speed = speed
-        self._ends = JointLimits(
-            lower=np.zeros(1), upper=np.array([path.length]), speed=np.ones(1), position_gain=config.end_gain
+        self._no_pinv = np.zeros((n, 6))
+        self._settings = np.array(
+            [
+                config.mass,
+                config.damping,
+                config.force_gain,
+                config.desired_speed,
+                config.linear_speed_max,
+                config.angular_speed_max,
+                config.time_step if config.time_step > 0 else config.braking_time,
+                config.end_gain,
+                path.length,
+            ]
         )
         self._continuous = config.time_step == 0.0
         if self._continuous:
@@ -162,7 +167,7 @@ class PathProxy(LeafSystem):
         )
         self._control_cache = self.DeclareCacheEntry(
             "proxy law",
-            ValueProducer(allocate=lambda: AbstractValue.Make(None), calc=self._calc_control),
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(2)), calc=self._calc_control),
             {self.all_sources_ticket()},
         )
         acceleration_ticket = self._control_cache.ticket() if self._continuous else state_ticket
@@ -192,7 +197,7 @@ class PathProxy(LeafSystem):
         self.DeclareVectorOutputPort(
             "s_dot_max",
             1,
-            lambda context, output: output.SetFromVector([self._control_cache.Eval(context).bound]),
+            lambda context, output: output.SetFromVector(self._control_cache.Eval(context)[:1]),
             {self._control_cache.ticket()},
         )
 
@@ -211,50 +216,42 @@ class PathProxy(LeafSystem):
     def _calc_point(self, context, value) -> None:
         value.set_value(self._path.point(self._state(context)[0]))
 
-    def _bound(self, context, point: PathPoint) -> float:
-        config = self._config
-        J_pinv = None
-        if self._pinv_port.HasValue(context):
-            J_pinv = self._pinv_port.Eval(context).reshape(len(self._joint_speed), 6)
-        return path_speed_bound(
-            point.J_s, config.linear_speed_max, config.angular_speed_max, J_pinv, self._joint_speed
-        )
-
     def _calc_control(self, context, value) -> None:
-        config = self._config
+        """``[bound, s_ddot]`` of :func:`proxy_law` at this context."""
         s, s_dot = self._state(context)[:2]
         point: PathPoint = self._point_cache.Eval(context)
-        bound = self._bound(context, point)
-        F = self._wrench_port.Eval(context)
-        push = float(point.J_s @ F) if math.isfinite(F.sum()) else 0.0  # a NaN wrench pushes nothing
-        if self._active_port.HasValue(context) and self._active_port.Eval(context)[0] < 0.5:
-            s_ddot = -config.damping * s_dot / config.mass  # inactive: brake, pushed by nothing
-        else:
-            s_ddot = (
-                config.damping * (config.desired_speed - s_dot) + config.force_gain * push
-            ) / config.mass
-        step = config.time_step if config.time_step > 0 else config.braking_time
-        s_dot_next = self._ends.limit_velocity(
-            np.array([s]), np.array([s_dot + step * s_ddot]), speed=np.array([bound])
-        )[0]
-        value.set_value(_Control(point, bound, (s_dot_next - s_dot) / step))
+        has_pinv = self._pinv_port.HasValue(context)
+        J_pinv = self._pinv_port.Eval(context).reshape(-1, 6) if has_pinv else self._no_pinv
+        inactive = self._active_port.HasValue(context) and self._active_port.Eval(context)[0] < 0.5
+        proxy_law(
+            self._settings,
+            s,
+            s_dot,
+            point.J_s,
+            self._wrench_port.Eval(context),
+            J_pinv,
+            self._joint_speed,
+            has_pinv,
+            inactive,
+            value.get_mutable_value(),
+        )
 
     def _discrete_update(self, context, discrete_state) -> None:
         s, s_dot, _ = self._state(context)
-        control: _Control = self._control_cache.Eval(context)
+        s_ddot = self._control_cache.Eval(context)[1]
         h = self._config.time_step
-        s_dot_next = s_dot + h * control.s_ddot
+        s_dot_next = s_dot + h * s_ddot
         s_next = min(max(s + h * s_dot_next, 0.0), self._path.length)
-        discrete_state.set_value([s_next, s_dot_next, control.s_ddot])
+        discrete_state.set_value([s_next, s_dot_next, s_ddot])
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if not self._continuous:
             return
-        control: _Control = self._control_cache.Eval(context)
-        derivatives.get_mutable_vector().SetFromVector([self._s_dot(context), control.s_ddot])
+        s_ddot = self._control_cache.Eval(context)[1]
+        derivatives.get_mutable_vector().SetFromVector([self._s_dot(context), s_ddot])
 
     def _calc_acceleration(self, context, output) -> None:
         point: PathPoint = self._point_cache.Eval(context)
         s_dot = self._s_dot(context)
-        s_ddot = self._control_cache.Eval(context).s_ddot if self._continuous else self._state(context)[2]
+        s_ddot = self._control_cache.Eval(context)[1] if self._continuous else self._state(context)[2]
         output.SetFromVector(point.J_s * s_ddot + point.dJ_s * s_dot**2)

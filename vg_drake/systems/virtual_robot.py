@@ -37,6 +37,9 @@ velocity reached after one step (``time_step``, or ``braking_time`` in continuou
 never carries a speed above the limits. If the wrench or the law is not finite, the robot holds (velocity
 level: zero velocity; acceleration level: brakes within one step), and a warning names the time and the cause.
 
+The law of one tick is the compiled kernel :func:`vg_drake.guides.unified_law.admittance_law`; this
+system holds the state, reads the ports and calls it.
+
 ``time_step = 0`` makes q_v continuous state for Drake's integrators; ``time_step > 0`` a periodic discrete
 update (velocity level: ``q += h qdot``; acceleration level: semi-implicit Euler; force filter: exact
 zero-order-hold step).
@@ -58,7 +61,9 @@ zero-order-hold step).
 
 ``measured_wrench`` is the compensated F/T reading F_S_S (the hand wrench at the sensor frame S, in S,
 ``[tau; f]``), or F_T_W directly when ``wrench_frame="world"``. ``guide_command`` is an abstract
-:class:`GuideCommand`; unconnected, the constructor's ``command`` holds. ``external_torque`` is the
+:class:`GuideCommand` (packed for the law when a new one arrives) or a
+:class:`vg_drake.guides.packing.PackedGuide` (a selector's guide, moved in place at every tick);
+unconnected, the constructor's ``command`` holds. ``external_torque`` is the
 station's tau_ext [N m] for Eq. 54's second term. ``desired_state`` is ``[q_v; v_v]`` for the station,
 ``X_WV`` the virtual tool pose (RigidTransform), ``V_WV`` its velocity, ``wrench_W`` the hand wrench F_T_W
 the law uses (for the path proxy and the guide selector), ``virtual_force`` F_n in W, ``J_pinv`` the damped
@@ -66,35 +71,35 @@ inverse J^# of the tool Jacobian at q_v that the law uses (n x 6, row-major; the
 """
 
 import logging
-import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from vg_drake.guides.admittance import (
-    acceleration_level_command,
-    force_filter_rate,
-    force_filter_step,
-    velocity_level_command,
-    virtual_force,
-)
 from vg_drake.guides.command import GuideCommand
-from vg_drake.guides.deadzone import stiffness_term
-from vg_drake.robot.kinematics import DampedInverse, JointLimits, damped_inverse
+from vg_drake.guides.packing import BODY_GAIN, COMMAND_SIZE, PackedGuide, pack_guide
+from vg_drake.guides.unified_law import (
+    LAW_FAULTS,
+    LAW_OK,
+    admittance_law,
+    pack_settings,
+    tool_kinematics,
+    virtual_robot_update,
+)
+from vg_drake.robot.chain import SerialChain
+from vg_drake.robot.kinematics import JointLimits
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
-from vg_drake.robot.spatial import pose_error_from_parts
+from vg_drake.robot.spatial import sensor_wrench_in_world
 from vg_drake.validation import require_positive
 
 _LOG = logging.getLogger(__name__)
 LEVELS = ("velocity", "acceleration")
 WRENCH_FRAMES = ("sensor", "world")
 REDUNDANCIES = ("virtual_forces", "null_space")
+_BODY_GAIN_FIRST, _BODY_GAIN_SECOND = 1 + BODY_GAIN, 1 + COMMAND_SIZE + BODY_GAIN
 
 
 @dataclass
@@ -162,31 +167,24 @@ class VirtualRobotConfig:
             )
 
 
-class _Kinematics(NamedTuple):
-    X_WT: RigidTransform
-    R_WT: np.ndarray
-    p_WT: np.ndarray
-    J: np.ndarray
-    bias: np.ndarray | None
-    inverse: DampedInverse  # of J: one per tick serves the law and the path proxy's joint bound
+class _Kinematics:
+    """The tool frame at q_v: what :func:`tool_kinematics` writes (arrays reused from tick to tick)."""
+
+    __slots__ = ("J", "J_pinv", "R_WT", "X_WT", "bias", "p_WT")
+
+    def __init__(self, n: int):
+        self.R_WT, self.p_WT = np.empty((3, 3)), np.empty(3)
+        self.J, self.J_pinv, self.bias = np.empty((6, n)), np.empty((n, 6)), np.zeros(6)
+        self.X_WT = RigidTransform()
 
 
-class _Control(NamedTuple):
-    rate: np.ndarray  # qdot (velocity level) or qddot (acceleration level)
-    filtered_wrench_next: np.ndarray | None  # discrete: next F_hat; continuous: dF_hat/dt
-    virtual_force: np.ndarray  # F_n in W
+class _Control:
+    """The law's result at one state (arrays reused from tick to tick)."""
 
+    __slots__ = ("filtered_next", "rate", "virtual_force")
 
-_ZERO6 = np.zeros(6)
-_ORIGIN = np.zeros(3)  # the tool frame's origin, where its Jacobian is taken
-
-
-def _mix(parts: list, values: list):
-    """The weighted sum of ``values`` (None counts as zero; all None gives None)."""
-    if len(parts) == 1:
-        return values[0]
-    present = [(weight, value) for (_, weight), value in zip(parts, values, strict=True) if value is not None]
-    return sum(weight * value for weight, value in present) if present else None
+    def __init__(self, n: int):
+        self.rate, self.filtered_next, self.virtual_force = np.zeros(n), np.zeros(6), np.zeros(6)
 
 
 class AdmittanceVirtualRobot(LeafSystem):
@@ -206,8 +204,6 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._plant = MultibodyPlant(time_step=0.0)
         self._model = add_arm_with_tool(self._plant, config.arm)
         self._plant.Finalize()
-        self._plant_context = self._plant.CreateDefaultContext()
-        self._world = self._plant.world_frame()
         n = self._plant.num_positions()
         self._n = n
         q0 = np.asarray(q0, dtype=float)
@@ -233,17 +229,28 @@ class AdmittanceVirtualRobot(LeafSystem):
         if not isinstance(command, GuideCommand):
             raise ValueError(f"command must be a GuideCommand, got {command!r}")
         self._check_command(command)
-        self._default_command = command
-        X_ST = self._model.tool_frame.CalcPose(self._plant_context, self._model.sensor)
+        self._default_guide = pack_guide(command)
+        self._last_command, self._last_guide = command, self._default_guide
+        self._chain = SerialChain.from_plant(self._plant, self._model.tool_frame)
+        plant_context = self._plant.CreateDefaultContext()
+        X_ST = self._model.tool_frame.CalcPose(plant_context, self._model.sensor)
         self._R_TS = X_ST.rotation().inverse().matrix()
-        p_ST = X_ST.translation()
-        self._shift_S_to_T = np.eye(6)
-        self._shift_S_to_T[:3, 3:] = -np.array(
-            [[0, -p_ST[2], p_ST[1]], [p_ST[2], 0, -p_ST[0]], [-p_ST[1], p_ST[0], 0]]
-        )
+        self._p_ST = X_ST.translation().copy()
 
         self._acceleration = config.level == "acceleration"
         self._continuous = config.time_step == 0.0
+        self._settings = pack_settings(
+            acceleration_level=self._acceleration,
+            continuous=self._continuous,
+            force_filter=config.force_filter,
+            naive_redundancy=config.redundancy == "null_space",
+            time_step=config.time_step,
+            braking_time=config.braking_time,
+            singular_value_threshold=config.singular_value_threshold,
+            max_damping=config.max_damping,
+            self_motion_damping=config.self_motion_damping,
+            joint_limit_gain=config.joint_limit_gain,
+        )
         has_velocity_state = self._acceleration or not self._continuous
         self._q = slice(0, n)
         self._v = slice(n, 2 * n) if has_velocity_state else None
@@ -251,6 +258,8 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._f = slice(end, end + 6) if config.force_filter else None
         x0 = np.zeros(end + (6 if config.force_filter else 0))
         x0[self._q] = q0
+        self._zero_v, self._zero_f, self._no_torque = np.zeros(n), np.zeros(6), np.zeros(n)
+        self._motion_next, self._filtered_next = np.zeros(2 * n), np.zeros(6)
 
         if self._continuous:
             state_ticket = self.all_state_ticket()
@@ -268,15 +277,12 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._torque_port = self.DeclareVectorInputPort("external_torque", n)
         self._kinematics_cache = self.DeclareCacheEntry(
             "tool kinematics at q_v",
-            ValueProducer(
-                allocate=lambda: AbstractValue.Make(None),
-                calc=self._calc_kinematics,
-            ),
+            ValueProducer(allocate=lambda: AbstractValue.Make(_Kinematics(n)), calc=self._calc_kinematics),
             {state_ticket},
         )
         self._control_cache = self.DeclareCacheEntry(
             "admittance law",
-            ValueProducer(allocate=lambda: AbstractValue.Make(None), calc=self._calc_control),
+            ValueProducer(allocate=lambda: AbstractValue.Make(_Control(n)), calc=self._calc_control),
             {self.all_sources_ticket()},
         )
         output_ticket = state_ticket if has_velocity_state else self._control_cache.ticket()
@@ -312,9 +318,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         self.DeclareVectorOutputPort(
             "J_pinv",
             6 * n,
-            lambda context, output: output.SetFromVector(
-                self._kinematics_cache.Eval(context).inverse.pinv.ravel()
-            ),
+            lambda context, output: output.SetFromVector(self._kinematics_cache.Eval(context).J_pinv.ravel()),
             {self._kinematics_cache.ticket()},
         )
         self._warned = False
@@ -373,170 +377,83 @@ class AdmittanceVirtualRobot(LeafSystem):
 
     def _calc_kinematics(self, context, value) -> None:
         x = self._motion(context)
-        plant, plant_context, world = self._plant, self._plant_context, self._world
-        plant.SetPositions(plant_context, x[self._q])
-        tool = self._model.tool_frame
-        J = plant.CalcJacobianSpatialVelocity(
-            plant_context, JacobianWrtVariable.kV, tool, _ORIGIN, world, world
-        )
-        bias = None
-        if self._acceleration:
-            plant.SetVelocities(plant_context, x[self._v])
-            bias = plant.CalcBiasSpatialAcceleration(
-                plant_context, JacobianWrtVariable.kV, tool, _ORIGIN, world, world
-            ).get_coeffs()
-        X_WT = tool.CalcPoseInWorld(plant_context)
+        kin: _Kinematics = value.get_mutable_value()
         config = self._config
-        inverse = damped_inverse(J, config.singular_value_threshold, config.max_damping)
-        value.set_value(_Kinematics(X_WT, X_WT.rotation().matrix(), X_WT.translation(), J, bias, inverse))
+        tool_kinematics(
+            self._chain.segments,
+            self._chain.axes,
+            x[self._q],
+            x[self._v] if self._acceleration else self._zero_v,
+            self._acceleration,
+            config.singular_value_threshold,
+            config.max_damping,
+            kin.R_WT,
+            kin.p_WT,
+            kin.J,
+            kin.J_pinv,
+            kin.bias,
+        )
+        kin.X_WT = RigidTransform(RotationMatrix(kin.R_WT), kin.p_WT)
 
-    def _command(self, context) -> GuideCommand:
+    def _guide(self, context) -> np.ndarray:
+        """The packed guide of this tick: the input's (packed when a new GuideCommand arrives), or the
+        default."""
         if not self._command_port.HasValue(context):
-            return self._default_command
+            return self._default_guide
         command = self._command_port.Eval(context)
-        self._check_command(command)
-        return command
+        if isinstance(command, PackedGuide):
+            return command.array
+        if command is not self._last_command:
+            if not isinstance(command, GuideCommand):
+                raise ValueError(f"guide_command must be a GuideCommand or a PackedGuide, got {command!r}")
+            self._check_command(command)
+            self._last_command, self._last_guide = command, pack_guide(command)
+        return self._last_guide
+
+    @staticmethod
+    def _needs_torque(guide: np.ndarray) -> bool:
+        """Whether a command of the guide reads tau_ext (Eq. 54's K2 > 0): only then is the input
+        evaluated."""
+        return guide[_BODY_GAIN_FIRST] > 0.0 or (guide[0] < 1.0 and guide[_BODY_GAIN_SECOND] > 0.0)
 
     def _wrench_W(self, context, R_WT: np.ndarray) -> np.ndarray:
         F = self._wrench_port.Eval(context)
         if self._config.wrench_frame == "world":
             return F
-        # F_T_S = shift of F_S_S from S to T (a constant map); then both halves re-expressed in W.
-        F_T_S = self._shift_S_to_T @ F
-        R_WS = R_WT @ self._R_TS
-        return np.concatenate((R_WS @ F_T_S[:3], R_WS @ F_T_S[3:]))
+        return sensor_wrench_in_world(F, R_WT, self._R_TS, self._p_ST)
 
     def _calc_control(self, context, value) -> None:
-        value.set_value(self._control(context, self._state(context)))
+        self._control(context, self._state(context), value.get_mutable_value())
 
-    def _control(self, context, x: np.ndarray) -> _Control:
-        """The admittance law at this context and state ``x`` (the discrete update calls it directly).
-
-        Each command's task-space motion is formed in W and the commands of a blend are mixed there; one
-        damped inverse of J serves all of them, since ``(R_t^T J)^# = J^# R_t`` (R_t is orthogonal, so
-        R_t^T J has J's singular values and the same damping).
-        """
-        config = self._config
-        q = x[self._q]
+    def _control(self, context, x: np.ndarray, control: _Control) -> None:
+        """The law (:func:`admittance_law`) at this context and state ``x`` into ``control``."""
         kin: _Kinematics = self._kinematics_cache.Eval(context)
-        command = self._command(context)
         F = self._wrench_W_port.Eval(context)  # the output's cache: the proxy reads it too
-        parts = command.blended()
-        secondary = [self._secondary_velocity(context, c, q, kin.J, F) for c, _ in parts]
-        F_n = _ZERO6
-        for (c, weight), qdot_n in zip(parts, secondary, strict=True):
-            if qdot_n is not None and not c.selection.selects_all():
-                t_F_n = virtual_force(
-                    c.task_rotation().T @ kin.J,
-                    c.selection.mask(),
-                    qdot_n,
-                    c.virtual_force_gains(),
-                    c.virtual_force_limit.vector(),
-                    config.singular_value_threshold,
-                    config.max_damping,
-                )
-                F_n = F_n + weight * (c.task_rotation() @ t_F_n)
-        qdot_n = secondary[0] if len(parts) == 1 else _mix(parts, secondary)
-        # The force filter (Eq. 18) smooths the whole external force of Eq. 27-28, virtual force included,
-        # so a change of S is continuous at the velocity level too.
-        F_total = F + F_n
-        filtered_next = None
-        if self._f is not None:
-            R_t, mass, damping = command.task_rotation(), command.mass.vector(), command.damping.vector()
-            F_hat = x[self._f]
-            if self._continuous:
-                filtered_next = force_filter_rate(F_total, F_hat, R_t, mass, damping)
-            else:
-                filtered_next = force_filter_step(F_total, F_hat, R_t, mass, damping, config.time_step)
-            F_total = F_hat
-        inverse = kin.inverse
-        # The naive redundancy resolution (Eq. 16 with the task Jacobian J_T = S R_t^T J, whose rows change
-        # with S) is kept to show what the virtual forces avoid; it uses the current command alone.
-        naive = config.redundancy == "null_space" and not command.selection.selects_all()
-        if naive:
-            selection, R_t = command.selection.mask(), command.task_rotation()
-            task = damped_inverse(
-                (R_t.T @ kin.J)[selection], config.singular_value_threshold, config.max_damping
-            )
-        if self._acceleration:
-            v = x[self._v]
-            a_W = _mix(parts, [self._task_acceleration(c, kin, v, F_total) for c, _ in parts])
-            qddot_n = config.self_motion_damping * ((qdot_n if qdot_n is not None else 0.0) - v)
-            if naive:
-                qddot = task.pinv @ (R_t.T @ a_W)[selection] + task.null_space() @ qddot_n
-            else:
-                qddot = inverse.pinv @ a_W + inverse.null_space() @ qddot_n
-            step = config.time_step if config.time_step > 0 else config.braking_time
-            v_next = v + step * qddot
-            if not math.isfinite(v_next.sum()):
-                self._warn(context, "the acceleration-level law is not finite", F)
-                v_next = np.zeros(self._n)
-            rate = (self._limits.limit_velocity(q, v_next) - v) / step
-        else:
-            v_W = _mix(parts, [self._task_velocity(c, kin, F_total) for c, _ in parts])
-            if naive:
-                qdot = task.pinv @ (R_t.T @ v_W)[selection]
-                if qdot_n is not None:
-                    qdot = qdot + task.null_space() @ qdot_n
-            else:
-                qdot = inverse.pinv @ v_W
-                if qdot_n is not None:
-                    qdot = qdot + inverse.null_space() @ qdot_n
-            if not math.isfinite(qdot.sum()):
-                self._warn(context, "the velocity-level law is not finite", F)
-                qdot = np.zeros(self._n)
-                if filtered_next is not None and not math.isfinite(filtered_next.sum()):
-                    filtered_next = np.zeros(6)
-            rate = self._limits.limit_velocity(q, qdot)
-        return _Control(rate, filtered_next, F_n)
-
-    @staticmethod
-    def _drive(command: GuideCommand, kin: _Kinematics, F_total: np.ndarray):
-        """What Eq. 48 and Eq. 27 share for one command: the drive ``u_s + F + F_n`` (W), R_t, and the
-        damping of negative motion (Eq. 50) or None."""
-        e_x = pose_error_from_parts(
-            command.desired_rotation(), command.desired_position(), kin.R_WT, kin.p_WT
+        guide = self._guide(context)
+        has_torque = self._needs_torque(guide) and self._torque_port.HasValue(context)
+        status = admittance_law(
+            self._settings,
+            self._limits.lower,
+            self._limits.upper,
+            self._limits.speed,
+            x[self._q],
+            x[self._v] if self._v is not None else self._zero_v,
+            x[self._f] if self._f is not None else self._zero_f,
+            kin.R_WT,
+            kin.p_WT,
+            kin.J,
+            kin.J_pinv,
+            kin.bias,
+            F,
+            self._torque_port.Eval(context) if has_torque else self._no_torque,
+            has_torque,
+            guide,
+            control.rate,
+            control.filtered_next,
+            control.virtual_force,
         )
-        drive = stiffness_term(e_x, command, kin.p_WT) + F_total
-        damping_negative = command.damping_negative.vector() if command.damping_negative else None
-        return drive, command.task_rotation(), damping_negative
-
-    def _task_velocity(self, command: GuideCommand, kin: _Kinematics, F_total: np.ndarray) -> np.ndarray:
-        """Eq. 48 for one command, mapped to W: ``R_t t_v_c``."""
-        drive, R_t, damping_negative = self._drive(command, kin, F_total)
-        return R_t @ velocity_level_command(
-            command.desired_velocity(), drive, R_t, command.damping.vector(), damping_negative
-        )
-
-    def _task_acceleration(
-        self, command: GuideCommand, kin: _Kinematics, v: np.ndarray, F_total: np.ndarray
-    ) -> np.ndarray:
-        """Eq. 27 for one command, mapped to W, less the bias acceleration: ``R_t t_a_c - Jdot v``."""
-        drive, R_t, damping_negative = self._drive(command, kin, F_total)
-        t_a = acceleration_level_command(
-            command.desired_velocity() - kin.J @ v,
-            command.desired_acceleration(),
-            drive,
-            R_t,
-            command.mass.vector(),
-            command.damping.vector(),
-            damping_negative,
-        )
-        return R_t @ t_a - kin.bias
-
-    def _secondary_velocity(
-        self, context, command: GuideCommand, q: np.ndarray, J: np.ndarray, F: np.ndarray
-    ) -> np.ndarray | None:
-        """qdot_n of Eq. 54, or None without a null-space task."""
-        task = command.null_space
-        if task is None:
-            return None
-        qdot_n = task.posture_gain * (task.q_opt - q)
-        if task.body_gain > 0 and self._torque_port.HasValue(context):
-            # The station's tau_ext holds the tool wrench's share J^T F too; the links' share is the rest.
-            tau_body = self._torque_port.Eval(context) - J.T @ F
-            qdot_n = qdot_n + task.body_gain * tau_body
-        return qdot_n
+        if status != LAW_OK:
+            self._warn(context, LAW_FAULTS[status], F)
 
     def _warn(self, context, what: str, F: np.ndarray) -> None:
         if not self._warned:
@@ -549,19 +466,34 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._warned = True
 
     def _discrete_update(self, context, discrete_state) -> None:
-        x = self._state(context)
-        control = self._control(context, x)
-        x = x.copy()
-        h = self._config.time_step
-        if self._acceleration:
-            x[self._v] = x[self._v] + h * control.rate
-            x[self._q] = x[self._q] + h * x[self._v]
-        else:
-            x[self._q] = x[self._q] + h * control.rate
-            x[self._v] = control.rate
-        discrete_state.set_value(self._motion_group, x[: 2 * self._n])
+        # One kernel call for the whole step (the output ports' kinematics cache is not needed here).
+        guide = self._guide(context)
+        has_torque = self._needs_torque(guide) and self._torque_port.HasValue(context)
+        motion_next, filtered_next = self._motion_next, self._filtered_next
+        status = virtual_robot_update(
+            self._settings,
+            self._chain.segments,
+            self._chain.axes,
+            self._limits.lower,
+            self._limits.upper,
+            self._limits.speed,
+            self._R_TS,
+            self._p_ST,
+            self._config.wrench_frame == "sensor",
+            context.get_discrete_state(self._motion_group).value(),
+            context.get_discrete_state(self._filter_group).value() if self._f is not None else self._zero_f,
+            self._wrench_port.Eval(context),
+            self._torque_port.Eval(context) if has_torque else self._no_torque,
+            has_torque,
+            guide,
+            motion_next,
+            filtered_next,
+        )
+        if status != LAW_OK:
+            self._warn(context, LAW_FAULTS[status], self._wrench_port.Eval(context))
+        discrete_state.set_value(self._motion_group, motion_next)
         if self._f is not None:
-            discrete_state.set_value(self._filter_group, control.filtered_wrench_next)
+            discrete_state.set_value(self._filter_group, filtered_next)
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if not self._continuous:
@@ -575,7 +507,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         else:
             xdot[self._q] = control.rate
             if self._f is not None:
-                xdot[self._f] = control.filtered_wrench_next
+                xdot[self._f] = control.filtered_next
         derivatives.get_mutable_vector().SetFromVector(xdot)
 
     def _joint_velocity(self, context) -> np.ndarray:

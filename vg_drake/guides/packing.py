@@ -1,0 +1,210 @@
+"""Guide commands as flat arrays: the layout that the compiled laws read, and the functions that pack a
+:class:`GuideCommand` (with its regions and blend) into it.
+
+People build and read guides as dataclasses; the 1 kHz path works on one float array per command, packed
+when the command changes (a selector that moves a guide at every tick writes the moved fields into its
+packed template instead). Every 6-vector is in Drake order ``[rotational; translational]`` and every 3x3
+matrix row-major.
+
+A packed *command* (``COMMAND_SIZE`` floats; offsets are the constants below)::
+
+    R_WD 9 | p_WD 3 | V_WD 6 | A_WD 6 | R_o 9 | R_p 9          desired motion; task frame (Eq. 23)
+    mass 6 | damping 6 | damping_negative 6 | has_damping_negative 1 | stiffness 6
+    selection 6 (1.0 selected) | virtual_force_scaling 6 (A, D when not given) | virtual_force_limit 6
+    has_null_space 1 | posture_gain 1 | body_gain 1 | q_opt MAX_JOINTS
+    num_regions 1 | MAX_REGIONS regions of REGION_SIZE
+
+A packed *region* (Eq. 45-47, 52)::
+
+    stiffness_upper 6 | stiffness_lower 6 | lower 6 | upper 6 | R_R_rotation 9 | R_R_translation 9
+    has_distance_gain 1 | distance_gain 6 | has_origin 1 | origin_W 3
+
+A packed *guide* (``GUIDE_SIZE``) is what one control step reads: ``[blend (1) | command | blend_from]``:
+the virtual robot mixes ``command`` with weight ``blend`` and ``blend_from`` with ``1 - blend``; with
+``blend = 1`` the second command is not read.
+"""
+
+import numpy as np
+
+from vg_drake.guides.command import DeadZoneRegion, GuideCommand
+from vg_drake.jit import kernel
+
+MAX_JOINTS = 7
+MAX_REGIONS = 4
+
+
+def _layout(fields: list[tuple[str, int]]) -> tuple[dict[str, int], int]:
+    offsets, offset = {}, 0
+    for name, size in fields:
+        offsets[name] = offset
+        offset += size
+    return offsets, offset
+
+
+_REGION, REGION_SIZE = _layout(
+    [
+        ("k_upper", 6),
+        ("k_lower", 6),
+        ("lower", 6),
+        ("upper", 6),
+        ("R_rotation", 9),
+        ("R_translation", 9),
+        ("has_distance_gain", 1),
+        ("distance_gain", 6),
+        ("has_origin", 1),
+        ("origin", 3),
+    ]
+)
+_COMMAND, COMMAND_SIZE = _layout(
+    [
+        ("R_WD", 9),
+        ("p_WD", 3),
+        ("V_WD", 6),
+        ("A_WD", 6),
+        ("R_o", 9),
+        ("R_p", 9),
+        ("mass", 6),
+        ("damping", 6),
+        ("damping_negative", 6),
+        ("has_damping_negative", 1),
+        ("stiffness", 6),
+        ("selection", 6),
+        ("virtual_force_scaling", 6),
+        ("virtual_force_limit", 6),
+        ("has_null_space", 1),
+        ("posture_gain", 1),
+        ("body_gain", 1),
+        ("q_opt", MAX_JOINTS),
+        ("num_regions", 1),
+        ("regions", MAX_REGIONS * REGION_SIZE),
+    ]
+)
+GUIDE_SIZE = 1 + 2 * COMMAND_SIZE
+
+# Offsets as module constants: numba compiles them into the kernels.
+REGION_K_UPPER = _REGION["k_upper"]
+REGION_K_LOWER = _REGION["k_lower"]
+REGION_LOWER = _REGION["lower"]
+REGION_UPPER = _REGION["upper"]
+REGION_R_ROTATION = _REGION["R_rotation"]
+REGION_R_TRANSLATION = _REGION["R_translation"]
+REGION_HAS_DISTANCE_GAIN = _REGION["has_distance_gain"]
+REGION_DISTANCE_GAIN = _REGION["distance_gain"]
+REGION_HAS_ORIGIN = _REGION["has_origin"]
+REGION_ORIGIN = _REGION["origin"]
+
+R_WD = _COMMAND["R_WD"]
+P_WD = _COMMAND["p_WD"]
+V_WD = _COMMAND["V_WD"]
+A_WD = _COMMAND["A_WD"]
+R_O = _COMMAND["R_o"]
+R_P = _COMMAND["R_p"]
+MASS = _COMMAND["mass"]
+DAMPING = _COMMAND["damping"]
+DAMPING_NEGATIVE = _COMMAND["damping_negative"]
+HAS_DAMPING_NEGATIVE = _COMMAND["has_damping_negative"]
+STIFFNESS = _COMMAND["stiffness"]
+SELECTION = _COMMAND["selection"]
+VIRTUAL_FORCE_SCALING = _COMMAND["virtual_force_scaling"]
+VIRTUAL_FORCE_LIMIT = _COMMAND["virtual_force_limit"]
+HAS_NULL_SPACE = _COMMAND["has_null_space"]
+POSTURE_GAIN = _COMMAND["posture_gain"]
+BODY_GAIN = _COMMAND["body_gain"]
+Q_OPT = _COMMAND["q_opt"]
+NUM_REGIONS = _COMMAND["num_regions"]
+REGIONS = _COMMAND["regions"]
+
+
+@kernel
+def region_offset(index: int) -> int:
+    """Where region ``index`` starts in a packed command."""
+    return REGIONS + index * REGION_SIZE
+
+
+def pack_region(region: DeadZoneRegion, out: np.ndarray | None = None) -> np.ndarray:
+    """``region`` as a packed region (into ``out`` if given)."""
+    out = np.zeros(REGION_SIZE) if out is None else out
+    out[REGION_K_UPPER : REGION_K_UPPER + 6] = region.stiffness_upper.vector()
+    out[REGION_K_LOWER : REGION_K_LOWER + 6] = region.stiffness_lower.vector()
+    out[REGION_LOWER : REGION_LOWER + 6] = region.lower.vector()
+    out[REGION_UPPER : REGION_UPPER + 6] = region.upper.vector()
+    out[REGION_R_ROTATION : REGION_R_ROTATION + 9] = region.R_WR_rotation.matrix().ravel()
+    out[REGION_R_TRANSLATION : REGION_R_TRANSLATION + 9] = region.R_WR_translation.matrix().ravel()
+    has_gain = region.distance_gain is not None
+    out[REGION_HAS_DISTANCE_GAIN] = float(has_gain)
+    out[REGION_DISTANCE_GAIN : REGION_DISTANCE_GAIN + 6] = region.distance_gain.vector() if has_gain else 0.0
+    has_origin = region.origin_W is not None
+    out[REGION_HAS_ORIGIN] = float(has_origin)
+    out[REGION_ORIGIN : REGION_ORIGIN + 3] = region.origin_W if has_origin else 0.0
+    return out
+
+
+def pack_command(command: GuideCommand, out: np.ndarray | None = None) -> np.ndarray:
+    """``command`` (its own fields; not its blend) as a packed command (into ``out`` if given).
+
+    Raises ValueError if it has more than ``MAX_REGIONS`` regions or a null-space task for more than
+    ``MAX_JOINTS`` joints."""
+    if len(command.regions) > MAX_REGIONS:
+        raise ValueError(
+            f"command.regions must hold at most {MAX_REGIONS} regions, got {len(command.regions)}"
+        )
+    out = np.zeros(COMMAND_SIZE) if out is None else out
+    out[R_WD : R_WD + 9] = command.desired_rotation().ravel()
+    out[P_WD : P_WD + 3] = command.desired_position()
+    out[V_WD : V_WD + 6] = command.desired_velocity()
+    out[A_WD : A_WD + 6] = command.desired_acceleration()
+    out[R_O : R_O + 9] = command.R_WK_rotation.matrix().ravel()
+    out[R_P : R_P + 9] = command.R_WK_translation.matrix().ravel()
+    out[MASS : MASS + 6] = command.mass.vector()
+    out[DAMPING : DAMPING + 6] = command.damping.vector()
+    negative = command.damping_negative
+    out[DAMPING_NEGATIVE : DAMPING_NEGATIVE + 6] = negative.vector() if negative is not None else 0.0
+    out[HAS_DAMPING_NEGATIVE] = float(negative is not None)
+    out[STIFFNESS : STIFFNESS + 6] = command.stiffness.vector()
+    out[SELECTION : SELECTION + 6] = command.selection.mask()
+    out[VIRTUAL_FORCE_SCALING : VIRTUAL_FORCE_SCALING + 6] = command.virtual_force_gains()
+    out[VIRTUAL_FORCE_LIMIT : VIRTUAL_FORCE_LIMIT + 6] = command.virtual_force_limit.vector()
+    task = command.null_space
+    out[HAS_NULL_SPACE] = float(task is not None)
+    out[Q_OPT : Q_OPT + MAX_JOINTS] = 0.0
+    out[POSTURE_GAIN] = out[BODY_GAIN] = 0.0
+    if task is not None:
+        if len(task.q_opt) > MAX_JOINTS:
+            raise ValueError(f"null_space.q_opt must have at most {MAX_JOINTS} joints, got {task.q_opt!r}")
+        out[POSTURE_GAIN], out[BODY_GAIN] = task.posture_gain, task.body_gain
+        out[Q_OPT : Q_OPT + len(task.q_opt)] = task.q_opt
+    out[NUM_REGIONS] = len(command.regions)
+    for index, region in enumerate(command.regions):
+        start = region_offset(index)
+        pack_region(region, out[start : start + REGION_SIZE])
+    return out
+
+
+def pack_guide(command: GuideCommand, out: np.ndarray | None = None) -> np.ndarray:
+    """``command`` with its blend as a packed guide (into ``out`` if given)."""
+    out = np.zeros(GUIDE_SIZE) if out is None else out
+    blending = command.blend_from is not None and command.blend < 1.0
+    out[0] = command.blend if blending else 1.0
+    pack_command(command, out[1 : 1 + COMMAND_SIZE])
+    if blending:
+        pack_command(command.blend_from, out[1 + COMMAND_SIZE :])
+    return out
+
+
+class PackedGuide:
+    """A packed guide on a ``guide_command`` port: what a selector that moves its guides at every tick
+    outputs instead of a new :class:`GuideCommand` (``array``: ``GUIDE_SIZE`` floats, layout in the module
+    doc; the producer writes it in place, the consumer reads it in the same step)."""
+
+    __slots__ = ("array",)
+
+    def __init__(self, array: np.ndarray | None = None):
+        self.array = np.zeros(GUIDE_SIZE) if array is None else np.asarray(array, dtype=float)
+        if self.array.shape != (GUIDE_SIZE,):
+            raise ValueError(f"array must hold {GUIDE_SIZE} floats, got shape {self.array.shape!r}")
+
+
+def guide_part(guide: np.ndarray, index: int) -> np.ndarray:
+    """The packed command ``index`` (0: the command, 1: the one it blends from) of a packed guide (a view)."""
+    start = 1 + index * COMMAND_SIZE
+    return guide[start : start + COMMAND_SIZE]

@@ -1,0 +1,413 @@
+"""One control step of the admittance-controlled virtual robot (paper Eq. 8-28, 44-54) as a compiled kernel:
+the law that :class:`vg_drake.systems.virtual_robot.AdmittanceVirtualRobot` runs at every tick.
+
+:func:`tool_kinematics` evaluates the tool frame at q_v (pose, Jacobian J, its damped inverse J^#, and at
+the acceleration level the bias ``Jdot v``); :func:`admittance_law` evaluates the law on a packed guide
+(:mod:`vg_drake.guides.packing`). The equations, with every symbol, are in the virtual robot's docstring;
+the parts are the kernels of :mod:`vg_drake.guides.admittance` and :mod:`vg_drake.guides.deadzone`.
+
+``settings`` (``SETTINGS_SIZE`` floats, packed by :func:`pack_settings`)::
+
+    acceleration_level | continuous | force_filter | naive_redundancy | time_step [s] | braking_time [s]
+    singular_value_threshold | max_damping | self_motion_damping [1/s] | joint_limit_gain [1/s]
+
+Status codes the law returns: ``LAW_OK``, or ``VELOCITY_NOT_FINITE`` / ``ACCELERATION_NOT_FINITE`` when
+the law was not finite and the robot holds (zero velocity; braking within one step).
+"""
+
+import numpy as np
+
+from vg_drake.guides.admittance import (
+    acceleration_level_command,
+    force_filter_rate,
+    force_filter_step,
+    velocity_level_command,
+    virtual_force,
+)
+from vg_drake.guides.deadzone import stiffness_term_packed
+from vg_drake.guides.packing import (
+    A_WD,
+    BODY_GAIN,
+    COMMAND_SIZE,
+    DAMPING,
+    DAMPING_NEGATIVE,
+    HAS_DAMPING_NEGATIVE,
+    HAS_NULL_SPACE,
+    MASS,
+    P_WD,
+    POSTURE_GAIN,
+    Q_OPT,
+    R_O,
+    R_P,
+    R_WD,
+    SELECTION,
+    V_WD,
+    VIRTUAL_FORCE_LIMIT,
+    VIRTUAL_FORCE_SCALING,
+)
+from vg_drake.jit import kernel
+from vg_drake.robot.chain import chain_bias_acceleration, chain_kinematics
+from vg_drake.robot.kinematics import damped_inverse_into, limit_velocity_into, null_space_projector
+from vg_drake.robot.spatial import pose_error_from_parts, sensor_wrench_in_world
+
+SETTINGS_SIZE = 10
+LAW_OK, VELOCITY_NOT_FINITE, ACCELERATION_NOT_FINITE = 0, 1, 2
+LAW_FAULTS = {
+    VELOCITY_NOT_FINITE: "the velocity-level law is not finite",
+    ACCELERATION_NOT_FINITE: "the acceleration-level law is not finite",
+}
+
+
+def pack_settings(
+    *,
+    acceleration_level: bool,
+    continuous: bool,
+    force_filter: bool,
+    naive_redundancy: bool,
+    time_step: float,
+    braking_time: float,
+    singular_value_threshold: float,
+    max_damping: float,
+    self_motion_damping: float,
+    joint_limit_gain: float,
+) -> np.ndarray:
+    """The law's settings as the array :func:`admittance_law` reads (layout in the module doc)."""
+    return np.array(
+        [
+            float(acceleration_level),
+            float(continuous),
+            float(force_filter),
+            float(naive_redundancy),
+            time_step,
+            braking_time,
+            singular_value_threshold,
+            max_damping,
+            self_motion_damping,
+            joint_limit_gain,
+        ]
+    )
+
+
+@kernel
+def tool_kinematics(segments, axes, q, v, with_bias, threshold, max_damping, R_WT, p_WT, J, J_pinv, bias):
+    """The tool frame at q (and v): R_WT, p_WT, J, its damped inverse J^# and, ``with_bias``, ``Jdot v``.
+    Returns 1 if the inverse damped a direction, else 0 (-1: q not finite)."""
+    n = axes.shape[0]
+    joint_axes, joint_origins = np.empty((n, 3)), np.empty((n, 3))
+    chain_kinematics(segments, axes, q, R_WT, p_WT, J, joint_axes, joint_origins)
+    if with_bias:
+        chain_bias_acceleration(joint_axes, joint_origins, p_WT, v, bias)
+    return damped_inverse_into(J, threshold, max_damping, J_pinv)
+
+
+@kernel
+def task_rotation(command):
+    """R_t of Eq. 23 (6x6, Drake order) of a packed command."""
+    R_t = np.zeros((6, 6))
+    for i in range(3):
+        for j in range(3):
+            R_t[i, j] = command[R_O + 3 * i + j]
+            R_t[3 + i, 3 + j] = command[R_P + 3 * i + j]
+    return R_t
+
+
+@kernel
+def _mat_vec(A, x, transpose):
+    rows = A.shape[1] if transpose else A.shape[0]
+    cols = A.shape[0] if transpose else A.shape[1]
+    out = np.empty(rows)
+    for i in range(rows):
+        total = 0.0
+        for k in range(cols):
+            total += (A[k, i] if transpose else A[i, k]) * x[k]
+        out[i] = total
+    return out
+
+
+@kernel
+def _mat_mat_t(A, B):
+    """``A^T B``."""
+    out = np.empty((A.shape[1], B.shape[1]))
+    for i in range(A.shape[1]):
+        for j in range(B.shape[1]):
+            total = 0.0
+            for k in range(A.shape[0]):
+                total += A[k, i] * B[k, j]
+            out[i, j] = total
+    return out
+
+
+@kernel
+def _drive(command, R_WT, p_WT, F_total):
+    """``u_s + F + F_n`` (W) of Eq. 48 and 27 for one command."""
+    desired_rotation = command[R_WD : R_WD + 9].reshape((3, 3))
+    e_x = pose_error_from_parts(desired_rotation, command[P_WD : P_WD + 3], R_WT, p_WT)
+    return stiffness_term_packed(e_x, command, p_WT) + F_total
+
+
+@kernel
+def task_velocity(command, R_WT, p_WT, F_total):
+    """Eq. 48 for one packed command, mapped to W: ``R_t t_v_c``."""
+    R_t = task_rotation(command)
+    drive = _drive(command, R_WT, p_WT, F_total)
+    damping = command[DAMPING : DAMPING + 6]
+    V = command[V_WD : V_WD + 6]
+    if command[HAS_DAMPING_NEGATIVE] > 0.5:
+        t_v = velocity_level_command(V, drive, R_t, damping, command[DAMPING_NEGATIVE : DAMPING_NEGATIVE + 6])
+    else:
+        t_v = velocity_level_command(V, drive, R_t, damping, None)
+    return _mat_vec(R_t, t_v, False)
+
+
+@kernel
+def task_acceleration(command, R_WT, p_WT, J, bias, v, F_total):
+    """Eq. 27 for one packed command, mapped to W, less the bias acceleration: ``R_t t_a_c - Jdot v``."""
+    R_t = task_rotation(command)
+    drive = _drive(command, R_WT, p_WT, F_total)
+    e_v = command[V_WD : V_WD + 6] - _mat_vec(J, v, False)
+    A = command[A_WD : A_WD + 6]
+    mass, damping = command[MASS : MASS + 6], command[DAMPING : DAMPING + 6]
+    if command[HAS_DAMPING_NEGATIVE] > 0.5:
+        negative = command[DAMPING_NEGATIVE : DAMPING_NEGATIVE + 6]
+        t_a = acceleration_level_command(e_v, A, drive, R_t, mass, damping, negative)
+    else:
+        t_a = acceleration_level_command(e_v, A, drive, R_t, mass, damping, None)
+    return _mat_vec(R_t, t_a, False) - bias
+
+
+@kernel
+def _selection(command):
+    mask = np.empty(6, dtype=np.bool_)
+    for i in range(6):
+        mask[i] = command[SELECTION + i] > 0.5
+    return mask
+
+
+@kernel
+def _secondary_velocity(command, q, J, F, tau, has_tau):
+    """qdot_n of Eq. 54: ``K1 (q_opt - q) + K2 (tau_ext - J^T F)`` (the links' share of tau_ext)."""
+    n = len(q)
+    qdot_n = np.empty(n)
+    for i in range(n):
+        qdot_n[i] = command[POSTURE_GAIN] * (command[Q_OPT + i] - q[i])
+    if command[BODY_GAIN] > 0 and has_tau:
+        tau_body = tau - _mat_vec(J, F, True)
+        for i in range(n):
+            qdot_n[i] += command[BODY_GAIN] * tau_body[i]
+    return qdot_n
+
+
+@kernel
+def admittance_law(
+    settings,
+    lower,
+    upper,
+    speed,
+    q,
+    v,
+    F_hat,
+    R_WT,
+    p_WT,
+    J,
+    J_pinv,
+    bias,
+    F,
+    tau,
+    has_tau,
+    guide,
+    rate,
+    filtered_next,
+    F_n,
+) -> int:
+    """The virtual robot's law at one state: writes ``rate`` (qdot at the velocity level, qddot at the
+    acceleration level), ``filtered_next`` (the force filter's next F_hat, or dF_hat/dt in continuous time)
+    and ``F_n`` (the virtual force in W). Returns a status code (module doc).
+
+    Each command's task-space motion is formed in W and the commands of a blend are mixed there; one damped
+    inverse of J serves all of them, since ``(R_t^T J)^# = J^# R_t`` (R_t is orthogonal, so R_t^T J has J's
+    singular values and the same damping). The force filter smooths the whole external force of Eq. 27-28,
+    virtual force included, so a change of S is continuous at the velocity level too.
+    """
+    acceleration = settings[0] > 0.5
+    continuous = settings[1] > 0.5
+    filtering = settings[2] > 0.5
+    naive = settings[3] > 0.5
+    time_step, braking_time = settings[4], settings[5]
+    threshold, max_damping = settings[6], settings[7]
+    self_motion_damping, joint_limit_gain = settings[8], settings[9]
+    n = len(q)
+    weight = guide[0]
+    parts = 1 if weight >= 1.0 else 2
+    weights = np.array([1.0, 0.0]) if parts == 1 else np.array([weight, 1.0 - weight])
+    commands = (guide[1 : 1 + COMMAND_SIZE], guide[1 + COMMAND_SIZE :])
+    qdot_n = np.zeros(n)
+    has_secondary = False
+    for i in range(6):
+        F_n[i] = 0.0
+    for part in range(parts):
+        command = commands[part]
+        if command[HAS_NULL_SPACE] < 0.5:
+            continue
+        secondary = _secondary_velocity(command, q, J, F, tau, has_tau)
+        has_secondary = True
+        qdot_n += weights[part] * secondary
+        mask = _selection(command)
+        if not mask.all():
+            R_t = task_rotation(command)
+            t_F_n = virtual_force(
+                _mat_mat_t(R_t, J),
+                mask,
+                secondary,
+                command[VIRTUAL_FORCE_SCALING : VIRTUAL_FORCE_SCALING + 6],
+                command[VIRTUAL_FORCE_LIMIT : VIRTUAL_FORCE_LIMIT + 6],
+                threshold,
+                max_damping,
+            )
+            F_n += weights[part] * _mat_vec(R_t, t_F_n, False)
+    F_total = F + F_n
+    first = commands[0]
+    R_t0 = task_rotation(first)
+    if filtering:
+        mass, damping = first[MASS : MASS + 6], first[DAMPING : DAMPING + 6]
+        if continuous:
+            filtered_next[:] = force_filter_rate(F_total, F_hat, R_t0, mass, damping)
+        else:
+            filtered_next[:] = force_filter_step(F_total, F_hat, R_t0, mass, damping, time_step)
+        F_total = F_hat.copy()
+    # The naive redundancy resolution (Eq. 16 with the task Jacobian J_T = S R_t^T J, whose rows change with
+    # S) is kept to show what the virtual forces avoid; it uses the current command alone.
+    mask0 = _selection(first)
+    naive = naive and not mask0.all()
+    if naive:
+        t_J = _mat_mat_t(R_t0, J)
+        rows = 0
+        for i in range(6):
+            if mask0[i]:
+                rows += 1
+        J_T = np.empty((rows, n))
+        row = 0
+        for i in range(6):
+            if mask0[i]:
+                J_T[row, :] = t_J[i, :]
+                row += 1
+        inverse = np.empty((n, rows))
+        damped_inverse_into(J_T, threshold, max_damping, inverse)
+        N = np.empty((n, n))
+        null_space_projector(inverse, J_T, N)
+    else:
+        inverse = J_pinv
+        N = np.empty((n, n))
+        null_space_projector(J_pinv, J, N)
+    status = LAW_OK
+    if acceleration:
+        a_W = np.zeros(6)
+        for part in range(parts):
+            a_W += weights[part] * task_acceleration(commands[part], R_WT, p_WT, J, bias, v, F_total)
+        qddot_n = self_motion_damping * (qdot_n - v)
+        target = a_W
+        if naive:
+            t_a = _mat_vec(R_t0, a_W, True)
+            target = np.empty(rows)
+            row = 0
+            for i in range(6):
+                if mask0[i]:
+                    target[row] = t_a[i]
+                    row += 1
+        qddot = _mat_vec(inverse, target, False) + _mat_vec(N, qddot_n, False)
+        step = time_step if time_step > 0 else braking_time
+        v_next = v + step * qddot
+        if not np.isfinite(v_next.sum()):
+            status = ACCELERATION_NOT_FINITE
+            v_next[:] = 0.0
+        limited = np.empty(n)
+        limit_velocity_into(q, v_next, lower, upper, speed, joint_limit_gain, limited)
+        for i in range(n):
+            rate[i] = (limited[i] - v[i]) / step
+        return status
+    v_W = np.zeros(6)
+    for part in range(parts):
+        v_W += weights[part] * task_velocity(commands[part], R_WT, p_WT, F_total)
+    target = v_W
+    if naive:
+        t_v = _mat_vec(R_t0, v_W, True)
+        target = np.empty(rows)
+        row = 0
+        for i in range(6):
+            if mask0[i]:
+                target[row] = t_v[i]
+                row += 1
+    qdot = _mat_vec(inverse, target, False)
+    if has_secondary:
+        qdot += _mat_vec(N, qdot_n, False)
+    if not np.isfinite(qdot.sum()):
+        status = VELOCITY_NOT_FINITE
+        qdot[:] = 0.0
+        if filtering and not np.isfinite(filtered_next.sum()):
+            filtered_next[:] = 0.0
+    limit_velocity_into(q, qdot, lower, upper, speed, joint_limit_gain, rate)
+    return status
+
+
+@kernel
+def virtual_robot_update(
+    settings,
+    segments,
+    axes,
+    lower,
+    upper,
+    speed,
+    R_TS,
+    p_ST,
+    sensor_frame,
+    motion,
+    F_hat,
+    measured_wrench,
+    tau,
+    has_tau,
+    guide,
+    motion_next,
+    filtered_next,
+) -> int:
+    """One periodic step of the virtual robot: the tool kinematics at q (:func:`tool_kinematics`), the hand
+    wrench F_T_W (from the sensor's F_S_S when ``sensor_frame``), the law (:func:`admittance_law`) and the
+    integration into ``motion_next = [q; v]`` and ``filtered_next`` (velocity level: ``q += h qdot``,
+    v = qdot; acceleration level: semi-implicit Euler, ``v += h qddot``, ``q += h v``). Returns the law's
+    status."""
+    n = axes.shape[0]
+    q, v = motion[:n], motion[n:]
+    R_WT, p_WT = np.empty((3, 3)), np.empty(3)
+    J, J_pinv, bias = np.empty((6, n)), np.empty((n, 6)), np.zeros(6)
+    acceleration = settings[0] > 0.5
+    tool_kinematics(segments, axes, q, v, acceleration, settings[6], settings[7], R_WT, p_WT, J, J_pinv, bias)
+    F = sensor_wrench_in_world(measured_wrench, R_WT, R_TS, p_ST) if sensor_frame else measured_wrench.copy()
+    rate, F_n = np.empty(n), np.empty(6)
+    status = admittance_law(
+        settings,
+        lower,
+        upper,
+        speed,
+        q,
+        v,
+        F_hat,
+        R_WT,
+        p_WT,
+        J,
+        J_pinv,
+        bias,
+        F,
+        tau,
+        has_tau,
+        guide,
+        rate,
+        filtered_next,
+        F_n,
+    )
+    h = settings[4]
+    for i in range(n):
+        if acceleration:
+            motion_next[n + i] = v[i] + h * rate[i]
+            motion_next[i] = q[i] + h * motion_next[n + i]
+        else:
+            motion_next[i] = q[i] + h * rate[i]
+            motion_next[n + i] = rate[i]
+    return status

@@ -1,0 +1,53 @@
+"""The path proxy's law (paper Eq. 49 with the bounds of Eq. 37-42) as a compiled kernel: what
+:class:`vg_drake.systems.path_proxy.PathProxy` runs at every tick (symbols in its docstring).
+
+``settings`` (``PROXY_SETTINGS_SIZE`` floats)::
+
+    mass m_s [kg] | damping b_s [N s/m] | force_gain k_s | desired_speed [m/s] | linear_speed_max [m/s]
+    angular_speed_max [rad/s] | step [s] (time_step, or braking_time in continuous time) | end_gain [1/s]
+    length [m]
+"""
+
+import numpy as np
+
+from vg_drake.jit import kernel
+from vg_drake.paths.bounds import path_speed_bound
+from vg_drake.robot.kinematics import limit_velocity_into
+
+PROXY_SETTINGS_SIZE = 9
+
+
+@kernel
+def proxy_law(settings, s, s_dot, J_s, F, J_pinv, joint_speed, has_pinv, inactive, out):
+    """Eq. 49 at (s, s_dot) for the path Jacobian J_s and the hand wrench F (W): writes ``out = [bound,
+    s_ddot]``, the speed bound of Eq. 42 [m/s] and the acceleration [m/s^2] after the bounds.
+
+    ``s_ddot = (b_s (s_dot_d - s_dot) + k_s J_s^T F) / m_s``, or with ``inactive`` the braking
+    ``-b_s s_dot / m_s``; a wrench that is not finite pushes nothing. The speed reached after one step is
+    kept within the bound and, near the ends, below ``end_gain * distance``, so s stays in [0, length]."""
+    mass, damping, force_gain, desired_speed = settings[0], settings[1], settings[2], settings[3]
+    step, end_gain, length = settings[6], settings[7], settings[8]
+    if has_pinv:
+        bound = path_speed_bound(J_s, settings[4], settings[5], J_pinv, joint_speed)
+    else:
+        bound = path_speed_bound(J_s, settings[4], settings[5], None, None)
+    push = 0.0
+    if np.isfinite(F.sum()):
+        for k in range(6):
+            push += J_s[k] * F[k]
+    if inactive:
+        s_ddot = -damping * s_dot / mass
+    else:
+        s_ddot = (damping * (desired_speed - s_dot) + force_gain * push) / mass
+    limited = np.empty(1)
+    limit_velocity_into(
+        np.array([s]),
+        np.array([s_dot + step * s_ddot]),
+        np.zeros(1),
+        np.array([length]),
+        np.array([bound]),
+        end_gain,
+        limited,
+    )
+    out[0] = bound
+    out[1] = (limited[0] - s_dot) / step
