@@ -1,6 +1,6 @@
 """The real-time factor of the default Buzz-Wire run (``vg-drake buzzwire``: models/buzzwire/default.yaml,
 proxy guides, seed 0, 25 s): simulated time over wall time, the median of ``--repeats`` runs (default 3),
-with BLAS on one thread as the CLI runs it. The issue's target is 3 (three times faster than real time).
+with BLAS on one thread as the CLI runs it. The target (issue #14) is a median of 5, never below 3.
 
 Run as ``python benchmarks/buzzwire_realtime.py`` (``--repeats N``, ``--duration S``, ``--json FILE``).
 Prints one line per run and the median; writes JSON (default benchmarks/results/buzzwire_realtime.json).
@@ -15,7 +15,7 @@ from vg_drake.buzzwire.scenario import load_scenario
 from vg_drake.diagrams.buzzwire import run_buzzwire
 from vg_drake.realtime import use_single_threaded_blas
 
-TARGET = 3.0
+TARGET = 5.0
 
 
 def main() -> None:

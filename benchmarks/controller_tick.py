@@ -3,7 +3,9 @@ factor of station + virtual robot, and Drake's DoDifferentialInverseKinematics o
 
 Prints a table and writes JSON (default ``benchmarks/results/controller_tick.json``). Run it as
 ``python benchmarks/controller_tick.py``; it pins BLAS to one thread, as the command line does.
-Targets on the 2-core reference machine: tick <= 60 us median, closed loop >= 4x real time.
+Targets on the 2-core reference machine (issue #14): the velocity-level tick <= 25 us median and at most
+half of one DoDifferentialInverseKinematics call measured in the same run; the closed loop (the
+``vg-drake push`` diagram) >= 10x real time.
 """
 
 import argparse
@@ -23,6 +25,7 @@ from pydrake.systems.analysis import Simulator
 from vg_drake.cli import PUSH_TIMES, PUSH_WRENCHES
 from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
 from vg_drake.diagrams.station import StationConfig
+from vg_drake.diagrams.warm import load_compiled_kernels
 from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.robot.models import add_arm_with_tool, tool_pose
@@ -106,6 +109,7 @@ def closed_loop_realtime_factor(level: str, duration_s: float) -> float:
     )
     simulator = Simulator(diagram)
     simulator.Initialize()
+    load_compiled_kernels(diagram, simulator.get_context())
     start = time.perf_counter()
     simulator.AdvanceTo(duration_s)
     return duration_s / (time.perf_counter() - start)
@@ -140,13 +144,20 @@ def main() -> None:
             "velocity": closed_loop_realtime_factor("velocity", args.duration),
             "acceleration": closed_loop_realtime_factor("acceleration", args.duration),
         },
-        "targets": {"tick_us_median_max": 60.0, "closed_loop_realtime_factor_min": 4.0},
+        "targets": {
+            "tick_us_median_max": 25.0,
+            "tick_over_differential_ik_max": 0.5,
+            "closed_loop_realtime_factor_min": 10.0,
+        },
+        "tick_over_differential_ik": ticks["velocity"]["median_us"]
+        / ticks["drake_differential_ik"]["median_us"],
     }
     for key, value in ticks.items():
         print(
             f"tick {key:>22}: {value['median_us']:7.1f} us median "
             f"(best round {value['best_round_median_us']:.1f} us)"
         )
+    print(f"velocity tick / DiffIK: {results['tick_over_differential_ik']:.2f}")
     for key, value in results["closed_loop_realtime_factor"].items():
         print(f"closed loop real-time factor ({key:>12}): {value:6.2f} x")
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)

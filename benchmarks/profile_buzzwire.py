@@ -22,7 +22,6 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 from report import write_report
 
-from vg_drake.buzzwire import operator as operator_model
 from vg_drake.buzzwire import zones as policy
 from vg_drake.buzzwire.scenario import load_scenario
 from vg_drake.diagrams import buzzwire
@@ -42,18 +41,24 @@ from vg_drake.systems import (
 TIMED = [
     (
         virtual_robot.AdmittanceVirtualRobot,
-        ("_discrete_update", "_calc_kinematics", "_calc_spatial_velocity"),
+        (
+            "_discrete_update",
+            "_calc_kinematics",
+            "_calc_spatial_velocity",
+            "_calc_pose",
+            "_wrench_W",
+            "_guide",
+        ),
     ),
-    (guide_selector.GuideSelector, ("_update", "_calc_command")),
-    (policy.BuzzWirePolicy, ("command",)),
-    (path_proxy.PathProxy, ("_discrete_update", "_calc_control", "_calc_point")),
+    (guide_selector.GuideSelector, ("_update", "_calc_command", "_dissipation", "_proxy")),
+    (policy.BuzzWirePolicy, ("command_into", "next_zone")),
+    (path_proxy.PathProxy, ("_discrete_update", "_calc_control", "_calc_point", "_calc_acceleration")),
     (human.HumanOperator, ("_calc_wrench", "_update")),
     (ft_sensor.ForceTorqueSensor, ("_calc",)),
     (tool_kinematics.FrameKinematics, ("_calc_pose", "_calc_velocity")),
     (applied_wrench.ToolWrenchApplicator, ("_calc",)),
     (buzzwire.BuzzWireRecorder, ("_sample",)),
-    (path.RbfPath, ("point", "project", "position_and_tangent")),
-    (operator_model.TaskRoute, ("at",)),
+    (path.RbfPath, ("point", "project", "packed_point")),
 ]
 
 

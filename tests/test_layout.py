@@ -10,6 +10,7 @@ FLOORS = {
     "vg_drake.validation": 0,
     "vg_drake.realtime": 0,
     "vg_drake.files": 0,
+    "vg_drake.jit": 0,
     "vg_drake.robot": 1,
     "vg_drake.guides": 2,
     "vg_drake.paths": 2,
@@ -19,6 +20,7 @@ FLOORS = {
     "vg_drake.analysis": 6,
     "vg_drake.study": 7,
     "vg_drake.cli": 8,
+    "vg_drake.warm_up": 9,
 }
 
 

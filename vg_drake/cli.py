@@ -16,6 +16,7 @@ from pydrake.systems.analysis import Simulator
 from vg_drake import __version__
 from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
 from vg_drake.diagrams.station import StationConfig
+from vg_drake.diagrams.warm import load_compiled_kernels
 from vg_drake.files import replaced_atomically
 from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.realtime import use_single_threaded_blas
@@ -50,6 +51,7 @@ def run_push(arm: str, level: str, duration_s: float, force_filter: bool) -> dic
     )
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
+    load_compiled_kernels(diagram, context)
     start = diagram.GetOutputPort("X_WT").Eval(context).translation().copy()
     tracking, travelled, peak_speed = 0.0, 0.0, 0.0
     steps = max(1, round(duration_s / 0.01))

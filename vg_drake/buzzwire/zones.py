@@ -149,15 +149,15 @@ class BuzzWirePolicy:
             "proxy": pack_command(replace(self._proxy_command, regions=(roll,))),
         }
         self._point = np.empty(POINT_SIZE)
-        self._smallest_damping = {
-            zone: self.command(
+        self._smallest_damping = [
+            self.command(
                 zone,
                 RigidTransform(self.R_0, self.p_A),
                 0.0,
                 ProxyState(RigidTransform(self.R_0, self.p_0), np.zeros(6), np.zeros(6), 0.0),
             ).smallest_damping()
             for zone in Zone
-        }
+        ]
 
     def uses_projection(self) -> bool:
         """Whether the commands need the ring's projection on the wire (the proxy guide uses its own s)."""
@@ -238,7 +238,7 @@ class BuzzWirePolicy:
             regions=(self._roll_zone(R_WP, proxy.s),),
         )
 
-    def smallest_damping(self, zone: Zone) -> tuple[float, float]:
+    def smallest_damping(self, zone: Zone | int) -> tuple[float, float]:
         """The smallest rotational and translational damping of ``zone``'s command (they do not move)."""
         return self._smallest_damping[zone]
 

@@ -20,6 +20,7 @@ from vg_drake.buzzwire.operator import TaskRoute
 from vg_drake.buzzwire.scenario import BuzzWireScenario
 from vg_drake.buzzwire.zones import BuzzWirePolicy, Zone
 from vg_drake.diagrams.station import StationConfig, make_arm_station
+from vg_drake.diagrams.warm import load_compiled_kernels
 from vg_drake.guides.energy import port_energy
 from vg_drake.paths.bounds import path_speed_bound
 from vg_drake.paths.rbf_path import RbfPath
@@ -402,6 +403,7 @@ def run_buzzwire(
     if realtime_rate is not None:
         simulator.set_target_realtime_rate(realtime_rate)
     simulator.Initialize()
+    load_compiled_kernels(diagram, simulator.get_context())
     if meshcat is not None:
         meshcat.StartRecording()
     start = time.perf_counter()

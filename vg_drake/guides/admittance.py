@@ -12,19 +12,22 @@ import math
 import numpy as np
 
 from vg_drake.jit import kernel
-from vg_drake.robot.kinematics import damped_inverse_into, null_space_projector
+from vg_drake.robot.kinematics import damped_inverse_into, mat_vec, null_space_projector
 
 
 @kernel
-def _times(R, x, transpose):
-    """``R x`` or ``R^T x`` for a square matrix (written out: BLAS costs more than it saves at this size)."""
-    m = R.shape[0]
-    out = np.empty(m)
-    for i in range(m):
-        total = 0.0
-        for k in range(m):
-            total += (R[k, i] if transpose else R[i, k]) * x[k]
-        out[i] = total
+def selected_rows(matrix, selection):
+    """The rows of ``matrix`` whose flag in ``selection`` is set: S applied to a Jacobian (Eq. 24)."""
+    rows = 0
+    for i in range(len(selection)):
+        if selection[i]:
+            rows += 1
+    out = np.empty((rows, matrix.shape[1]))
+    row = 0
+    for i in range(len(selection)):
+        if selection[i]:
+            out[row, :] = matrix[i, :]
+            row += 1
     return out
 
 
@@ -37,8 +40,8 @@ def velocity_level_command(V_WD, drive, R_t, damping, damping_negative=None):
     ``damping_negative`` (Eq. 50) an axis whose drive is negative, i.e. which moves in its negative direction
     relative to v_d, uses that damping instead.
     """
-    t_drive = _times(R_t, drive, True)
-    t_v = _times(R_t, V_WD, True)
+    t_drive = mat_vec(R_t, drive, True)
+    t_v = mat_vec(R_t, V_WD, True)
     for i in range(6):
         d = damping[i]
         if damping_negative is not None and t_drive[i] < 0:
@@ -55,9 +58,9 @@ def acceleration_level_command(e_v, A_WD, drive, R_t, mass, damping, damping_neg
     ``damping_negative`` (Eq. 50) an axis moving in its negative direction relative to v_d (``R_t^T e_v > 0``)
     uses that damping.
     """
-    t_e_v = _times(R_t, e_v, True)
-    t_drive = _times(R_t, drive, True)
-    t_a = _times(R_t, A_WD, True)
+    t_e_v = mat_vec(R_t, e_v, True)
+    t_drive = mat_vec(R_t, drive, True)
+    t_a = mat_vec(R_t, A_WD, True)
     for i in range(6):
         d = damping[i]
         if damping_negative is not None and t_e_v[i] > 0:
@@ -76,17 +79,8 @@ def virtual_force(t_J, selection, qdot_n, scaling, limit, singular_value_thresho
     stays within ``limit``. Its components on the selected axes are zero (``J_T (I - J_T^# J_T) = 0``).
     """
     n = t_J.shape[1]
-    rows = 0
-    for i in range(6):
-        if selection[i]:
-            rows += 1
-    J_T = np.empty((rows, n))
-    row = 0
-    for i in range(6):
-        if selection[i]:
-            J_T[row, :] = t_J[i, :]
-            row += 1
-    pinv = np.empty((n, rows))
+    J_T = selected_rows(t_J, selection)
+    pinv = np.empty((n, J_T.shape[0]))
     damped_inverse_into(J_T, singular_value_threshold, max_damping, pinv)
     N = np.empty((n, n))
     null_space_projector(pinv, J_T, N)
@@ -115,16 +109,16 @@ def virtual_force(t_J, selection, qdot_n, scaling, limit, singular_value_thresho
 @kernel
 def force_filter_rate(F_ext, F_hat, R_t, mass, damping):
     """Eq. 18 as an ODE per task axis, ``dF_hat/dt = (D/M) (F_ext - F_hat)``, mapped back to W."""
-    t = _times(R_t, F_ext - F_hat, True)
+    t = mat_vec(R_t, F_ext - F_hat, True)
     for i in range(6):
         t[i] *= damping[i] / mass[i]
-    return _times(R_t, t, False)
+    return mat_vec(R_t, t, False)
 
 
 @kernel
 def force_filter_step(F_ext, F_hat, R_t, mass, damping, time_step):
     """One exact zero-order-hold step of Eq. 18: ``F_hat += (1 - exp(-h D/M)) (F_ext - F_hat)`` per axis."""
-    t = _times(R_t, F_ext - F_hat, True)
+    t = mat_vec(R_t, F_ext - F_hat, True)
     for i in range(6):
         t[i] *= -math.expm1(-time_step * damping[i] / mass[i])
-    return F_hat + _times(R_t, t, False)
+    return F_hat + mat_vec(R_t, t, False)

@@ -21,6 +21,7 @@ from vg_drake.guides.admittance import (
     acceleration_level_command,
     force_filter_rate,
     force_filter_step,
+    selected_rows,
     velocity_level_command,
     virtual_force,
 )
@@ -47,7 +48,13 @@ from vg_drake.guides.packing import (
 )
 from vg_drake.jit import kernel
 from vg_drake.robot.chain import chain_bias_acceleration, chain_kinematics
-from vg_drake.robot.kinematics import damped_inverse_into, limit_velocity_into, null_space_projector
+from vg_drake.robot.kinematics import (
+    damped_inverse_into,
+    limit_velocity_into,
+    mat_t_mat,
+    mat_vec,
+    null_space_projector,
+)
 from vg_drake.robot.spatial import pose_error_from_parts, sensor_wrench_in_world
 
 SETTINGS_SIZE = 10
@@ -112,32 +119,6 @@ def task_rotation(command):
 
 
 @kernel
-def _mat_vec(A, x, transpose):
-    rows = A.shape[1] if transpose else A.shape[0]
-    cols = A.shape[0] if transpose else A.shape[1]
-    out = np.empty(rows)
-    for i in range(rows):
-        total = 0.0
-        for k in range(cols):
-            total += (A[k, i] if transpose else A[i, k]) * x[k]
-        out[i] = total
-    return out
-
-
-@kernel
-def _mat_mat_t(A, B):
-    """``A^T B``."""
-    out = np.empty((A.shape[1], B.shape[1]))
-    for i in range(A.shape[1]):
-        for j in range(B.shape[1]):
-            total = 0.0
-            for k in range(A.shape[0]):
-                total += A[k, i] * B[k, j]
-            out[i, j] = total
-    return out
-
-
-@kernel
 def _drive(command, R_WT, p_WT, F_total):
     """``u_s + F + F_n`` (W) of Eq. 48 and 27 for one command."""
     desired_rotation = command[R_WD : R_WD + 9].reshape((3, 3))
@@ -156,7 +137,7 @@ def task_velocity(command, R_WT, p_WT, F_total):
         t_v = velocity_level_command(V, drive, R_t, damping, command[DAMPING_NEGATIVE : DAMPING_NEGATIVE + 6])
     else:
         t_v = velocity_level_command(V, drive, R_t, damping, None)
-    return _mat_vec(R_t, t_v, False)
+    return mat_vec(R_t, t_v, False)
 
 
 @kernel
@@ -164,7 +145,7 @@ def task_acceleration(command, R_WT, p_WT, J, bias, v, F_total):
     """Eq. 27 for one packed command, mapped to W, less the bias acceleration: ``R_t t_a_c - Jdot v``."""
     R_t = task_rotation(command)
     drive = _drive(command, R_WT, p_WT, F_total)
-    e_v = command[V_WD : V_WD + 6] - _mat_vec(J, v, False)
+    e_v = command[V_WD : V_WD + 6] - mat_vec(J, v, False)
     A = command[A_WD : A_WD + 6]
     mass, damping = command[MASS : MASS + 6], command[DAMPING : DAMPING + 6]
     if command[HAS_DAMPING_NEGATIVE] > 0.5:
@@ -172,7 +153,7 @@ def task_acceleration(command, R_WT, p_WT, J, bias, v, F_total):
         t_a = acceleration_level_command(e_v, A, drive, R_t, mass, damping, negative)
     else:
         t_a = acceleration_level_command(e_v, A, drive, R_t, mass, damping, None)
-    return _mat_vec(R_t, t_a, False) - bias
+    return mat_vec(R_t, t_a, False) - bias
 
 
 @kernel
@@ -191,7 +172,7 @@ def _secondary_velocity(command, q, J, F, tau, has_tau):
     for i in range(n):
         qdot_n[i] = command[POSTURE_GAIN] * (command[Q_OPT + i] - q[i])
     if command[BODY_GAIN] > 0 and has_tau:
-        tau_body = tau - _mat_vec(J, F, True)
+        tau_body = tau - mat_vec(J, F, True)
         for i in range(n):
             qdot_n[i] += command[BODY_GAIN] * tau_body[i]
     return qdot_n
@@ -255,7 +236,7 @@ def admittance_law(
         if not mask.all():
             R_t = task_rotation(command)
             t_F_n = virtual_force(
-                _mat_mat_t(R_t, J),
+                mat_t_mat(R_t, J),
                 mask,
                 secondary,
                 command[VIRTUAL_FORCE_SCALING : VIRTUAL_FORCE_SCALING + 6],
@@ -263,7 +244,7 @@ def admittance_law(
                 threshold,
                 max_damping,
             )
-            F_n += weights[part] * _mat_vec(R_t, t_F_n, False)
+            F_n += weights[part] * mat_vec(R_t, t_F_n, False)
     F_total = F + F_n
     first = commands[0]
     R_t0 = task_rotation(first)
@@ -279,18 +260,8 @@ def admittance_law(
     mask0 = _selection(first)
     naive = naive and not mask0.all()
     if naive:
-        t_J = _mat_mat_t(R_t0, J)
-        rows = 0
-        for i in range(6):
-            if mask0[i]:
-                rows += 1
-        J_T = np.empty((rows, n))
-        row = 0
-        for i in range(6):
-            if mask0[i]:
-                J_T[row, :] = t_J[i, :]
-                row += 1
-        inverse = np.empty((n, rows))
+        J_T = selected_rows(mat_t_mat(R_t0, J), mask0)
+        inverse = np.empty((n, J_T.shape[0]))
         damped_inverse_into(J_T, threshold, max_damping, inverse)
         N = np.empty((n, n))
         null_space_projector(inverse, J_T, N)
@@ -306,14 +277,8 @@ def admittance_law(
         qddot_n = self_motion_damping * (qdot_n - v)
         target = a_W
         if naive:
-            t_a = _mat_vec(R_t0, a_W, True)
-            target = np.empty(rows)
-            row = 0
-            for i in range(6):
-                if mask0[i]:
-                    target[row] = t_a[i]
-                    row += 1
-        qddot = _mat_vec(inverse, target, False) + _mat_vec(N, qddot_n, False)
+            target = mat_vec(R_t0, a_W, True)[mask0]
+        qddot = mat_vec(inverse, target, False) + mat_vec(N, qddot_n, False)
         step = time_step if time_step > 0 else braking_time
         v_next = v + step * qddot
         if not np.isfinite(v_next.sum()):
@@ -329,16 +294,10 @@ def admittance_law(
         v_W += weights[part] * task_velocity(commands[part], R_WT, p_WT, F_total)
     target = v_W
     if naive:
-        t_v = _mat_vec(R_t0, v_W, True)
-        target = np.empty(rows)
-        row = 0
-        for i in range(6):
-            if mask0[i]:
-                target[row] = t_v[i]
-                row += 1
-    qdot = _mat_vec(inverse, target, False)
+        target = mat_vec(R_t0, v_W, True)[mask0]
+    qdot = mat_vec(inverse, target, False)
     if has_secondary:
-        qdot += _mat_vec(N, qdot_n, False)
+        qdot += mat_vec(N, qdot_n, False)
     if not np.isfinite(qdot.sum()):
         status = VELOCITY_NOT_FINITE
         qdot[:] = 0.0

@@ -12,6 +12,7 @@ import numpy as np
 
 from vg_drake.jit import kernel
 from vg_drake.paths.bounds import path_speed_bound
+from vg_drake.paths.rbf_path import path_point_into
 from vg_drake.robot.kinematics import limit_velocity_into
 
 PROXY_SETTINGS_SIZE = 9
@@ -51,3 +52,32 @@ def proxy_law(settings, s, s_dot, J_s, F, J_pinv, joint_speed, has_pinv, inactiv
     )
     out[0] = bound
     out[1] = (limited[0] - s_dot) / step
+
+
+@kernel
+def proxy_update(
+    settings,
+    state,
+    centers,
+    inverse_widths,
+    weights,
+    F,
+    J_pinv,
+    joint_speed,
+    has_pinv,
+    inactive,
+    time_step,
+    point,
+    out,
+) -> None:
+    """One periodic step of the proxy: the path point at s (into ``point``, :func:`path_point_into`), the
+    law (:func:`proxy_law`) and ``out = [s + h s_dot', s_dot' = s_dot + h s_ddot, s_ddot]`` with s kept in
+    [0, length]."""
+    s, s_dot = state[0], state[1]
+    path_point_into(centers, inverse_widths, weights, s, point)
+    control = np.empty(2)
+    proxy_law(settings, s, s_dot, point[7:13], F, J_pinv, joint_speed, has_pinv, inactive, control)
+    s_dot_next = s_dot + time_step * control[1]
+    out[0] = min(max(s + time_step * s_dot_next, 0.0), settings[8])
+    out[1] = s_dot_next
+    out[2] = control[1]

@@ -134,6 +134,34 @@ def damped_inverse_into(J, singular_value_threshold, max_damping, pinv) -> int:
 
 
 @kernel
+def mat_vec(A, x, transpose):
+    """``A x``, or ``A^T x`` with ``transpose``, written out (BLAS costs more than it saves on the 6 x 7 and
+    smaller matrices of the 1 kHz laws)."""
+    rows = A.shape[1] if transpose else A.shape[0]
+    cols = A.shape[0] if transpose else A.shape[1]
+    out = np.empty(rows)
+    for i in range(rows):
+        total = 0.0
+        for k in range(cols):
+            total += (A[k, i] if transpose else A[i, k]) * x[k]
+        out[i] = total
+    return out
+
+
+@kernel
+def mat_t_mat(A, B):
+    """``A^T B``, written out."""
+    out = np.empty((A.shape[1], B.shape[1]))
+    for i in range(A.shape[1]):
+        for j in range(B.shape[1]):
+            total = 0.0
+            for k in range(A.shape[0]):
+                total += A[k, i] * B[k, j]
+            out[i, j] = total
+    return out
+
+
+@kernel
 def null_space_projector(pinv, J, N) -> None:
     """``N = I - J^# J`` (n x n) into N."""
     n, m = pinv.shape

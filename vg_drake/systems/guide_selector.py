@@ -61,6 +61,7 @@ from vg_drake.robot.spatial import pose_error_from_parts
 
 # A backward push above this [N] at the wire's start takes the ring off the wire in proxy mode.
 LEAVING_FORCE_N = 1.0
+_ZONE_C = float(Zone.C)  # (a NumPy float compares with a float ten times faster than with an IntEnum)
 
 
 class GuideSelector(LeafSystem):
@@ -99,7 +100,7 @@ class GuideSelector(LeafSystem):
         self.DeclareVectorOutputPort(
             "on_wire",
             1,
-            lambda context, output: output.SetFromVector([float(self._state(context)[0] == Zone.C)]),
+            lambda context, output: output.SetFromVector([float(self._state(context)[0] == _ZONE_C)]),
             {self.xd_ticket()},
         )
         self.DeclareVectorOutputPort(
@@ -184,7 +185,7 @@ class GuideSelector(LeafSystem):
         if not self._velocity_port.HasValue(context):
             return 0.0
         V = self._velocity_port.Eval(context)
-        rotational, translational = self._policy.smallest_damping(Zone(int(self._state(context)[0])))
+        rotational, translational = self._policy.smallest_damping(int(self._state(context)[0]))
         return rotational * float(V[:3] @ V[:3]) + translational * float(V[3:] @ V[3:])
 
     def _excess_energy(self, context) -> float:

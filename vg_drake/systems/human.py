@@ -16,7 +16,7 @@ once: a hand is no step source), e(t) the seeded lateral
 tracking error and tremor(t) the tremor (:class:`Imperfections`), lateral() the part across the route, c the
 operator's visual correction of the ring's lateral error, seen with the delay tau [s] and corrected at
 k_v [1/s]; the intended point waits for a ring that lags (``lead`` [m]). The wrench on the tool is
-``[0; F]`` at T in W.
+``[0; F]`` at T in W. The law runs in the compiled kernels of :mod:`vg_drake.buzzwire.operator`.
 
 .. pydrake_system::
 
@@ -35,9 +35,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from vg_drake.buzzwire.operator import PHASES, Imperfections, TaskRoute, lateral
+from vg_drake.buzzwire.operator import PHASES, Imperfections, TaskRoute, operator_update, operator_wrench
 from vg_drake.buzzwire.scenario import OperatorConfig
-from vg_drake.robot.spatial import norm
 
 
 class HumanOperator(LeafSystem):
@@ -62,6 +61,18 @@ class HumanOperator(LeafSystem):
         seen = np.tile(np.r_[start, start, 1.0, 0.0, 0.0], self._delay_steps)
         initial[self._history] = seen
         self._state_index = self.DeclareDiscreteState(initial)
+        self._next = initial.copy()
+        self._route_arrays, self._imperfection_arrays = route.packed(), self._imperfections.packed()
+        self._settings = np.array(
+            [
+                time_step,
+                config.preferred_speed_m_per_s,
+                config.lead_m,
+                config.correction_gain_per_s,
+                config.correction_limit_m,
+                self._motor_decay,
+            ]
+        )
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self._pose_port = self.DeclareAbstractInputPort("X_WT", AbstractValue.Make(RigidTransform()))
         self._velocity_port = self.DeclareVectorInputPort("V_WT", 6)
@@ -84,44 +95,27 @@ class HumanOperator(LeafSystem):
         return context.get_discrete_state(self._state_index).value()
 
     def _calc_wrench(self, context, output) -> None:
-        config, state, t = self._config, self._state(context), context.get_time()
-        sigma, correction, v_hand, t_hand = state[0], state[2:5], state[6:9], state[9:12]
-        point, _ = self._route.at(sigma)
-        hand = point + lateral(self._imperfections.lateral_error(t), t_hand) + self._imperfections.tremor(t)
-        hand = hand + correction
-        p_T = self._pose_port.Eval(context).translation()
-        v_T = self._velocity_port.Eval(context)[3:]
-        force = config.hand_stiffness * (hand - p_T) + config.hand_damping * (v_hand - v_T)
-        output.SetFromVector(np.concatenate([(0.0, 0.0, 0.0), force]))
+        config = self._config
+        output.SetFromVector(
+            operator_wrench(
+                self._state(context),
+                context.get_time(),
+                self._route_arrays,
+                self._imperfection_arrays,
+                self._pose_port.Eval(context).translation(),
+                self._velocity_port.Eval(context)[3:],
+                config.hand_stiffness,
+                config.hand_damping,
+            )
+        )
 
     def _update(self, context, discrete_state) -> None:
-        config, h = self._config, self._h
-        state = self._state(context).copy()
-        sigma, correction, step = state[0], state[2:5], int(state[5])
-        p_T = self._pose_port.Eval(context).translation()
-        point, tangent = self._route.at(sigma)
-        sigma_dot = config.preferred_speed_m_per_s * max(0.0, 1.0 - norm(point - p_T) / config.lead_m)
-        if sigma >= self._route.length:
-            sigma_dot = 0.0
-        # What the operator sees now happened visual_delay_s ago: the slot about to be overwritten.
-        history = state[self._history].reshape(self._delay_steps, 9)  # a view: writing it writes the state
-        slot = step % self._delay_steps
-        seen_tool, seen_point, seen_tangent = history[slot, :3], history[slot, 3:6], history[slot, 6:]
-        correction = correction + h * config.correction_gain_per_s * lateral(
-            seen_point - seen_tool, seen_tangent
+        operator_update(
+            self._state(context),
+            self._route_arrays,
+            self._pose_port.Eval(context).translation(),
+            self._settings,
+            self._delay_steps,
+            self._next,
         )
-        length = norm(correction)
-        if length > config.correction_limit_m:
-            correction *= config.correction_limit_m / length
-        history[slot] = np.concatenate([p_T, point, tangent])
-        state[0] = min(sigma + h * sigma_dot, self._route.length)
-        state[1] = sigma_dot
-        state[2:5] = correction
-        state[5] = step + 1
-        decay = self._motor_decay  # the exact step of the first-order motor lag
-        state[6:9] = decay * state[6:9] + (1.0 - decay) * tangent * sigma_dot
-        direction = decay * state[9:12] + (1.0 - decay) * tangent
-        length = norm(direction)
-        if length > 1e-9:  # (a reversal passes through zero: keep the last direction for that step)
-            state[9:12] = direction / length
-        discrete_state.set_value(self._state_index, state)
+        discrete_state.set_value(self._state_index, self._next)

@@ -48,12 +48,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from vg_drake.paths.proxy_law import proxy_law
-from vg_drake.paths.rbf_path import PathPoint, RbfPath
+from vg_drake.paths.proxy_law import proxy_law, proxy_update
+from vg_drake.paths.rbf_path import POINT_SIZE, RbfPath
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
 from vg_drake.validation import require_positive
 
@@ -109,6 +109,10 @@ class PathProxyConfig:
             raise ValueError(f"s0 must lie on the path, in [0, {path.length!r}] m, got {self.s0!r}")
 
 
+# Parts of a packed path point (paths/rbf_path.py).
+_P_WP, _J_S, _DJ_S, _R_WP = slice(4, 7), slice(7, 13), slice(13, 19), slice(19, 28)
+
+
 class PathProxy(LeafSystem):
     """Eq. 49 on an :class:`RbfPath`; the law and the ports are in the module doc."""
 
@@ -135,6 +139,7 @@ class PathProxy(LeafSystem):
             )
         self._joint_speed = speed
         self._no_pinv = np.zeros((n, 6))
+        self._scratch_point, self._next = np.zeros(POINT_SIZE), np.zeros(3)
         self._settings = np.array(
             [
                 config.mass,
@@ -162,7 +167,7 @@ class PathProxy(LeafSystem):
         self._active_port = self.DeclareVectorInputPort("active", 1)
         self._point_cache = self.DeclareCacheEntry(
             "path point at s",
-            ValueProducer(allocate=lambda: AbstractValue.Make(None), calc=self._calc_point),
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(POINT_SIZE)), calc=self._calc_point),
             {state_ticket},
         )
         self._control_cache = self.DeclareCacheEntry(
@@ -174,14 +179,14 @@ class PathProxy(LeafSystem):
         self.DeclareAbstractOutputPort(
             "X_WP",
             lambda: AbstractValue.Make(RigidTransform()),
-            lambda context, output: output.set_value(self._point_cache.Eval(context).X_WP),
+            lambda context, output: output.set_value(self._pose(self._point_cache.Eval(context))),
             {self._point_cache.ticket()},
         )
         self.DeclareVectorOutputPort(
             "V_WP",
             6,
             lambda context, output: output.SetFromVector(
-                self._point_cache.Eval(context).J_s * self._s_dot(context)
+                self._point_cache.Eval(context)[_J_S] * self._s_dot(context)
             ),
             {self._point_cache.ticket(), state_ticket},
         )
@@ -214,12 +219,16 @@ class PathProxy(LeafSystem):
         return float(self._state(context)[1])
 
     def _calc_point(self, context, value) -> None:
-        value.set_value(self._path.point(self._state(context)[0]))
+        self._path.packed_point(self._state(context)[0], value.get_mutable_value())
+
+    @staticmethod
+    def _pose(point: np.ndarray) -> RigidTransform:
+        return RigidTransform(RotationMatrix(point[_R_WP].reshape(3, 3)), point[_P_WP])
 
     def _calc_control(self, context, value) -> None:
         """``[bound, s_ddot]`` of :func:`proxy_law` at this context."""
         s, s_dot = self._state(context)[:2]
-        point: PathPoint = self._point_cache.Eval(context)
+        point = self._point_cache.Eval(context)
         has_pinv = self._pinv_port.HasValue(context)
         J_pinv = self._pinv_port.Eval(context).reshape(-1, 6) if has_pinv else self._no_pinv
         inactive = self._active_port.HasValue(context) and self._active_port.Eval(context)[0] < 0.5
@@ -227,7 +236,7 @@ class PathProxy(LeafSystem):
             self._settings,
             s,
             s_dot,
-            point.J_s,
+            point[_J_S],
             self._wrench_port.Eval(context),
             J_pinv,
             self._joint_speed,
@@ -237,12 +246,22 @@ class PathProxy(LeafSystem):
         )
 
     def _discrete_update(self, context, discrete_state) -> None:
-        s, s_dot, _ = self._state(context)
-        s_ddot = self._control_cache.Eval(context)[1]
-        h = self._config.time_step
-        s_dot_next = s_dot + h * s_ddot
-        s_next = min(max(s + h * s_dot_next, 0.0), self._path.length)
-        discrete_state.set_value([s_next, s_dot_next, s_ddot])
+        # One kernel call for the whole step (the control cache serves the continuous mode and s_dot_max).
+        has_pinv = self._pinv_port.HasValue(context)
+        proxy_update(
+            self._settings,
+            context.get_discrete_state_vector().value(),
+            *self._path.packed(),
+            self._wrench_port.Eval(context),
+            self._pinv_port.Eval(context).reshape(-1, 6) if has_pinv else self._no_pinv,
+            self._joint_speed,
+            has_pinv,
+            self._active_port.HasValue(context) and self._active_port.Eval(context)[0] < 0.5,
+            self._config.time_step,
+            self._scratch_point,
+            self._next,
+        )
+        discrete_state.set_value(self._next)
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if not self._continuous:
@@ -251,7 +270,7 @@ class PathProxy(LeafSystem):
         derivatives.get_mutable_vector().SetFromVector([self._s_dot(context), s_ddot])
 
     def _calc_acceleration(self, context, output) -> None:
-        point: PathPoint = self._point_cache.Eval(context)
+        point = self._point_cache.Eval(context)
         s_dot = self._s_dot(context)
         s_ddot = self._control_cache.Eval(context)[1] if self._continuous else self._state(context)[2]
-        output.SetFromVector(point.J_s * s_ddot + point.dJ_s * s_dot**2)
+        output.SetFromVector(point[_J_S] * s_ddot + point[_DJ_S] * s_dot**2)

@@ -170,12 +170,11 @@ class VirtualRobotConfig:
 class _Kinematics:
     """The tool frame at q_v: what :func:`tool_kinematics` writes (arrays reused from tick to tick)."""
 
-    __slots__ = ("J", "J_pinv", "R_WT", "X_WT", "bias", "p_WT")
+    __slots__ = ("J", "J_pinv", "R_WT", "bias", "p_WT")
 
     def __init__(self, n: int):
         self.R_WT, self.p_WT = np.empty((3, 3)), np.empty(3)
         self.J, self.J_pinv, self.bias = np.empty((6, n)), np.empty((n, 6)), np.zeros(6)
-        self.X_WT = RigidTransform()
 
 
 class _Control:
@@ -393,7 +392,6 @@ class AdmittanceVirtualRobot(LeafSystem):
             kin.J_pinv,
             kin.bias,
         )
-        kin.X_WT = RigidTransform(RotationMatrix(kin.R_WT), kin.p_WT)
 
     def _guide(self, context) -> np.ndarray:
         """The packed guide of this tick: the input's (packed when a new GuideCommand arrives), or the
@@ -520,7 +518,8 @@ class AdmittanceVirtualRobot(LeafSystem):
         output.SetFromVector(np.concatenate([q, self._joint_velocity(context)]))
 
     def _calc_pose(self, context, output) -> None:
-        output.set_value(self._kinematics_cache.Eval(context).X_WT)
+        kin = self._kinematics_cache.Eval(context)
+        output.set_value(RigidTransform(RotationMatrix(kin.R_WT), kin.p_WT))
 
     def _calc_spatial_velocity(self, context, output) -> None:
         output.SetFromVector(self._kinematics_cache.Eval(context).J @ self._joint_velocity(context))
