@@ -30,7 +30,7 @@ from vg_drake.guides.command import DeadZoneRegion, GuideCommand
 from vg_drake.jit import kernel
 
 MAX_JOINTS = 7
-MAX_REGIONS = 4
+MAX_REGIONS = 8  # a guide with more regions is refused when packed (ValueError naming the count)
 
 
 def _layout(fields: list[tuple[str, int]]) -> tuple[dict[str, int], int]:
