@@ -14,7 +14,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput
 
 from vg_drake.buzzwire.operator import TaskRoute
 from vg_drake.buzzwire.scenario import BuzzWireScenario
@@ -210,16 +210,13 @@ def make_buzzwire(
     builder.Connect(station.GetOutputPort("measured_wrench"), robot.GetInputPort("measured_wrench"))
     builder.Connect(station.GetOutputPort("external_torque"), robot.GetInputPort("external_torque"))
     builder.Connect(robot.GetOutputPort("desired_state"), station.GetInputPort("desired_state"))
-    builder.Connect(robot.GetOutputPort("X_WV"), selector.GetInputPort("X_WV"))
-    builder.Connect(robot.GetOutputPort("wrench_W"), selector.GetInputPort("wrench"))
-    builder.Connect(robot.GetOutputPort("V_WV"), selector.GetInputPort("V_WV"))
+    # The blocks exchange one packed vector each way (one evaluation per step; see the systems' docs).
+    builder.Connect(robot.GetOutputPort("virtual_tool"), selector.GetInputPort("virtual_tool"))
     builder.Connect(selector.GetOutputPort("guide_command"), robot.GetInputPort("guide_command"))
-    builder.Connect(robot.GetOutputPort("wrench_W"), proxy.GetInputPort("wrench"))
-    builder.Connect(robot.GetOutputPort("J_pinv"), proxy.GetInputPort("J_pinv"))
+    builder.Connect(robot.GetOutputPort("virtual_tool"), proxy.GetInputPort("virtual_tool"))
     builder.Connect(selector.GetOutputPort("on_wire"), proxy.GetInputPort("active"))
     if scenario.guides == "proxy":
-        for name in ("X_WP", "V_WP", "A_WP", "s"):
-            builder.Connect(proxy.GetOutputPort(name), selector.GetInputPort(f"proxy_{name}"))
+        builder.Connect(proxy.GetOutputPort("proxy_state"), selector.GetInputPort("proxy_state"))
 
     recorder = builder.AddNamedSystem("recorder", BuzzWireRecorder(setup, proxy_config))
     builder.Connect(robot.GetOutputPort("J_pinv"), recorder.GetInputPort("J_pinv"))
@@ -237,8 +234,13 @@ def make_buzzwire(
     # The hand port's power, F . V, at the control rate (its energy is summed after the run: the loggers
     # sample the wrench the plant applies and the velocity it applies it at, before the plant's step; an
     # observer system updating after the step would recompute the operator's wrench once more per tick).
+    # V_WV as the slice of virtual_tool that Drake's C++ Demultiplexer picks (no second Python evaluation).
+    tool_parts = builder.AddNamedSystem(
+        "virtual_tool_parts", Demultiplexer([12, 6, robot.GetOutputPort("virtual_tool").size() - 18])
+    )
+    builder.Connect(robot.GetOutputPort("virtual_tool"), tool_parts.get_input_port())
     for port, name in (
-        (robot.GetOutputPort("V_WV"), COMMANDED_MOTION_LOG),
+        (tool_parts.get_output_port(1), COMMANDED_MOTION_LOG),
         (human.GetOutputPort("applied_wrench"), HAND_WRENCH_LOG),
         (station.GetOutputPort("V_WT"), TOOL_VELOCITY_LOG),
     ):

@@ -370,3 +370,24 @@ def virtual_robot_update(
             motion_next[i] = q[i] + h * rate[i]
             motion_next[n + i] = rate[i]
     return status
+
+
+@kernel
+def virtual_tool_state(
+    segments, axes, q, qdot, threshold, max_damping, sensor_frame, R_TS, p_ST, measured_wrench, out
+) -> None:
+    """The virtual robot's ``virtual_tool`` output into ``out``: ``[p_WT | R_WT | V_WT = J qdot | F_T_W |
+    J^#]`` (F_T_W from the sensor's F_S_S when ``sensor_frame``)."""
+    n = axes.shape[0]
+    R_WT, p_WT = np.empty((3, 3)), np.empty(3)
+    J, J_pinv = np.empty((6, n)), np.empty((n, 6))
+    tool_kinematics(
+        segments, axes, q, qdot, False, threshold, max_damping, R_WT, p_WT, J, J_pinv, np.zeros(6)
+    )
+    out[:3] = p_WT
+    out[3:12] = R_WT.ravel()
+    out[12:18] = mat_vec(J, qdot, False)
+    out[18:24] = (
+        sensor_wrench_in_world(measured_wrench, R_WT, R_TS, p_ST) if sensor_frame else measured_wrench
+    )
+    out[24:] = J_pinv.ravel()

@@ -81,3 +81,16 @@ def proxy_update(
     out[0] = min(max(s + time_step * s_dot_next, 0.0), settings[8])
     out[1] = s_dot_next
     out[2] = control[1]
+
+
+@kernel
+def proxy_state_into(centers, inverse_widths, weights, s, s_dot, s_ddot, point, out) -> None:
+    """The proxy's packed state ``[R_WP (9) | p_WP | V_WP = J_s s_dot | A_WP = J_s s_ddot + dJ_s/ds s_dot^2
+    | s]`` at s (Eq. 29-31; the path point goes into ``point``)."""
+    path_point_into(centers, inverse_widths, weights, s, point)
+    out[0:9] = point[19:28]
+    out[9:12] = point[4:7]
+    for k in range(6):
+        out[12 + k] = point[7 + k] * s_dot
+        out[18 + k] = point[7 + k] * s_ddot + point[13 + k] * s_dot**2
+    out[24] = s

@@ -21,13 +21,15 @@ complete, so blends never nest.
 
     name: GuideSelector
     input_ports:
-    - X_WV
-    - wrench
+    - X_WV (optional)
+    - wrench (optional)
     - V_WV (optional)
+    - virtual_tool (optional)
     - proxy_X_WP (optional)
     - proxy_V_WP (optional)
     - proxy_A_WP (optional)
     - proxy_s (optional)
+    - proxy_state (optional)
     output_ports:
     - guide_command
     - zone
@@ -47,6 +49,12 @@ when not blending). ``switch_energy`` [J] is three numbers: the energy all zone 
 guide springs so far (the sum of ``(S_new - S_old) dw`` where positive), the tank's level, and the energy
 the damping has credited to the tank (a passivity account of the switching itself; for the hand's port
 energy see :mod:`vg_drake.guides.energy`).
+
+``virtual_tool`` (the virtual robot's output of that name) can replace ``X_WV``, ``wrench`` and ``V_WV``,
+and ``proxy_state`` (the proxy's) the four ``proxy_*`` inputs: one port each, evaluated once per step (what
+the Buzz-Wire diagram connects). One of ``X_WV`` or ``virtual_tool`` must be connected. ``on_wire`` is a
+state output port (a copy of the zone test that the update writes), so the proxy reads it without a
+Python call.
 """
 
 import numpy as np
@@ -58,10 +66,11 @@ from vg_drake.buzzwire.zones import BuzzWirePolicy, Zone
 from vg_drake.guides.deadzone import stiffness_potential_packed
 from vg_drake.guides.packing import P_WD, R_WD, PackedGuide, guide_part
 from vg_drake.robot.spatial import pose_error_from_parts
+from vg_drake.systems.path_proxy import PROXY_A, PROXY_P, PROXY_R, PROXY_S, PROXY_STATE_SIZE, PROXY_V
+from vg_drake.systems.virtual_robot import TOOL_F, TOOL_P, TOOL_R, TOOL_V, virtual_tool_size
 
 # A backward push above this [N] at the wire's start takes the ring off the wire in proxy mode.
 LEAVING_FORCE_N = 1.0
-_ZONE_C = float(Zone.C)  # (a NumPy float compares with a float ten times faster than with an IntEnum)
 
 
 class GuideSelector(LeafSystem):
@@ -78,6 +87,7 @@ class GuideSelector(LeafSystem):
         tank = policy.scenario.zones.switch_energy_max_J
         initial = [float(initial_zone), float(initial_zone), 1.0, 0.0, 0.0, tank, 0.0]
         self._state_index = self.DeclareDiscreteState(initial)
+        self._on_wire_index = self.DeclareDiscreteState([float(initial_zone == Zone.C)])
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self._pose_port = self.DeclareAbstractInputPort("X_WV", AbstractValue.Make(RigidTransform()))
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
@@ -88,6 +98,10 @@ class GuideSelector(LeafSystem):
         self._proxy_velocity_port = self.DeclareVectorInputPort("proxy_V_WP", 6)
         self._proxy_acceleration_port = self.DeclareVectorInputPort("proxy_A_WP", 6)
         self._proxy_s_port = self.DeclareVectorInputPort("proxy_s", 1)
+        self._tool_port = self.DeclareVectorInputPort(
+            "virtual_tool", virtual_tool_size(len(policy.null_space.q_opt))
+        )
+        self._proxy_state_port = self.DeclareVectorInputPort("proxy_state", PROXY_STATE_SIZE)
         self._command_port = self.DeclareAbstractOutputPort(
             "guide_command", lambda: AbstractValue.Make(PackedGuide()), self._calc_command
         )
@@ -97,12 +111,7 @@ class GuideSelector(LeafSystem):
             lambda context, output: output.SetFromVector([self._state(context)[0]]),
             {self.xd_ticket()},
         )
-        self.DeclareVectorOutputPort(
-            "on_wire",
-            1,
-            lambda context, output: output.SetFromVector([float(self._state(context)[0] == _ZONE_C)]),
-            {self.xd_ticket()},
-        )
+        self.DeclareStateOutputPort("on_wire", self._on_wire_index)
         self.DeclareVectorOutputPort(
             "s_projection",
             1,
@@ -129,8 +138,27 @@ class GuideSelector(LeafSystem):
     def _state(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state_index).value()
 
+    def _tool(self, context) -> tuple:
+        """(p_WV, R_WV, V_WV or None, F_T_W or None) from ``virtual_tool`` or the separate ports."""
+        if self._tool_port.HasValue(context):
+            tool = self._tool_port.Eval(context)
+            return tool[TOOL_P], tool[TOOL_R].reshape(3, 3), tool[TOOL_V], tool[TOOL_F]
+        X_WV = self._pose_port.Eval(context)
+        V = self._velocity_port.Eval(context) if self._velocity_port.HasValue(context) else None
+        F = self._wrench_port.Eval(context) if self._wrench_port.HasValue(context) else None
+        return X_WV.translation(), X_WV.rotation().matrix(), V, F
+
     def _proxy(self, context) -> tuple | None:
         """(R_WP, p_WP, V_WP, A_WP, s) of the path proxy, or None unconnected."""
+        if self._proxy_state_port.HasValue(context):
+            state = self._proxy_state_port.Eval(context)
+            return (
+                state[PROXY_R].reshape(3, 3),
+                state[PROXY_P],
+                state[PROXY_V],
+                state[PROXY_A],
+                float(state[PROXY_S]),
+            )
         if not self._proxy_pose_port.HasValue(context):
             return None
         X_WP = self._proxy_pose_port.Eval(context)
@@ -142,61 +170,58 @@ class GuideSelector(LeafSystem):
             float(self._proxy_s_port.Eval(context)[0]),
         )
 
-    def _leaving(self, context) -> bool:
-        if not self._proxy_s_port.HasValue(context):
+    def _leaving(self, context, F: np.ndarray | None) -> bool:
+        proxy = self._proxy(context)
+        if proxy is None or F is None or proxy[4] > self._policy.scenario.zones.hysteresis_m:
             return False
-        if self._proxy_s_port.Eval(context)[0] > self._policy.scenario.zones.hysteresis_m:
-            return False
-        return float(self._wrench_port.Eval(context)[3:] @ self._policy.t_0) < -LEAVING_FORCE_N
+        return float(F[3:] @ self._policy.t_0) < -LEAVING_FORCE_N
 
     def _update(self, context, discrete_state) -> None:
         zone, previous, weight, s, injected, tank, credited = self._state(context)
         current = Zone(int(zone))  # (compared as a Zone: an enum against a NumPy float is slow)
         capacity = self._policy.scenario.zones.switch_energy_max_J
         h = self._time_step
-        dissipated = h * self._dissipation(context)
+        p, R, V, F = self._tool(context)
+        dissipated = h * self._dissipation(current, V)
         refill = min(dissipated, capacity - tank)
         tank, credited = tank + refill, credited + refill
         if weight < 1.0:
-            excess = self._excess_energy(context)
+            excess = self._excess_energy(context, R, p)
             step = h / self._policy.scenario.zones.blend_time_s
             if excess > 0.0:
                 step = min(step, tank / excess)
                 injected += excess * step
                 tank = max(0.0, tank - excess * step)
             weight = min(1.0, weight + step)
-        p = self._pose_port.Eval(context).translation()
         s_next = self._policy.path.project(p, s).s if self._policy.uses_projection() else s
         zone_next = current
         if weight >= 1.0:  # a switch waits until the previous blend is complete
             # Only zone C's rule reads "leaving"; elsewhere the proxy's ports need not be evaluated.
-            leaving = current == Zone.C and self._leaving(context)
+            leaving = current == Zone.C and self._leaving(context, F)
             zone_next = self._policy.next_zone(current, p, leaving)
         if zone_next != current:
             previous, weight = zone, 0.0
         discrete_state.set_value(
             self._state_index, [float(zone_next), previous, weight, s_next, injected, tank, credited]
         )
+        discrete_state.set_value(self._on_wire_index, [float(zone_next == Zone.C)])
 
-    def _dissipation(self, context) -> float:
+    def _dissipation(self, zone: Zone, V: np.ndarray | None) -> float:
         """A lower bound of the power the virtual robot's damping dissipates [W]: ``D_min |v|^2 +
         D_rot,min |w|^2`` with the current zone's smallest gains (Eq. 50's both sides) at V_WV; 0
         unconnected."""
-        if not self._velocity_port.HasValue(context):
+        if V is None:
             return 0.0
-        V = self._velocity_port.Eval(context)
-        rotational, translational = self._policy.smallest_damping(int(self._state(context)[0]))
+        rotational, translational = self._policy.smallest_damping(zone)
         return rotational * float(V[:3] @ V[:3]) + translational * float(V[3:] @ V[3:])
 
-    def _excess_energy(self, context) -> float:
+    def _excess_energy(self, context, R: np.ndarray, p: np.ndarray) -> float:
         """S_new - S_old: the stiffness potential (:func:`stiffness_potential_packed`) of this zone's command
         in excess of the previous zone's, both at the virtual tool's pose [J]. Both commands are the parts of
         the blended ``guide_command`` output (already evaluated this tick); 0 when it is not blending."""
         guide = self._command_port.Eval(context).array
         if guide[0] >= 1.0:
             return 0.0
-        X_WV = self._pose_port.Eval(context)
-        R, p = X_WV.rotation().matrix(), X_WV.translation()
         energies = []
         for index in (0, 1):
             command = guide_part(guide, index)
@@ -209,7 +234,7 @@ class GuideSelector(LeafSystem):
     def _calc_command(self, context, output) -> None:
         zone, previous, weight, s, *_ = self._state(context)
         current, before = Zone(int(zone)), Zone(int(previous))
-        p = self._pose_port.Eval(context).translation()
+        p = self._tool(context)[0]
         blending = before != current and weight < 1.0
         # Only zone C's command reads the proxy: elsewhere its ports need not be evaluated.
         proxy = self._proxy(context) if Zone.C in ((current, before) if blending else (current,)) else None

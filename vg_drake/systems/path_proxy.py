@@ -31,8 +31,9 @@ bounds of :class:`vg_drake.robot.kinematics.JointLimits` applied to the one coor
 
     name: PathProxy
     input_ports:
-    - wrench
+    - wrench (optional)
     - J_pinv (optional)
+    - virtual_tool (optional)
     - active (optional)
     output_ports:
     - X_WP
@@ -41,6 +42,13 @@ bounds of :class:`vg_drake.robot.kinematics.JointLimits` applied to the one coor
     - s
     - s_dot
     - s_dot_max
+    - proxy_state
+
+``virtual_tool`` (the virtual robot's output of that name), when connected, gives both the wrench and J^#
+in one port, instead of ``wrench`` and ``J_pinv``; one of ``wrench`` or ``virtual_tool`` must be connected.
+``proxy_state`` packs what the guide selector reads into one vector (one evaluation per step):
+``[R_WP row-major (9) | p_WP (3) | V_WP (6) | A_WP (6) | s (1)]`` (slices ``PROXY_R``, ``PROXY_P``,
+``PROXY_V``, ``PROXY_A``, ``PROXY_S``).
 """
 
 import math
@@ -52,9 +60,10 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from vg_drake.paths.proxy_law import proxy_law, proxy_update
+from vg_drake.paths.proxy_law import proxy_law, proxy_state_into, proxy_update
 from vg_drake.paths.rbf_path import POINT_SIZE, RbfPath
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
+from vg_drake.systems.virtual_robot import TOOL_F, TOOL_J_PINV, virtual_tool_size
 from vg_drake.validation import require_positive
 
 
@@ -111,6 +120,9 @@ class PathProxyConfig:
 
 # Parts of a packed path point (paths/rbf_path.py).
 _P_WP, _J_S, _DJ_S, _R_WP = slice(4, 7), slice(7, 13), slice(13, 19), slice(19, 28)
+# Parts of the proxy_state output (module doc).
+PROXY_R, PROXY_P, PROXY_V, PROXY_A, PROXY_S = slice(0, 9), slice(9, 12), slice(12, 18), slice(18, 24), 24
+PROXY_STATE_SIZE = 25
 
 
 class PathProxy(LeafSystem):
@@ -140,6 +152,7 @@ class PathProxy(LeafSystem):
         self._joint_speed = speed
         self._no_pinv = np.zeros((n, 6))
         self._scratch_point, self._next = np.zeros(POINT_SIZE), np.zeros(3)
+        self._scratch_state_point = np.zeros(POINT_SIZE)
         self._settings = np.array(
             [
                 config.mass,
@@ -164,6 +177,7 @@ class PathProxy(LeafSystem):
             state_ticket = self.xd_ticket()
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
         self._pinv_port = self.DeclareVectorInputPort("J_pinv", 6 * n)
+        self._tool_port = self.DeclareVectorInputPort("virtual_tool", virtual_tool_size(n))
         self._active_port = self.DeclareVectorInputPort("active", 1)
         self._point_cache = self.DeclareCacheEntry(
             "path point at s",
@@ -205,6 +219,9 @@ class PathProxy(LeafSystem):
             lambda context, output: output.SetFromVector(self._control_cache.Eval(context)[:1]),
             {self._control_cache.ticket()},
         )
+        self.DeclareVectorOutputPort(
+            "proxy_state", PROXY_STATE_SIZE, self._calc_proxy_state, {state_ticket, acceleration_ticket}
+        )
 
     @property
     def path(self) -> RbfPath:
@@ -225,19 +242,29 @@ class PathProxy(LeafSystem):
     def _pose(point: np.ndarray) -> RigidTransform:
         return RigidTransform(RotationMatrix(point[_R_WP].reshape(3, 3)), point[_P_WP])
 
+    def _inputs(self, context) -> tuple[np.ndarray, np.ndarray, bool, bool]:
+        """The hand wrench F_T_W, J^# (n x 6; zeros when not connected), whether J^# is given, and whether
+        the proxy is inactive, from ``virtual_tool`` or the separate ports."""
+        inactive = self._active_port.HasValue(context) and self._active_port.Eval(context)[0] < 0.5
+        if self._tool_port.HasValue(context):
+            tool = self._tool_port.Eval(context)
+            return tool[TOOL_F], tool[TOOL_J_PINV].reshape(-1, 6), True, inactive
+        if not self._wrench_port.HasValue(context):
+            raise RuntimeError("PathProxy needs its wrench or virtual_tool input connected")
+        has_pinv = self._pinv_port.HasValue(context)
+        J_pinv = self._pinv_port.Eval(context).reshape(-1, 6) if has_pinv else self._no_pinv
+        return self._wrench_port.Eval(context), J_pinv, has_pinv, inactive
+
     def _calc_control(self, context, value) -> None:
         """``[bound, s_ddot]`` of :func:`proxy_law` at this context."""
         s, s_dot = self._state(context)[:2]
-        point = self._point_cache.Eval(context)
-        has_pinv = self._pinv_port.HasValue(context)
-        J_pinv = self._pinv_port.Eval(context).reshape(-1, 6) if has_pinv else self._no_pinv
-        inactive = self._active_port.HasValue(context) and self._active_port.Eval(context)[0] < 0.5
+        F, J_pinv, has_pinv, inactive = self._inputs(context)
         proxy_law(
             self._settings,
             s,
             s_dot,
-            point[_J_S],
-            self._wrench_port.Eval(context),
+            self._point_cache.Eval(context)[_J_S],
+            F,
             J_pinv,
             self._joint_speed,
             has_pinv,
@@ -247,21 +274,28 @@ class PathProxy(LeafSystem):
 
     def _discrete_update(self, context, discrete_state) -> None:
         # One kernel call for the whole step (the control cache serves the continuous mode and s_dot_max).
-        has_pinv = self._pinv_port.HasValue(context)
+        F, J_pinv, has_pinv, inactive = self._inputs(context)
         proxy_update(
             self._settings,
             context.get_discrete_state_vector().value(),
             *self._path.packed(),
-            self._wrench_port.Eval(context),
-            self._pinv_port.Eval(context).reshape(-1, 6) if has_pinv else self._no_pinv,
+            F,
+            J_pinv,
             self._joint_speed,
             has_pinv,
-            self._active_port.HasValue(context) and self._active_port.Eval(context)[0] < 0.5,
+            inactive,
             self._config.time_step,
             self._scratch_point,
             self._next,
         )
         discrete_state.set_value(self._next)
+
+    def _calc_proxy_state(self, context, output) -> None:
+        x = self._state(context)
+        s_ddot = self._control_cache.Eval(context)[1] if self._continuous else x[2]
+        proxy_state_into(
+            *self._path.packed(), x[0], x[1], s_ddot, self._scratch_state_point, output.get_mutable_value()
+        )
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if not self._continuous:

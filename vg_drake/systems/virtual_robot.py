@@ -58,6 +58,7 @@ zero-order-hold step).
     - wrench_W
     - virtual_force
     - J_pinv
+    - virtual_tool
 
 ``measured_wrench`` is the compensated F/T reading F_S_S (the hand wrench at the sensor frame S, in S,
 ``[tau; f]``), or F_T_W directly when ``wrench_frame="world"``. ``guide_command`` is an abstract
@@ -68,6 +69,9 @@ station's tau_ext [N m] for Eq. 54's second term. ``desired_state`` is ``[q_v; v
 ``X_WV`` the virtual tool pose (RigidTransform), ``V_WV`` its velocity, ``wrench_W`` the hand wrench F_T_W
 the law uses (for the path proxy and the guide selector), ``virtual_force`` F_n in W, ``J_pinv`` the damped
 inverse J^# of the tool Jacobian at q_v that the law uses (n x 6, row-major; the path proxy's Eq. 41).
+``virtual_tool`` packs what the guide selector and the path proxy read of the virtual robot into one vector
+(one evaluation per step): ``[p_WV (3) | R_WV row-major (9) | V_WV (6) | wrench_W (6) | J_pinv (6 n)]``
+(slices ``TOOL_P``, ``TOOL_R``, ``TOOL_V``, ``TOOL_F``, ``TOOL_J_PINV``).
 """
 
 import logging
@@ -88,6 +92,7 @@ from vg_drake.guides.unified_law import (
     pack_settings,
     tool_kinematics,
     virtual_robot_update,
+    virtual_tool_state,
 )
 from vg_drake.robot.chain import SerialChain
 from vg_drake.robot.kinematics import JointLimits
@@ -100,6 +105,19 @@ LEVELS = ("velocity", "acceleration")
 WRENCH_FRAMES = ("sensor", "world")
 REDUNDANCIES = ("virtual_forces", "null_space")
 _BODY_GAIN_FIRST, _BODY_GAIN_SECOND = 1 + BODY_GAIN, 1 + COMMAND_SIZE + BODY_GAIN
+# The parts of the virtual_tool output (module doc).
+TOOL_P, TOOL_R, TOOL_V, TOOL_F, TOOL_J_PINV = (
+    slice(0, 3),
+    slice(3, 12),
+    slice(12, 18),
+    slice(18, 24),
+    slice(24, None),
+)
+
+
+def virtual_tool_size(num_joints: int) -> int:
+    """The length of the virtual_tool output for an arm of ``num_joints`` joints."""
+    return 24 + 6 * num_joints
 
 
 @dataclass
@@ -320,6 +338,12 @@ class AdmittanceVirtualRobot(LeafSystem):
             lambda context, output: output.SetFromVector(self._kinematics_cache.Eval(context).J_pinv.ravel()),
             {self._kinematics_cache.ticket()},
         )
+        self.DeclareVectorOutputPort(
+            "virtual_tool",
+            virtual_tool_size(n),
+            self._calc_virtual_tool,
+            {state_ticket, output_ticket, self.input_port_ticket(self._wrench_port.get_index())},
+        )
         self._warned = False
 
     @property
@@ -516,6 +540,24 @@ class AdmittanceVirtualRobot(LeafSystem):
     def _calc_desired_state(self, context, output) -> None:
         q = self._motion(context)[self._q]
         output.SetFromVector(np.concatenate([q, self._joint_velocity(context)]))
+
+    def _calc_virtual_tool(self, context, output) -> None:
+        config = self._config
+        x = self._motion(context)
+        out = output.get_mutable_value()
+        virtual_tool_state(
+            self._chain.segments,
+            self._chain.axes,
+            x[self._q],
+            self._joint_velocity(context),
+            config.singular_value_threshold,
+            config.max_damping,
+            config.wrench_frame == "sensor",
+            self._R_TS,
+            self._p_ST,
+            self._wrench_port.Eval(context),
+            out,
+        )
 
     def _calc_pose(self, context, output) -> None:
         kin = self._kinematics_cache.Eval(context)
