@@ -379,6 +379,11 @@ def apply_setting(scenario: BuzzWireScenario, setting: str) -> None:
         raise ValueError(f"setting {dotted.strip()!r}: cannot read {text!r}: {_first_line(error)}") from error
     if isinstance(current, float) and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
+    if isinstance(current, float) and isinstance(value, str):
+        try:  # YAML 1.1 reads 2e9 as a string: a number in Python's notation is a number
+            value = float(value)
+        except ValueError:
+            pass
     expected = list if isinstance(current, list) else type(current)
     if hasattr(type(current), "__dataclass_fields__") or not isinstance(value, expected):
         raise ValueError(

@@ -159,6 +159,16 @@ class BuzzWirePolicy:
             for zone in Zone
         ]
 
+    def templates(self) -> tuple[GuideCommand, ...]:
+        """The zone commands' templates (their gains and regions: what a stability check needs)."""
+        return (
+            self._free_command,
+            self._far_command,
+            self._approach_command,
+            replace(self._tangent_command, regions=(self._roll_region,)),
+            replace(self._proxy_command, regions=(self._roll_region,)),
+        )
+
     def uses_projection(self) -> bool:
         """Whether the commands need the ring's projection on the wire (the proxy guide uses its own s)."""
         return self.scenario.guides != "proxy"

@@ -184,6 +184,8 @@ def make_buzzwire(
     robot = builder.AddNamedSystem(
         "virtual_robot", AdmittanceVirtualRobot(robot_config, q0=setup.q0, command=initial_command)
     )
+    for template in setup.policy.templates():  # the selector's guides reach the robot packed: check them here
+        robot.check_stability(template)
     selector = builder.AddNamedSystem(
         "guide_selector", GuideSelector(setup.policy, time_step=CONTROL_PERIOD_S)
     )
@@ -437,4 +439,6 @@ def run_buzzwire(
     )
     record["port_energy"] = energy[samples_before]
     sim_time = simulator.get_context().get_time()
-    return buzzwire_metrics(record, setup, sim_time, wall), record, setup
+    metrics = buzzwire_metrics(record, setup, sim_time, wall)
+    metrics["fault_episodes"] = diagram.GetSubsystemByName("virtual_robot").fault_episodes
+    return metrics, record, setup

@@ -11,8 +11,12 @@ the parts are the kernels of :mod:`vg_drake.guides.admittance` and :mod:`vg_drak
     acceleration_level | continuous | force_filter | naive_redundancy | time_step [s] | braking_time [s]
     singular_value_threshold | max_damping | self_motion_damping [1/s] | joint_limit_gain [1/s]
 
-Status codes the law returns: ``LAW_OK``, or ``VELOCITY_NOT_FINITE`` / ``ACCELERATION_NOT_FINITE`` when
-the law was not finite and the robot holds (zero velocity; braking within one step).
+Status codes the law returns: ``LAW_OK``, or the cause of a fault (``LAW_FAULTS`` names them): an input
+that is not finite (the wrench, tau_ext, the guide, the state) or a law whose result is not finite. On a
+fault the robot holds: zero joint velocity at the velocity level, braking within one step at the
+acceleration level, the virtual force zero, and the force filter's state kept (continuous time: its rate
+zero; discrete: kept, or reset to zero when it is itself poisoned), so nothing non-finite reaches the state
+and the law recovers at the first valid input.
 """
 
 import numpy as np
@@ -59,9 +63,14 @@ from vg_drake.robot.spatial import pose_error_from_parts, sensor_wrench_in_world
 
 SETTINGS_SIZE = 10
 LAW_OK, VELOCITY_NOT_FINITE, ACCELERATION_NOT_FINITE = 0, 1, 2
+WRENCH_NOT_FINITE, TORQUE_NOT_FINITE, GUIDE_NOT_FINITE, STATE_NOT_FINITE = 3, 4, 5, 6
 LAW_FAULTS = {
     VELOCITY_NOT_FINITE: "the velocity-level law is not finite",
     ACCELERATION_NOT_FINITE: "the acceleration-level law is not finite",
+    WRENCH_NOT_FINITE: "the measured wrench is not finite",
+    TORQUE_NOT_FINITE: "the external torque is not finite",
+    GUIDE_NOT_FINITE: "the guide command holds NaN",
+    STATE_NOT_FINITE: "the virtual robot's state is not finite",
 }
 
 
@@ -179,6 +188,64 @@ def _secondary_velocity(command, q, J, F, tau, has_tau):
 
 
 @kernel
+def _input_fault(q, v, F_hat, F, tau, has_tau, guide, filtering) -> int:
+    """The first input of the law that is not finite (a status code), or LAW_OK. The guide may hold infinite
+    dead-zone bounds (no wall on that side), so only NaN counts there."""
+    if not (np.isfinite(q.sum()) and np.isfinite(v.sum()) and (not filtering or np.isfinite(F_hat.sum()))):
+        return STATE_NOT_FINITE
+    if not np.isfinite(F.sum()):
+        return WRENCH_NOT_FINITE
+    if has_tau and not np.isfinite(tau.sum()):
+        return TORQUE_NOT_FINITE
+    for value in guide:  # (not a sum: +inf and -inf bounds would add up to NaN)
+        if np.isnan(value):
+            return GUIDE_NOT_FINITE
+    return LAW_OK
+
+
+@kernel
+def _hold(
+    acceleration,
+    continuous,
+    filtering,
+    time_step,
+    braking_time,
+    q,
+    v,
+    F_hat,
+    lower,
+    upper,
+    speed,
+    joint_limit_gain,
+    rate,
+    filtered_next,
+    F_n,
+) -> None:
+    """The fail-safe outputs (module doc): the velocity level stops, the acceleration level brakes to rest
+    within one step (a velocity that is not finite counts as rest), the virtual force is zero and the force
+    filter holds its state (or, discrete, restarts from zero when that state is not finite)."""
+    n = len(q)
+    F_n[:] = 0.0
+    if filtering:
+        if continuous or not np.isfinite(F_hat.sum()):
+            filtered_next[:] = 0.0
+        else:
+            filtered_next[:] = F_hat
+    if not acceleration:
+        rate[:] = 0.0
+        return
+    step = time_step if time_step > 0 else braking_time
+    q_safe = q.copy()
+    for i in range(n):
+        if not np.isfinite(q_safe[i]):
+            q_safe[i] = 0.5 * (lower[i] + upper[i])
+    limited = np.empty(n)
+    limit_velocity_into(q_safe, np.zeros(n), lower, upper, speed, joint_limit_gain, limited)
+    for i in range(n):
+        rate[i] = (limited[i] - v[i]) / step if np.isfinite(v[i]) else 0.0
+
+
+@kernel
 def admittance_law(
     settings,
     lower,
@@ -219,6 +286,26 @@ def admittance_law(
     n = len(q)
     weight = guide[0]
     parts = 1 if weight >= 1.0 else 2
+    cause = _input_fault(q, v, F_hat, F, tau, has_tau, guide[: 1 + parts * COMMAND_SIZE], filtering)
+    if cause != LAW_OK:
+        _hold(
+            acceleration,
+            continuous,
+            filtering,
+            time_step,
+            braking_time,
+            q,
+            v,
+            F_hat,
+            lower,
+            upper,
+            speed,
+            joint_limit_gain,
+            rate,
+            filtered_next,
+            F_n,
+        )
+        return cause
     weights = np.array([1.0, 0.0]) if parts == 1 else np.array([weight, 1.0 - weight])
     commands = (guide[1 : 1 + COMMAND_SIZE], guide[1 + COMMAND_SIZE :])
     qdot_n = np.zeros(n)
@@ -282,8 +369,24 @@ def admittance_law(
         step = time_step if time_step > 0 else braking_time
         v_next = v + step * qddot
         if not np.isfinite(v_next.sum()):
-            status = ACCELERATION_NOT_FINITE
-            v_next[:] = 0.0
+            _hold(
+                acceleration,
+                continuous,
+                filtering,
+                time_step,
+                braking_time,
+                q,
+                v,
+                F_hat,
+                lower,
+                upper,
+                speed,
+                joint_limit_gain,
+                rate,
+                filtered_next,
+                F_n,
+            )
+            return ACCELERATION_NOT_FINITE
         limited = np.empty(n)
         limit_velocity_into(q, v_next, lower, upper, speed, joint_limit_gain, limited)
         for i in range(n):
@@ -298,11 +401,25 @@ def admittance_law(
     qdot = mat_vec(inverse, target, False)
     if has_secondary:
         qdot += mat_vec(N, qdot_n, False)
-    if not np.isfinite(qdot.sum()):
-        status = VELOCITY_NOT_FINITE
-        qdot[:] = 0.0
-        if filtering and not np.isfinite(filtered_next.sum()):
-            filtered_next[:] = 0.0
+    if not (np.isfinite(qdot.sum()) and np.isfinite(filtered_next.sum())):
+        _hold(
+            acceleration,
+            continuous,
+            filtering,
+            time_step,
+            braking_time,
+            q,
+            v,
+            F_hat,
+            lower,
+            upper,
+            speed,
+            joint_limit_gain,
+            rate,
+            filtered_next,
+            F_n,
+        )
+        return VELOCITY_NOT_FINITE
     limit_velocity_into(q, qdot, lower, upper, speed, joint_limit_gain, rate)
     return status
 
@@ -369,6 +486,12 @@ def virtual_robot_update(
         else:
             motion_next[i] = q[i] + h * rate[i]
             motion_next[n + i] = rate[i]
+    if status != LAW_OK:  # a poisoned velocity restarts from rest where the position is still valid
+        for i in range(n):
+            if not np.isfinite(motion_next[n + i]):
+                motion_next[n + i] = 0.0
+            if not np.isfinite(motion_next[i]):
+                motion_next[i] = q[i]
     return status
 
 

@@ -34,8 +34,11 @@ Joint limits: the commanded joint velocity is scaled as a whole so that no joint
 (the direction, hence the task path, is kept), then clipped per joint by the position-limit velocity damper
 of :class:`vg_drake.robot.kinematics.JointLimits`. At the acceleration level the same bounds act on the
 velocity reached after one step (``time_step``, or ``braking_time`` in continuous time). So ``desired_state``
-never carries a speed above the limits. If the wrench or the law is not finite, the robot holds (velocity
-level: zero velocity; acceleration level: brakes within one step), and a warning names the time and the cause.
+never carries a speed above the limits. If an input (the wrench, tau_ext, the guide, the state) or the law
+is not finite, the robot holds (velocity level: zero velocity; acceleration level: brakes within one step;
+the force filter keeps its state, or restarts from zero when that is poisoned) and recovers at the first
+valid input; each fault episode is counted (``fault_episodes``, ``faults``) and a warning names its time
+and cause (at most one a second; the next says how many began in between).
 
 The law of one tick is the compiled kernel :func:`vg_drake.guides.unified_law.admittance_law`; this
 system holds the state, reads the ports and calls it.
@@ -85,6 +88,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from vg_drake.guides.command import GuideCommand
 from vg_drake.guides.packing import BODY_GAIN, COMMAND_SIZE, PackedGuide, pack_guide
+from vg_drake.guides.stability import check_sampled_stability
 from vg_drake.guides.unified_law import (
     LAW_FAULTS,
     LAW_OK,
@@ -104,6 +108,7 @@ _LOG = logging.getLogger(__name__)
 LEVELS = ("velocity", "acceleration")
 WRENCH_FRAMES = ("sensor", "world")
 REDUNDANCIES = ("virtual_forces", "null_space")
+FAULT_WARNING_INTERVAL_S = 1.0  # at most one fault warning per this many simulated seconds
 _BODY_GAIN_FIRST, _BODY_GAIN_SECOND = 1 + BODY_GAIN, 1 + COMMAND_SIZE + BODY_GAIN
 # The parts of the virtual_tool output (module doc).
 TOOL_P, TOOL_R, TOOL_V, TOOL_F, TOOL_J_PINV = (
@@ -139,6 +144,9 @@ class VirtualRobotConfig:
         redundancy: "virtual_forces" (Eq. 25-28: the IK keeps all six task rows; axes left out of S move
             under the virtual force) or "null_space" (Eq. 16 with the task Jacobian S R_t^T J, whose rank
             changes with S: the naive scheme, kept for comparison).
+        allow_unstable_gains: run guides whose admittance is unstable at ``time_step`` (by default they are
+            refused with :class:`vg_drake.guides.stability.UnstableGuideError`, which names the gain and
+            the largest stable value).
     """
 
     arm: str = "lwr4"
@@ -153,6 +161,7 @@ class VirtualRobotConfig:
     braking_time: float = 0.001
     wrench_frame: str = "sensor"
     redundancy: str = "virtual_forces"
+    allow_unstable_gains: bool = False
 
     def validate(self) -> None:
         """Raises ValueError naming the first bad field and its value."""
@@ -215,7 +224,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         command: GuideCommand,
     ):
         super().__init__()
-        self._passed_parts: tuple = ()  # the last few (damping, damping_negative, null_space) checked
+        self._passed_parts: tuple = ()  # the last few gain objects checked
         self._config = config = config if config is not None else VirtualRobotConfig()
         config.validate()
         self._plant = MultibodyPlant(time_step=0.0)
@@ -344,7 +353,9 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._calc_virtual_tool,
             {state_ticket, output_ticket, self.input_port_ticket(self._wrench_port.get_index())},
         )
-        self._warned = False
+        self._faults: list[tuple[float, float | None, str]] = []
+        self._last_warning_t: float | None = None
+        self._unwarned = 0
 
     @property
     def plant(self) -> MultibodyPlant:
@@ -366,13 +377,34 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._check_command(command.blend_from)
         # What is checked here are shared objects: a command moved every tick keeps its gains and task, so
         # the last ones that passed (held, so their identity cannot be reused) pass again without a check.
-        parts = (command.damping, command.damping_negative, command.null_space)
-        if any(all(a is b for a, b in zip(parts, passed, strict=True)) for passed in self._passed_parts):
+        parts = (
+            command.damping,
+            command.damping_negative,
+            command.null_space,
+            command.stiffness,
+            command.mass,
+            *(
+                gain
+                for region in command.regions
+                for gain in (region.stiffness_upper, region.stiffness_lower)
+            ),
+        )
+        if any(
+            len(parts) == len(passed) and all(a is b for a, b in zip(parts, passed, strict=True))
+            for passed in self._passed_parts
+        ):
             return
         self._check_command_parts(command)
         self._passed_parts = (*self._passed_parts[-3:], parts)
 
+    def check_stability(self, command: GuideCommand) -> None:
+        """Raises UnstableGuideError if ``command`` is unstable at this robot's level and period (unless
+        the config allows unstable gains); see :mod:`vg_drake.guides.stability`."""
+        if not self._config.allow_unstable_gains:
+            check_sampled_stability(command, self._config.level, self._config.time_step)
+
     def _check_command_parts(self, command: GuideCommand) -> None:
+        self.check_stability(command)
         if self._config.level == "velocity":
             command.damping.require("damping", positive=True)
             if command.damping_negative is not None:
@@ -474,18 +506,46 @@ class AdmittanceVirtualRobot(LeafSystem):
             control.filtered_next,
             control.virtual_force,
         )
-        if status != LAW_OK:
-            self._warn(context, LAW_FAULTS[status], F)
+        self._report(context, status, F)
 
-    def _warn(self, context, what: str, F: np.ndarray) -> None:
-        if not self._warned:
-            _LOG.warning(
-                "AdmittanceVirtualRobot at t=%.4f s: %s (wrench %s); holding the arm.",
-                context.get_time(),
-                what,
-                F,
-            )
-            self._warned = True
+    @property
+    def fault_episodes(self) -> int:
+        """How many fault episodes (runs of ticks on which the law held, see the module doc) began so far."""
+        return len(self._faults)
+
+    @property
+    def faults(self) -> list[tuple[float, float | None, str]]:
+        """Each fault episode as (start [s], end [s] or None while it lasts, cause)."""
+        return list(self._faults)
+
+    def _report(self, context, status: int, F: np.ndarray) -> None:
+        """Tracks fault episodes: a warning when one begins (at most one per ``FAULT_WARNING_INTERVAL_S``; the
+        next one says how many began in between) and a note when the law is valid again."""
+        ongoing = bool(self._faults) and self._faults[-1][1] is None
+        if status == LAW_OK:
+            if ongoing:
+                start, _, cause = self._faults[-1]
+                self._faults[-1] = (start, context.get_time(), cause)
+                _LOG.info(
+                    "AdmittanceVirtualRobot at t=%.4f s: valid again after %s", context.get_time(), cause
+                )
+            return
+        if ongoing:
+            return
+        t = context.get_time()
+        self._faults.append((t, None, LAW_FAULTS[status]))
+        if self._last_warning_t is not None and t - self._last_warning_t < FAULT_WARNING_INTERVAL_S:
+            self._unwarned += 1
+            return
+        _LOG.warning(
+            "AdmittanceVirtualRobot at t=%.4f s: %s (wrench %s); holding the arm (fault episode %d%s).",
+            t,
+            LAW_FAULTS[status],
+            F,
+            len(self._faults),
+            f"; {self._unwarned} more began since the last warning" if self._unwarned else "",
+        )
+        self._last_warning_t, self._unwarned = t, 0
 
     def _discrete_update(self, context, discrete_state) -> None:
         # One kernel call for the whole step (the output ports' kinematics cache is not needed here).
@@ -511,8 +571,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             motion_next,
             filtered_next,
         )
-        if status != LAW_OK:
-            self._warn(context, LAW_FAULTS[status], self._wrench_port.Eval(context))
+        self._report(context, status, self._wrench_port.Eval(context))
         discrete_state.set_value(self._motion_group, motion_next)
         if self._f is not None:
             discrete_state.set_value(self._filter_group, filtered_next)
