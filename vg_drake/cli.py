@@ -21,6 +21,7 @@ from vg_drake.files import replaced_atomically
 from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.robot.models import ARM_URLS, tool_pose
+from vg_drake.systems.sensor_faults import FAULT_KINDS, SensorFault
 from vg_drake.systems.virtual_robot import LEVELS, VirtualRobotConfig
 
 # The default hand script of `vg-drake push`: 4 N towards the base, 4 N sideways, a 0.2 N m twist about
@@ -196,6 +197,18 @@ def _scenario(args):
     return scenario
 
 
+def _sensor_fault(text: str) -> SensorFault:
+    """A --fault value, KIND[:START[:DURATION[:MAGNITUDE]]], as a SensorFault (CommandError naming it)."""
+    kind, *numbers = text.split(":")
+    if len(numbers) > 3:
+        raise CommandError(f"--fault {text!r}: at most KIND:START:DURATION:MAGNITUDE")
+    try:
+        values = [float(number) for number in numbers]
+        return SensorFault(kind, *values)
+    except ValueError as error:
+        raise CommandError(f"--fault {text!r}: {error}") from error
+
+
 def run_buzzwire_command(args) -> int:
     """`vg-drake buzzwire`: one run (or --compare: all three guide modes, same operator and seed)."""
     from vg_drake.diagrams.buzzwire import run_buzzwire
@@ -206,6 +219,7 @@ def run_buzzwire_command(args) -> int:
     html_path = _writable_file("--html", args.html)
     plot_dir = _writable_folder("--plot", args.plot)
     scenario = _scenario(args)
+    faults = [_sensor_fault(text) for text in args.fault or []]
     if args.guides is not None:
         scenario.guides = args.guides
     modes = ["none", "admittance", "proxy"] if args.compare else [scenario.guides]
@@ -237,6 +251,7 @@ def run_buzzwire_command(args) -> int:
                 interactive=args.interactive,
                 until_complete=args.until_complete and not args.interactive,
                 realtime_rate=realtime_rate,
+                sensor_faults=faults,
             )
             if sys.stderr.isatty():
                 print(file=sys.stderr)
@@ -357,6 +372,14 @@ def _parser() -> argparse.ArgumentParser:
         action=argparse.BooleanOptionalAction,
         default=True,
         help="end a run when the task is done (--no-until-complete: run the whole duration)",
+    )
+    buzzwire.add_argument(
+        "--fault",
+        action="append",
+        metavar="KIND[:START[:DURATION[:MAGNITUDE]]]",
+        help="inject an F/T sensor fault between the sensor and the controller (repeatable): KIND one of "
+        f"{', '.join(FAULT_KINDS)}; START and DURATION in s (default 1 and 0.2), MAGNITUDE per kind "
+        "(spike N, bias_drift N/s, saturation N, delay s)",
     )
     buzzwire.add_argument("--json", metavar="FILE", help="write the runs (a list) with their scenarios")
     buzzwire.add_argument("--html", metavar="FILE", help="write a self-contained Meshcat replay")

@@ -29,6 +29,7 @@ from vg_drake.systems.guide_selector import GuideSelector
 from vg_drake.systems.human import HumanOperator
 from vg_drake.systems.interactive_hand import InteractiveHand
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
+from vg_drake.systems.sensor_faults import SensorFault, SensorFaults
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
 CONTROL_PERIOD_S = 0.001
@@ -158,11 +159,16 @@ def buzzwire_setup(scenario: BuzzWireScenario) -> BuzzWireSetup:
 
 
 def make_buzzwire(
-    scenario: BuzzWireScenario, meshcat=None, interactive: bool = False
+    scenario: BuzzWireScenario,
+    meshcat=None,
+    interactive: bool = False,
+    sensor_faults: list[SensorFault] | None = None,
 ) -> tuple[Diagram, BuzzWireSetup, BuzzWireRecorder]:
     """The Buzz-Wire Diagram, what it was built from, and its recorder. With ``meshcat`` the scene is drawn
     there (see :mod:`vg_drake.diagrams.visualization`); with ``interactive`` a person's
-    :class:`InteractiveHand` (Meshcat sliders) replaces the simulated operator."""
+    :class:`InteractiveHand` (Meshcat sliders) replaces the simulated operator; with ``sensor_faults`` a
+    :class:`SensorFaults` system (named "sensor_faults") sits between the F/T sensor and the virtual robot,
+    whose watchdog reads its sequence number."""
     if interactive and meshcat is None:
         raise ValueError("interactive=True needs a meshcat to put the hand's sliders in")
     setup = buzzwire_setup(scenario)
@@ -209,7 +215,15 @@ def make_buzzwire(
     builder.Connect(human.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
     builder.Connect(station.GetOutputPort("X_WT"), human.GetInputPort("X_WT"))
     builder.Connect(station.GetOutputPort("V_WT"), human.GetInputPort("V_WT"))
-    builder.Connect(station.GetOutputPort("measured_wrench"), robot.GetInputPort("measured_wrench"))
+    if sensor_faults:
+        faults = builder.AddNamedSystem(
+            "sensor_faults", SensorFaults(sensor_faults, time_step=CONTROL_PERIOD_S)
+        )
+        builder.Connect(station.GetOutputPort("measured_wrench"), faults.GetInputPort("wrench_in"))
+        builder.Connect(faults.GetOutputPort("wrench_out"), robot.GetInputPort("measured_wrench"))
+        builder.Connect(faults.GetOutputPort("sequence"), robot.GetInputPort("wrench_sequence"))
+    else:
+        builder.Connect(station.GetOutputPort("measured_wrench"), robot.GetInputPort("measured_wrench"))
     builder.Connect(station.GetOutputPort("external_torque"), robot.GetInputPort("external_torque"))
     builder.Connect(robot.GetOutputPort("desired_state"), station.GetInputPort("desired_state"))
     # The blocks exchange one packed vector each way (one evaluation per step; see the systems' docs).
@@ -392,6 +406,7 @@ def run_buzzwire(
     *,
     until_complete: bool = False,
     realtime_rate: float | None = None,
+    sensor_faults: list[SensorFault] | None = None,
 ) -> tuple[dict, dict, BuzzWireSetup]:
     """Simulates a scenario; returns its metrics, the recorded signals and the setup. ``progress(t)`` is
     called every simulated second. ``interactive`` runs with a person's hand, at real-time pace at most.
@@ -400,7 +415,7 @@ def run_buzzwire(
     time; default: as fast as it goes, or 1.0 when interactive)."""
     if realtime_rate is not None and not (np.isfinite(realtime_rate) and realtime_rate > 0):
         raise ValueError(f"realtime_rate must be positive, got {realtime_rate!r}")
-    diagram, setup, recorder = make_buzzwire(scenario, meshcat, interactive)
+    diagram, setup, recorder = make_buzzwire(scenario, meshcat, interactive, sensor_faults)
     simulator = Simulator(diagram)
     if realtime_rate is None and interactive:
         realtime_rate = 1.0

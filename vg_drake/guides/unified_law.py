@@ -10,6 +10,7 @@ the parts are the kernels of :mod:`vg_drake.guides.admittance` and :mod:`vg_drak
 
     acceleration_level | continuous | force_filter | naive_redundancy | time_step [s] | braking_time [s]
     singular_value_threshold | max_damping | self_motion_damping [1/s] | joint_limit_gain [1/s]
+    plausible_force [N] | plausible_torque [N m]
 
 Status codes the law returns: ``LAW_OK``, or the cause of a fault (``LAW_FAULTS`` names them): an input
 that is not finite (the wrench, tau_ext, the guide, the state) or a law whose result is not finite. On a
@@ -61,9 +62,10 @@ from vg_drake.robot.kinematics import (
 )
 from vg_drake.robot.spatial import pose_error_from_parts, sensor_wrench_in_world
 
-SETTINGS_SIZE = 10
+SETTINGS_SIZE = 12
 LAW_OK, VELOCITY_NOT_FINITE, ACCELERATION_NOT_FINITE = 0, 1, 2
 WRENCH_NOT_FINITE, TORQUE_NOT_FINITE, GUIDE_NOT_FINITE, STATE_NOT_FINITE = 3, 4, 5, 6
+WRENCH_IMPLAUSIBLE, WRENCH_STALE = 7, 8
 LAW_FAULTS = {
     VELOCITY_NOT_FINITE: "the velocity-level law is not finite",
     ACCELERATION_NOT_FINITE: "the acceleration-level law is not finite",
@@ -71,6 +73,8 @@ LAW_FAULTS = {
     TORQUE_NOT_FINITE: "the external torque is not finite",
     GUIDE_NOT_FINITE: "the guide command holds NaN",
     STATE_NOT_FINITE: "the virtual robot's state is not finite",
+    WRENCH_IMPLAUSIBLE: "the measured wrench is implausibly large",
+    WRENCH_STALE: "the F/T reading is stale (its sequence number stopped)",
 }
 
 
@@ -86,6 +90,8 @@ def pack_settings(
     max_damping: float,
     self_motion_damping: float,
     joint_limit_gain: float,
+    plausible_force: float,
+    plausible_torque: float,
 ) -> np.ndarray:
     """The law's settings as the array :func:`admittance_law` reads (layout in the module doc)."""
     return np.array(
@@ -100,6 +106,8 @@ def pack_settings(
             max_damping,
             self_motion_damping,
             joint_limit_gain,
+            plausible_force,
+            plausible_torque,
         ]
     )
 
@@ -188,13 +196,17 @@ def _secondary_velocity(command, q, J, F, tau, has_tau):
 
 
 @kernel
-def _input_fault(q, v, F_hat, F, tau, has_tau, guide, filtering) -> int:
+def _input_fault(q, v, F_hat, F, tau, has_tau, guide, filtering, plausible_force, plausible_torque) -> int:
     """The first input of the law that is not finite (a status code), or LAW_OK. The guide may hold infinite
     dead-zone bounds (no wall on that side), so only NaN counts there."""
     if not (np.isfinite(q.sum()) and np.isfinite(v.sum()) and (not filtering or np.isfinite(F_hat.sum()))):
         return STATE_NOT_FINITE
     if not np.isfinite(F.sum()):
         return WRENCH_NOT_FINITE
+    if F[3] * F[3] + F[4] * F[4] + F[5] * F[5] > plausible_force * plausible_force:
+        return WRENCH_IMPLAUSIBLE
+    if F[0] * F[0] + F[1] * F[1] + F[2] * F[2] > plausible_torque * plausible_torque:
+        return WRENCH_IMPLAUSIBLE
     if has_tau and not np.isfinite(tau.sum()):
         return TORQUE_NOT_FINITE
     for value in guide:  # (not a sum: +inf and -inf bounds would add up to NaN)
@@ -263,11 +275,13 @@ def admittance_law(
     tau,
     has_tau,
     guide,
+    forced_fault,
     rate,
     filtered_next,
     F_n,
 ) -> int:
-    """The virtual robot's law at one state: writes ``rate`` (qdot at the velocity level, qddot at the
+    """The virtual robot's law at one state (``forced_fault``: a fault the caller found, such as a stale
+    reading, or LAW_OK): writes ``rate`` (qdot at the velocity level, qddot at the
     acceleration level), ``filtered_next`` (the force filter's next F_hat, or dF_hat/dt in continuous time)
     and ``F_n`` (the virtual force in W). Returns a status code (module doc).
 
@@ -286,7 +300,20 @@ def admittance_law(
     n = len(q)
     weight = guide[0]
     parts = 1 if weight >= 1.0 else 2
-    cause = _input_fault(q, v, F_hat, F, tau, has_tau, guide[: 1 + parts * COMMAND_SIZE], filtering)
+    cause = forced_fault
+    if cause == LAW_OK:
+        cause = _input_fault(
+            q,
+            v,
+            F_hat,
+            F,
+            tau,
+            has_tau,
+            guide[: 1 + parts * COMMAND_SIZE],
+            filtering,
+            settings[10],
+            settings[11],
+        )
     if cause != LAW_OK:
         _hold(
             acceleration,
@@ -441,6 +468,7 @@ def virtual_robot_update(
     tau,
     has_tau,
     guide,
+    forced_fault,
     motion_next,
     filtered_next,
 ) -> int:
@@ -474,6 +502,7 @@ def virtual_robot_update(
         tau,
         has_tau,
         guide,
+        forced_fault,
         rate,
         filtered_next,
         F_n,

@@ -54,6 +54,7 @@ zero-order-hold step).
     - measured_wrench
     - guide_command (optional)
     - external_torque (optional)
+    - wrench_sequence (optional)
     output_ports:
     - desired_state
     - X_WV
@@ -68,7 +69,10 @@ zero-order-hold step).
 :class:`GuideCommand` (packed for the law when a new one arrives) or a
 :class:`vg_drake.guides.packing.PackedGuide` (a selector's guide, moved in place at every tick);
 unconnected, the constructor's ``command`` holds. ``external_torque`` is the
-station's tau_ext [N m] for Eq. 54's second term. ``desired_state`` is ``[q_v; v_v]`` for the station,
+station's tau_ext [N m] for Eq. 54's second term. ``wrench_sequence`` is the F/T reading's sequence number
+(:class:`vg_drake.systems.sensor_faults.SensorFaults` gives one): when it stands still for more than
+``max_stale_steps`` steps the robot holds, as it does for a wrench above ``plausible_force`` /
+``plausible_torque``. ``desired_state`` is ``[q_v; v_v]`` for the station,
 ``X_WV`` the virtual tool pose (RigidTransform), ``V_WV`` its velocity, ``wrench_W`` the hand wrench F_T_W
 the law uses (for the path proxy and the guide selector), ``virtual_force`` F_n in W, ``J_pinv`` the damped
 inverse J^# of the tool Jacobian at q_v that the law uses (n x 6, row-major; the path proxy's Eq. 41).
@@ -92,6 +96,7 @@ from vg_drake.guides.stability import check_sampled_stability
 from vg_drake.guides.unified_law import (
     LAW_FAULTS,
     LAW_OK,
+    WRENCH_STALE,
     admittance_law,
     pack_settings,
     tool_kinematics,
@@ -147,6 +152,11 @@ class VirtualRobotConfig:
         allow_unstable_gains: run guides whose admittance is unstable at ``time_step`` (by default they are
             refused with :class:`vg_drake.guides.stability.UnstableGuideError`, which names the gain and
             the largest stable value).
+        plausible_force: a measured force above this [N] is implausible for a hand (the default, 1000 N, is
+            far above any push and far below a glitch): the robot holds.
+        plausible_torque: the same for the measured torque at the tool [N m].
+        max_stale_steps: with ``wrench_sequence`` connected, how many control steps in a row the F/T
+            sequence number may stand still before the robot holds (a stalled sensor).
     """
 
     arm: str = "lwr4"
@@ -162,6 +172,9 @@ class VirtualRobotConfig:
     wrench_frame: str = "sensor"
     redundancy: str = "virtual_forces"
     allow_unstable_gains: bool = False
+    plausible_force: float = 1000.0
+    plausible_torque: float = 100.0
+    max_stale_steps: int = 5
 
     def validate(self) -> None:
         """Raises ValueError naming the first bad field and its value."""
@@ -186,7 +199,11 @@ class VirtualRobotConfig:
             "max_damping",
             "self_motion_damping",
             "braking_time",
+            "plausible_force",
+            "plausible_torque",
         )
+        if not (isinstance(self.max_stale_steps, int) and self.max_stale_steps >= 0):
+            raise ValueError(f"max_stale_steps must be a non-negative integer, got {self.max_stale_steps!r}")
         if self.time_step * self.joint_limit_gain > 1.0:
             raise ValueError(
                 f"joint_limit_gain * time_step must be <= 1 so a joint never crosses its limit, got "
@@ -276,6 +293,8 @@ class AdmittanceVirtualRobot(LeafSystem):
             max_damping=config.max_damping,
             self_motion_damping=config.self_motion_damping,
             joint_limit_gain=config.joint_limit_gain,
+            plausible_force=config.plausible_force,
+            plausible_torque=config.plausible_torque,
         )
         has_velocity_state = self._acceleration or not self._continuous
         self._q = slice(0, n)
@@ -301,6 +320,8 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._wrench_port = self.DeclareVectorInputPort("measured_wrench", 6)
         self._command_port = self.DeclareAbstractInputPort("guide_command", AbstractValue.Make(command))
         self._torque_port = self.DeclareVectorInputPort("external_torque", n)
+        self._sequence_port = self.DeclareVectorInputPort("wrench_sequence", 1)
+        self._last_sequence, self._stale_steps = None, 0
         self._kinematics_cache = self.DeclareCacheEntry(
             "tool kinematics at q_v",
             ValueProducer(allocate=lambda: AbstractValue.Make(_Kinematics(n)), calc=self._calc_kinematics),
@@ -464,6 +485,16 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._last_command, self._last_guide = command, pack_guide(command)
         return self._last_guide
 
+    def _watchdog(self, context) -> int:
+        """WRENCH_STALE when the F/T sequence number has stood still for more than ``max_stale_steps``
+        control steps (called once per periodic step), else LAW_OK; LAW_OK without ``wrench_sequence``."""
+        if not self._sequence_port.HasValue(context):
+            return LAW_OK
+        sequence = float(self._sequence_port.Eval(context)[0])
+        self._stale_steps = self._stale_steps + 1 if sequence == self._last_sequence else 0
+        self._last_sequence = sequence
+        return WRENCH_STALE if self._stale_steps > self._config.max_stale_steps else LAW_OK
+
     @staticmethod
     def _needs_torque(guide: np.ndarray) -> bool:
         """Whether a command of the guide reads tau_ext (Eq. 54's K2 > 0): only then is the input
@@ -502,6 +533,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._torque_port.Eval(context) if has_torque else self._no_torque,
             has_torque,
             guide,
+            LAW_OK,
             control.rate,
             control.filtered_next,
             control.virtual_force,
@@ -568,6 +600,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._torque_port.Eval(context) if has_torque else self._no_torque,
             has_torque,
             guide,
+            self._watchdog(context),
             motion_next,
             filtered_next,
         )
