@@ -2,6 +2,8 @@
 matrices derived by hand, and the passivity tests on known cases, on random systems (frequency test and
 KYP LMI agree) and on the storage inequality along simulated trajectories."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -289,7 +291,9 @@ def test_sampled_loop_with_the_stiff_arm_loses_passivity_at_high_frequency():
 )
 def test_simulated_step_responses_follow_the_closed_forms(config, force_filter):
     """The virtual robot alone under a 2 N push, M = 1 kg, D = 20 N s/m, K = 200 N/m, at 1 kHz: within 2 %
-    of the final displacement of Eq. 17, 20 and 13 (the sampling's error: K h / D = 1 %)."""
+    of the final displacement of Eq. 17, 20 and 13 (the sampling's error: K h / D = 1 %). The law's own
+    response: the joint-acceleration bound (a safety limit that a force step reaches) is off."""
+    config = replace(config, joint_acceleration_limit=[np.inf] * 7)
     command = GuideCommand(
         X_WD=tool_pose("lwr4", Q),
         mass=AxisGains(1.0, 0.05),

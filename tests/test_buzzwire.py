@@ -146,6 +146,24 @@ def test_a_second_wire_works_from_its_csv():
     assert metrics["zone_sequence"] == ["A", "B", "C", "B", "A"]
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("guides", ["admittance", "proxy"])
+def test_joint_speeds_stay_within_the_bound_on_a_hard_wire_with_a_fast_operator(guides):
+    """The S-bend wire with a 0.4 m/s operator: the virtual robot's joint speeds stay within the 1 rad/s of
+    Eq. 39 by default (the whole joint velocity is capped), and exceed it with the paper's task-only bound
+    (enforce_joint_speed false), so the cap is what keeps them there."""
+    wire = str(Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "wire_s_bend.csv")
+    peaks = {}
+    for enforce in (True, False):
+        scenario = load_scenario(guides=guides, duration_s=8.0)
+        scenario.wire.csv, scenario.operator.preferred_speed_m_per_s = wire, 0.4
+        scenario.admittance.enforce_joint_speed = enforce
+        metrics, _, _ = run_buzzwire(scenario)
+        peaks[enforce] = metrics["max_joint_speed_rad_s"]
+    assert peaks[True] <= 1.0 + 1e-9
+    assert peaks[False] > 1.0
+
+
 @pytest.mark.parametrize(
     "old, new, message",
     [

@@ -143,3 +143,53 @@ def test_a_guide_holding_nan_is_held():
     next_state = robot.EvalUniquePeriodicDiscreteUpdate(context).get_vector(0).CopyToVector()
     np.testing.assert_array_equal(next_state, np.r_[Q0, np.zeros(7)])
     assert "guide command holds NaN" in robot.faults[0][2]
+
+
+@pytest.mark.parametrize("level", ["velocity", "acceleration"])
+def test_the_commanded_joint_acceleration_is_bounded(level):
+    """A 100 N step push: every step's change of the commanded joint velocity stays within the default
+    bound times the period (30 rad/s^2 x 1 ms); without the bound the first step exceeds it."""
+    steps = {}
+    for limit in (None, [np.inf] * 7):
+        config = VirtualRobotConfig(
+            level=level, **({} if limit is None else {"joint_acceleration_limit": limit})
+        )
+        _robot, states = run(config, lambda t: np.r_[0, 0, 0, 100.0, 0, 0] if t >= 0.01 else np.zeros(6), 0.1)
+        steps[limit is None] = np.abs(np.diff(states[:, 7:], axis=0)).max()
+    assert steps[True] <= 30.0 * 0.001 * (1 + 1e-9)
+    assert steps[False] > 30.0 * 0.001 * 2
+
+
+def test_a_plausible_spike_does_not_throw_the_real_arm():
+    """Buzz-Wire with a 100 N, 5 ms F/T spike at 1 s (below the plausibility limit, so not held): the real
+    arm's joint speeds (the MultibodyPlant's state) stay within the 1 rad/s bound the virtual robot
+    commands; without the acceleration bound the stiff position loop throws the arm above its own speed
+    limits (measured: 3.9 rad/s)."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from vg_drake.buzzwire.scenario import load_scenario
+    from vg_drake.diagrams import buzzwire
+    from vg_drake.robot.models import add_arm_with_tool
+    from vg_drake.systems.sensor_faults import SensorFault
+
+    plant = MultibodyPlant(time_step=0.0)
+    add_arm_with_tool(plant, "lwr4")
+    plant.Finalize()
+    peaks = {}
+    for bound in (True, False):
+        scenario = load_scenario(duration_s=1.2)
+        if not bound:
+            scenario.admittance.joint_acceleration_max_rad_per_s2 = np.inf
+        diagram, _, _ = buzzwire.make_buzzwire(
+            scenario, sensor_faults=[SensorFault("spike", 1.0, 0.005, 100.0)]
+        )
+        station = diagram.GetSubsystemByName("station")
+        simulator = Simulator(diagram)
+        context = station.GetMyContextFromRoot(simulator.get_context())
+        peak = 0.0
+        for k in range(950, 1200):
+            simulator.AdvanceTo(k * 0.001)
+            peak = max(peak, np.abs(station.GetOutputPort("measured_state").Eval(context)[7:]).max())
+        peaks[bound] = peak
+    assert peaks[True] <= 1.0
+    assert np.any(peaks[False] > plant.GetVelocityUpperLimits())

@@ -40,8 +40,11 @@ Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
 X0 = tool_pose("lwr4", Q0)
 P0 = X0.translation()
 D = 20.0  # N s/m
-CONTINUOUS = VirtualRobotConfig(level="velocity", time_step=0.0, wrench_frame="world")
-DISCRETE = VirtualRobotConfig(level="velocity", time_step=0.001, wrench_frame="world")
+# These tests check the guide laws' own responses, steps included: the joint-acceleration bound (a safety
+# limit that force steps and abrupt switches reach; tests/test_faults.py tests it) is off.
+LAW = {"wrench_frame": "world", "joint_acceleration_limit": [np.inf] * 7}
+CONTINUOUS = VirtualRobotConfig(level="velocity", time_step=0.0, **LAW)
+DISCRETE = VirtualRobotConfig(level="velocity", time_step=0.001, **LAW)
 
 
 def push(force_W):

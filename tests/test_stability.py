@@ -36,7 +36,8 @@ def test_largest_stable_stiffness_is_the_analytic_limit():
 @pytest.mark.parametrize("factor, grows", [(0.98, False), (1.02, True)])
 def test_the_virtual_robot_diverges_exactly_beyond_the_limit(factor, grows):
     """The 1 kHz velocity-level robot pulled by a spring of factor x 2 D / h towards a pose 0.1 mm away (with
-    allow_unstable_gains): below the limit the error shrinks over 60 ticks, above it it grows."""
+    allow_unstable_gains, and no acceleration bound to slow the divergence): below the limit the error
+    shrinks over 60 ticks, above it it grows."""
     D = 20.0
     X0 = tool_pose("lwr4", Q0)
     target = RigidTransform(X0.rotation(), X0.translation() + np.array([1e-4, 0.0, 0.0]))
@@ -44,7 +45,11 @@ def test_the_virtual_robot_diverges_exactly_beyond_the_limit(factor, grows):
         X_WD=target, damping=AxisGains(D, 2.0), stiffness=AxisGains(factor * 2 * D / H, 0.0)
     )
     robot = AdmittanceVirtualRobot(
-        VirtualRobotConfig(wrench_frame="world", allow_unstable_gains=True), q0=Q0, command=command
+        VirtualRobotConfig(
+            wrench_frame="world", allow_unstable_gains=True, joint_acceleration_limit=[np.inf] * 7
+        ),
+        q0=Q0,
+        command=command,
     )
     context = robot.CreateDefaultContext()
     robot.GetInputPort("measured_wrench").FixValue(context, np.zeros(6))

@@ -53,9 +53,12 @@ def first_order_step(d, k, force, t):
     return force / k * (1 - np.exp(-k * t / d))
 
 
+# The law's own step responses: the joint-acceleration bound (a safety limit a force step reaches; tested
+# in tests/test_faults.py) is off.
+LAW = {"wrench_frame": "world", "joint_acceleration_limit": [np.inf] * 7}
 CONFIGS = {
-    "velocity-continuous": VirtualRobotConfig(level="velocity", time_step=0.0, wrench_frame="world"),
-    "velocity-1kHz": VirtualRobotConfig(level="velocity", time_step=0.001, wrench_frame="world"),
+    "velocity-continuous": VirtualRobotConfig(level="velocity", time_step=0.0, **LAW),
+    "velocity-1kHz": VirtualRobotConfig(level="velocity", time_step=0.001, **LAW),
 }
 
 

@@ -30,7 +30,8 @@ admittance:
   rotational_stiffness: 50.0
   path_speed_max_m_per_s: 0.25
   joint_speed_max_rad_per_s: 1.0
-  enforce_joint_speed: false
+  enforce_joint_speed: true  # false: the paper's Eq. 41 alone (task motion bounded, null-space motion not)
+  joint_acceleration_max_rad_per_s2: 30.0  # a safety bound on the commanded joint acceleration (.inf: none)
 operator:
   seed: 0
   preferred_speed_m_per_s: 0.08

@@ -16,6 +16,9 @@ Each model is taken at a rest point: the state given (q, the station's q0, s) is
 :func:`rest_point`'s search, which moves it onto the nearest equilibrium with the hand wrench at zero, to a
 residual below ``REST_TOLERANCE``, and :func:`linearize` refuses the point if it is not at rest. The
 model's ``x0`` is where it was taken.
+
+The models are small-signal: the virtual robot's joint-acceleration bound, a saturation that does not act
+near rest, is left out (``small_signal``), as the speed and joint limits are by the operating point.
 """
 
 from dataclasses import replace
@@ -39,6 +42,12 @@ from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotC
 REST_TOLERANCE = 1e-9
 
 
+def small_signal(config: VirtualRobotConfig) -> VirtualRobotConfig:
+    """``config`` without the joint-acceleration bound: the finite differences of :func:`linearize` (steps of
+    1e-3 in a sampled state) would make the saturation act where an infinitesimal motion does not."""
+    return replace(config, joint_acceleration_limit=[np.inf] * 7)
+
+
 def _at_rest(system, context, inputs: list[str], outputs: list[str]) -> LinearModel:
     """The linearisation at the rest point nearest the context's state (see the module doc)."""
     rest_point(system, context, tolerance=REST_TOLERANCE)
@@ -48,7 +57,7 @@ def _at_rest(system, context, inputs: list[str], outputs: list[str]) -> LinearMo
 def virtual_robot_model(config: VirtualRobotConfig, q: np.ndarray, command: GuideCommand) -> LinearModel:
     """The virtual robot F_T_W -> V_WV at the rest point nearest q (state: q, and v at the acceleration level
     or in discrete time, and F_hat with the force filter; see AdmittanceVirtualRobot)."""
-    robot = AdmittanceVirtualRobot(replace(config, wrench_frame="world"), q0=q, command=command)
+    robot = AdmittanceVirtualRobot(replace(small_signal(config), wrench_frame="world"), q0=q, command=command)
     context = robot.CreateDefaultContext()
     robot.GetInputPort("measured_wrench").FixValue(context, np.zeros(6))
     robot.GetInputPort("external_torque").FixValue(context, np.zeros(robot.num_joints()))
@@ -77,7 +86,7 @@ def closed_loop_model(
         PassThrough(6),
         command=command,
         station_config=station_config,
-        robot_config=robot_config,
+        robot_config=small_signal(robot_config),
         hand_output="y",
         export_hand_inputs=True,
     )

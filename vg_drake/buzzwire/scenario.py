@@ -198,7 +198,10 @@ class AdmittanceSettings:
         path_speed_max_m_per_s: the path-speed bound of Eq. 37 (paper: 0.25 m/s).
         joint_speed_max_rad_per_s: the joint bound of Eq. 39 (paper: 1 rad/s).
         enforce_joint_speed: also cap the virtual robot's whole joint velocity at the joint bound (the
-            paper's Eq. 41 bounds only the task part, so null-space motion can exceed it).
+            default; false is the paper's behaviour: Eq. 41 bounds only the task part, so null-space motion
+            can exceed it).
+        joint_acceleration_max_rad_per_s2: the bound on the virtual robot's commanded joint acceleration
+            (ours, not the paper's: a safety limit; ``.inf`` for none).
     """
 
     damping: float = 20.0
@@ -208,7 +211,8 @@ class AdmittanceSettings:
     rotational_stiffness: float = 50.0
     path_speed_max_m_per_s: float = 0.25
     joint_speed_max_rad_per_s: float = 1.0
-    enforce_joint_speed: bool = False
+    enforce_joint_speed: bool = True
+    joint_acceleration_max_rad_per_s2: float = 30.0
 
     def validate(self) -> None:
         for name in (
@@ -221,6 +225,9 @@ class AdmittanceSettings:
             "joint_speed_max_rad_per_s",
         ):
             _positive("admittance", name, getattr(self, name))
+        value = self.joint_acceleration_max_rad_per_s2
+        if not value > 0:  # (+inf allowed: no bound)
+            raise ValueError(f"admittance.joint_acceleration_max_rad_per_s2 must be positive, got {value!r}")
 
 
 @dataclass

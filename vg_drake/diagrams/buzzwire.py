@@ -185,6 +185,7 @@ def make_buzzwire(
         joint_speed_limit=[admittance.joint_speed_max_rad_per_s] * 7
         if admittance.enforce_joint_speed
         else [],
+        joint_acceleration_limit=[admittance.joint_acceleration_max_rad_per_s2] * 7,
     )
     initial_command = setup.policy.command(Zone.A, RigidTransform(setup.policy.R_0, setup.p_start), 0.0)
     robot = builder.AddNamedSystem(

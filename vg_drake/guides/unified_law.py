@@ -59,6 +59,7 @@ from vg_drake.robot.kinematics import (
     mat_t_mat,
     mat_vec,
     null_space_projector,
+    velocity_bounds_into,
 )
 from vg_drake.robot.spatial import pose_error_from_parts, sensor_wrench_in_world
 
@@ -263,6 +264,7 @@ def admittance_law(
     lower,
     upper,
     speed,
+    max_acceleration,
     q,
     v,
     F_hat,
@@ -418,6 +420,11 @@ def admittance_law(
         limit_velocity_into(q, v_next, lower, upper, speed, joint_limit_gain, limited)
         for i in range(n):
             rate[i] = (limited[i] - v[i]) / step
+        scale = 1.0
+        for i in range(n):
+            scale = max(scale, abs(rate[i]) / max_acceleration[i])
+        for i in range(n):
+            rate[i] /= scale
         return status
     v_W = np.zeros(6)
     for part in range(parts):
@@ -448,7 +455,28 @@ def admittance_law(
         )
         return VELOCITY_NOT_FINITE
     limit_velocity_into(q, qdot, lower, upper, speed, joint_limit_gain, rate)
+    if not continuous:
+        bound_acceleration(q, v, rate, max_acceleration, time_step, lower, upper, speed, joint_limit_gain)
     return status
+
+
+@kernel
+def bound_acceleration(
+    q, v, qdot, max_acceleration, time_step, lower, upper, speed, joint_limit_gain
+) -> None:
+    """The velocity level's commanded change from the last commanded joint velocity v, scaled as a whole so
+    that no joint accelerates faster than ``max_acceleration`` [rad/s^2] (the direction of the change is
+    kept), then kept within the position-limit damper's bounds at q."""
+    n = len(q)
+    scale = 1.0
+    for i in range(n):
+        scale = max(scale, abs(qdot[i] - v[i]) / (max_acceleration[i] * time_step))
+    if scale == 1.0:
+        return
+    lo, hi = np.empty(n), np.empty(n)
+    velocity_bounds_into(q, lower, upper, speed, joint_limit_gain, lo, hi)
+    for i in range(n):
+        qdot[i] = min(max(v[i] + (qdot[i] - v[i]) / scale, lo[i]), hi[i])
 
 
 @kernel
@@ -459,6 +487,7 @@ def virtual_robot_update(
     lower,
     upper,
     speed,
+    max_acceleration,
     R_TS,
     p_ST,
     sensor_frame,
@@ -490,6 +519,7 @@ def virtual_robot_update(
         lower,
         upper,
         speed,
+        max_acceleration,
         q,
         v,
         F_hat,

@@ -113,6 +113,10 @@ _LOG = logging.getLogger(__name__)
 LEVELS = ("velocity", "acceleration")
 WRENCH_FRAMES = ("sensor", "world")
 REDUNDANCIES = ("virtual_forces", "null_space")
+# Default joint acceleration bounds [rad/s^2]. Chosen from measurements (docs/design.md): a plausible
+# 100 N, 5 ms F/T spike then moves the LWR at most 0.61 rad/s (without a bound: 3.9 rad/s, above its
+# speed limits), and the default Buzz-Wire runs command at most 24 rad/s^2 after their first 0.1 s.
+ARM_ACCELERATION_LIMITS = {"lwr4": [30.0] * 7, "iiwa14": [30.0] * 7}
 FAULT_WARNING_INTERVAL_S = 1.0  # at most one fault warning per this many simulated seconds
 _BODY_GAIN_FIRST, _BODY_GAIN_SECOND = 1 + BODY_GAIN, 1 + COMMAND_SIZE + BODY_GAIN
 # The parts of the virtual_tool output (module doc).
@@ -152,6 +156,9 @@ class VirtualRobotConfig:
         allow_unstable_gains: run guides whose admittance is unstable at ``time_step`` (by default they are
             refused with :class:`vg_drake.guides.stability.UnstableGuideError`, which names the gain and
             the largest stable value).
+        joint_acceleration_limit: bound on the commanded joint acceleration [rad/s^2] per joint; empty for
+            the arm's (``ARM_ACCELERATION_LIMITS``). The velocity level (discrete) scales each step's change
+            of the commanded joint velocity, the acceleration level the joint acceleration, as a whole.
         plausible_force: a measured force above this [N] is implausible for a hand (the default, 1000 N, is
             far above any push and far below a glitch): the robot holds.
         plausible_torque: the same for the measured torque at the tool [N m].
@@ -172,6 +179,7 @@ class VirtualRobotConfig:
     wrench_frame: str = "sensor"
     redundancy: str = "virtual_forces"
     allow_unstable_gains: bool = False
+    joint_acceleration_limit: list[float] = field(default_factory=list)
     plausible_force: float = 1000.0
     plausible_torque: float = 100.0
     max_stale_steps: int = 5
@@ -261,6 +269,17 @@ class AdmittanceVirtualRobot(LeafSystem):
             raise ValueError(
                 f"joint_speed_limit must have {n} entries (or none), got {config.joint_speed_limit!r}"
             )
+        acceleration = (
+            np.asarray(config.joint_acceleration_limit, dtype=float)
+            if len(config.joint_acceleration_limit) > 0
+            else np.asarray(ARM_ACCELERATION_LIMITS[config.arm], dtype=float)
+        )
+        if acceleration.shape != (n,) or not np.all(acceleration > 0):
+            raise ValueError(
+                f"joint_acceleration_limit must be {n} positive accelerations [rad/s^2] (or none), got "
+                f"{config.joint_acceleration_limit!r}"
+            )
+        self._max_acceleration = acceleration
         self._limits = JointLimits(
             lower=self._plant.GetPositionLowerLimits(),
             upper=self._plant.GetPositionUpperLimits(),
@@ -521,6 +540,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._limits.lower,
             self._limits.upper,
             self._limits.speed,
+            self._max_acceleration,
             x[self._q],
             x[self._v] if self._v is not None else self._zero_v,
             x[self._f] if self._f is not None else self._zero_f,
@@ -591,6 +611,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._limits.lower,
             self._limits.upper,
             self._limits.speed,
+            self._max_acceleration,
             self._R_TS,
             self._p_ST,
             self._config.wrench_frame == "sensor",
