@@ -259,7 +259,7 @@ def _hold(
 
 
 @kernel
-def admittance_law(
+def _evaluate_law(
     settings,
     lower,
     upper,
@@ -277,15 +277,14 @@ def admittance_law(
     tau,
     has_tau,
     guide,
-    forced_fault,
     rate,
     filtered_next,
     F_n,
 ) -> int:
-    """The virtual robot's law at one state (``forced_fault``: a fault the caller found, such as a stale
-    reading, or LAW_OK): writes ``rate`` (qdot at the velocity level, qddot at the
+    """The virtual robot's law at one state: writes ``rate`` (qdot at the velocity level, qddot at the
     acceleration level), ``filtered_next`` (the force filter's next F_hat, or dF_hat/dt in continuous time)
-    and ``F_n`` (the virtual force in W). Returns a status code (module doc).
+    and ``F_n`` (the virtual force in W). Returns a status code (module doc); on a fault the outputs are
+    left unfinished (:func:`admittance_law` then holds).
 
     Each command's task-space motion is formed in W and the commands of a blend are mixed there; one damped
     inverse of J serves all of them, since ``(R_t^T J)^# = J^# R_t`` (R_t is orthogonal, so R_t^T J has J's
@@ -302,38 +301,10 @@ def admittance_law(
     n = len(q)
     weight = guide[0]
     parts = 1 if weight >= 1.0 else 2
-    cause = forced_fault
-    if cause == LAW_OK:
-        cause = _input_fault(
-            q,
-            v,
-            F_hat,
-            F,
-            tau,
-            has_tau,
-            guide[: 1 + parts * COMMAND_SIZE],
-            filtering,
-            settings[10],
-            settings[11],
-        )
+    cause = _input_fault(
+        q, v, F_hat, F, tau, has_tau, guide[: 1 + parts * COMMAND_SIZE], filtering, settings[10], settings[11]
+    )
     if cause != LAW_OK:
-        _hold(
-            acceleration,
-            continuous,
-            filtering,
-            time_step,
-            braking_time,
-            q,
-            v,
-            F_hat,
-            lower,
-            upper,
-            speed,
-            joint_limit_gain,
-            rate,
-            filtered_next,
-            F_n,
-        )
         return cause
     weights = np.array([1.0, 0.0]) if parts == 1 else np.array([weight, 1.0 - weight])
     commands = (guide[1 : 1 + COMMAND_SIZE], guide[1 + COMMAND_SIZE :])
@@ -398,23 +369,6 @@ def admittance_law(
         step = time_step if time_step > 0 else braking_time
         v_next = v + step * qddot
         if not np.isfinite(v_next.sum()):
-            _hold(
-                acceleration,
-                continuous,
-                filtering,
-                time_step,
-                braking_time,
-                q,
-                v,
-                F_hat,
-                lower,
-                upper,
-                speed,
-                joint_limit_gain,
-                rate,
-                filtered_next,
-                F_n,
-            )
             return ACCELERATION_NOT_FINITE
         limited = np.empty(n)
         limit_velocity_into(q, v_next, lower, upper, speed, joint_limit_gain, limited)
@@ -436,27 +390,82 @@ def admittance_law(
     if has_secondary:
         qdot += mat_vec(N, qdot_n, False)
     if not (np.isfinite(qdot.sum()) and np.isfinite(filtered_next.sum())):
+        return VELOCITY_NOT_FINITE
+    limit_velocity_into(q, qdot, lower, upper, speed, joint_limit_gain, rate)
+    if not continuous:
+        bound_acceleration(q, v, rate, max_acceleration, time_step, lower, upper, speed, joint_limit_gain)
+    return status
+
+
+@kernel
+def admittance_law(
+    settings,
+    lower,
+    upper,
+    speed,
+    max_acceleration,
+    q,
+    v,
+    F_hat,
+    R_WT,
+    p_WT,
+    J,
+    J_pinv,
+    bias,
+    F,
+    tau,
+    has_tau,
+    guide,
+    forced_fault,
+    rate,
+    filtered_next,
+    F_n,
+) -> int:
+    """The virtual robot's law (:func:`_evaluate_law`) with its fail-safe: on a fault, ``forced_fault`` (one
+    the caller found, such as a stale reading) or one the law finds, the outputs hold (:func:`_hold`).
+    Returns the status code (module doc)."""
+    status = forced_fault
+    if status == LAW_OK:
+        status = _evaluate_law(
+            settings,
+            lower,
+            upper,
+            speed,
+            max_acceleration,
+            q,
+            v,
+            F_hat,
+            R_WT,
+            p_WT,
+            J,
+            J_pinv,
+            bias,
+            F,
+            tau,
+            has_tau,
+            guide,
+            rate,
+            filtered_next,
+            F_n,
+        )
+    if status != LAW_OK:
         _hold(
-            acceleration,
-            continuous,
-            filtering,
-            time_step,
-            braking_time,
+            settings[0] > 0.5,
+            settings[1] > 0.5,
+            settings[2] > 0.5,
+            settings[4],
+            settings[5],
             q,
             v,
             F_hat,
             lower,
             upper,
             speed,
-            joint_limit_gain,
+            settings[9],
             rate,
             filtered_next,
             F_n,
         )
-        return VELOCITY_NOT_FINITE
-    limit_velocity_into(q, qdot, lower, upper, speed, joint_limit_gain, rate)
-    if not continuous:
-        bound_acceleration(q, v, rate, max_acceleration, time_step, lower, upper, speed, joint_limit_gain)
     return status
 
 
