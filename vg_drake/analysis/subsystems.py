@@ -37,7 +37,7 @@ from vg_drake.guides.command import GuideCommand
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
-from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+from vg_drake.systems.virtual_robot import ARM_ACCELERATION_LIMITS, AdmittanceVirtualRobot, VirtualRobotConfig
 
 REST_TOLERANCE = 1e-9
 
@@ -45,7 +45,7 @@ REST_TOLERANCE = 1e-9
 def small_signal(config: VirtualRobotConfig) -> VirtualRobotConfig:
     """``config`` without the joint-acceleration bound: the finite differences of :func:`linearize` (steps of
     1e-3 in a sampled state) would make the saturation act where an infinitesimal motion does not."""
-    return replace(config, joint_acceleration_limit=[np.inf] * 7)
+    return replace(config, joint_acceleration_limit=[np.inf] * len(ARM_ACCELERATION_LIMITS[config.arm]))
 
 
 def _at_rest(system, context, inputs: list[str], outputs: list[str]) -> LinearModel:

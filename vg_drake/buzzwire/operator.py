@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vg_drake.jit import kernel
-from vg_drake.paths.rbf_path import RbfPath, rbf_derivatives
+from vg_drake.paths.rbf_path import RbfPath, position_and_tangent_into
 
 PHASES = ("reach", "insert", "forward", "back", "remove", "retreat")
 
@@ -92,11 +92,10 @@ def route_at(sigma, kinds, starts, ends, centers, inverse_widths, weights, lengt
         return
     a, b = ends[leg, 0], ends[leg, 3]
     sign = 1.0 if b >= a else -1.0
-    f = rbf_derivatives(centers, inverse_widths, weights, min(max(a + sign * local, 0.0), length))
-    speed = math.sqrt(f[1, 0] * f[1, 0] + f[1, 1] * f[1, 1] + f[1, 2] * f[1, 2])
+    s = min(max(a + sign * local, 0.0), length)
+    position_and_tangent_into(centers, inverse_widths, weights, s, point, tangent)
     for i in range(3):
-        point[i] = f[0, i]
-        tangent[i] = sign * (f[1, i] / speed)
+        tangent[i] *= sign
 
 
 @dataclass

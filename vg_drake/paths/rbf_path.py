@@ -309,11 +309,13 @@ class RbfPath:
         return point
 
     def position_and_tangent(self, s: float) -> tuple[np.ndarray, np.ndarray]:
-        """p(s) and the unit tangent p'(s) / |p'(s)|: what a point on the wire needs without its frame (about
-        a third of :meth:`point`'s cost)."""
-        f = self._derivatives_at(self._check(s))
-        dp = f[1, :3]
-        return f[0, :3], dp / norm(dp)
+        """p(s) and the unit tangent p'(s) / |p'(s)| (:func:`position_and_tangent_into`): what a point on
+        the wire needs without its frame."""
+        point, tangent = np.empty(3), np.empty(3)
+        position_and_tangent_into(
+            self.centers, self._inverse_widths, self._weights, self._check(s), point, tangent
+        )
+        return point, tangent
 
     def speed_error(self, samples: int = 2000) -> float:
         """max over s of | |dp/ds| - 1 |: how far the refit is from an exact arc-length parametrization."""
@@ -478,6 +480,16 @@ def quaternion_to_rotation(quaternion, R) -> None:
     R[0, 0], R[0, 1], R[0, 2] = 1.0 - syy - szz, sxy - swz, sxz + swy
     R[1, 0], R[1, 1], R[1, 2] = sxy + swz, 1.0 - sxx - szz, syz - swx
     R[2, 0], R[2, 1], R[2, 2] = sxz - swy, syz + swx, 1.0 - sxx - syy
+
+
+@kernel
+def position_and_tangent_into(centers, inverse_widths, weights, s, point, tangent) -> None:
+    """p(s) into ``point`` and the unit tangent p'(s) / |p'(s)| into ``tangent``."""
+    f = rbf_derivatives(centers, inverse_widths, weights, s)
+    speed = math.sqrt(f[1, 0] * f[1, 0] + f[1, 1] * f[1, 1] + f[1, 2] * f[1, 2])
+    for i in range(3):
+        point[i] = f[0, i]
+        tangent[i] = f[1, i] / speed
 
 
 @kernel

@@ -94,17 +94,19 @@ def norm(v: np.ndarray) -> float:
     return math.sqrt(v.dot(v))
 
 
+@kernel
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a x b`` for 3-vectors (ten times faster than ``np.cross`` on single vectors)."""
-    a0, a1, a2 = a
-    b0, b1, b2 = b
-    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
+    """``a x b`` for 3-vectors (written out: ``np.cross`` costs ten times as much on single vectors)."""
+    return np.array((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]))
 
 
+@kernel
 def shift_wrench(F_Bp: np.ndarray, p_BpBq: np.ndarray) -> np.ndarray:
     """Moves the point of application of a wrench ``[tau; f]`` from Bp to Bq (same expressed-in frame):
     ``tau_Bq = tau_Bp - p_BpBq x f``."""
-    return np.concatenate([F_Bp[:3] - cross3(p_BpBq, F_Bp[3:]), F_Bp[3:]])
+    shifted = F_Bp.copy()
+    shifted[:3] -= cross3(p_BpBq, F_Bp[3:])
+    return shifted
 
 
 @kernel
@@ -112,11 +114,9 @@ def sensor_wrench_in_world(
     F_S_S: np.ndarray, R_WT: np.ndarray, R_TS: np.ndarray, p_ST: np.ndarray
 ) -> np.ndarray:
     """F_T_W from a sensor reading F_S_S: the wrench shifted from S to the tool origin T
-    (``tau_T = tau_S - p_ST x f``, in S), then both halves re-expressed in W with ``R_WS = R_WT R_TS``."""
-    tau = np.empty(3)
-    tau[0] = F_S_S[0] - (p_ST[1] * F_S_S[5] - p_ST[2] * F_S_S[4])
-    tau[1] = F_S_S[1] - (p_ST[2] * F_S_S[3] - p_ST[0] * F_S_S[5])
-    tau[2] = F_S_S[2] - (p_ST[0] * F_S_S[4] - p_ST[1] * F_S_S[3])
+    (:func:`shift_wrench`, in S), then both halves re-expressed in W with ``R_WS = R_WT R_TS``."""
+    F_T_S = shift_wrench(F_S_S, p_ST)
+    tau = F_T_S[:3]
     F_T_W = np.empty(6)
     for i in range(3):
         R_i = np.empty(3)
