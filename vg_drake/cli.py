@@ -88,7 +88,7 @@ def run_push(arm: str, level: str, duration_s: float, force_filter: bool) -> dic
 
 
 # Keys of a --json run that are not metrics (the metrics print in buzzwire_metrics' own order).
-RUN_CONTEXT_KEYS = ("scenario", "vg_drake_version")
+RUN_CONTEXT_KEYS = ("scenario", "sensor_faults", "vg_drake_version")
 
 
 def _shown(value) -> str:
@@ -156,9 +156,15 @@ def write_atomically(path: Path, text: str) -> None:
         temporary.write_text(text)
 
 
-def run_record(metrics: dict, scenario) -> dict:
-    """One run as --json writes it: the metrics' keys, the scenario that was run, the package version."""
-    return {**metrics, "scenario": dataclasses.asdict(scenario), "vg_drake_version": __version__}
+def run_record(metrics: dict, scenario, sensor_faults: list[SensorFault] = ()) -> dict:
+    """One run as --json writes it: the metrics' keys, the scenario that was run, the F/T faults injected
+    (--fault), the package version."""
+    return {
+        **metrics,
+        "scenario": dataclasses.asdict(scenario),
+        "sensor_faults": [dataclasses.asdict(fault) for fault in sensor_faults],
+        "vg_drake_version": __version__,
+    }
 
 
 def _start_meshcat(live: bool):
@@ -255,7 +261,7 @@ def run_buzzwire_command(args) -> int:
             )
             if sys.stderr.isatty():
                 print(file=sys.stderr)
-            results.append(run_record(metrics, scenario))
+            results.append(run_record(metrics, scenario, faults))
             if html_path is not None:
                 html = per_mode(html_path, mode, modes)
                 write_atomically(html, meshcat.StaticHtml())

@@ -113,9 +113,9 @@ _LOG = logging.getLogger(__name__)
 LEVELS = ("velocity", "acceleration")
 WRENCH_FRAMES = ("sensor", "world")
 REDUNDANCIES = ("virtual_forces", "null_space")
-# Default joint acceleration bounds [rad/s^2]. Chosen from measurements (docs/design.md): a plausible
-# 100 N, 5 ms F/T spike then moves the LWR at most 0.61 rad/s (without a bound: 3.9 rad/s, above its
-# speed limits), and the default Buzz-Wire runs command at most 24 rad/s^2 after their first 0.1 s.
+# Default joint acceleration bounds [rad/s^2], ours (the models carry none; docs/design.md): a plausible
+# 100 N, 5 ms F/T spike then moves the LWR at most 0.61 rad/s, without a bound 3.9 rad/s, above its speed
+# limits (tests/test_faults.py), and the default Buzz-Wire runs command less after their first 0.1 s.
 ARM_ACCELERATION_LIMITS = {"lwr4": [30.0] * 7, "iiwa14": [30.0] * 7}
 FAULT_WARNING_INTERVAL_S = 1.0  # at most one fault warning per this many simulated seconds
 _BODY_GAIN_FIRST, _BODY_GAIN_SECOND = 1 + BODY_GAIN, 1 + COMMAND_SIZE + BODY_GAIN
