@@ -25,6 +25,7 @@ from vg_drake.diagrams.buzzwire import (
 
 DEFAULT_YAML = Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "default.yaml"
 SWITCH_ACCELERATION_BOUND = 8.0  # m/s^2
+S_BEND = str(Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "wire_s_bend.csv")
 
 
 @functools.cache
@@ -65,6 +66,21 @@ def test_zone_switches_do_not_jerk_the_commanded_tool(guides):
     assert max(peaks) == metrics["max_switch_acceleration_mps2"] < SWITCH_ACCELERATION_BOUND
     _, accelerations = commanded_accelerations(record)
     assert max(peaks) < 2.5 * np.percentile(accelerations, 99)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("guides, wire", [("proxy", None), ("proxy", S_BEND), ("admittance", S_BEND)])
+def test_zone_switches_do_not_jerk_a_fast_operator(guides, wire):
+    """A 0.4 m/s operator (five times the default) on the default and the S-bend wire: the commanded
+    acceleration at all four switches stays below SWITCH_ACCELERATION_BOUND too. With the proxy this needs
+    its braking into the wire's start (PathProxyConfig.end_deceleration): without it the proxy arrived at
+    s = 0 at 0.17 m/s and stopped at end_gain times that speed, and the ring's commanded acceleration
+    reached 9.4 m/s^2 as it left the wire (measured on the default wire; 5.9 with the braking).
+    benchmarks/switch_survey.py runs the same on both wires, modes, seeds 0 and 1 and three speeds."""
+    metrics, record, _ = run(guides, speed=0.4, wire=wire, duration=14.0)
+    assert metrics["completed"] and metrics["zone_sequence"] == ["A", "B", "C", "B", "A"]
+    peaks = switch_accelerations(record)
+    assert len(peaks) == 4 and max(peaks) < SWITCH_ACCELERATION_BOUND
 
 
 @pytest.mark.slow
@@ -139,8 +155,7 @@ def test_fast_operator_never_exceeds_the_path_speed_bound():
 @pytest.mark.slow
 def test_a_second_wire_works_from_its_csv():
     """The S-bend wire, given only as a CSV, is done without contact and with the same zone sequence."""
-    wire = str(Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "wire_s_bend.csv")
-    metrics, _, setup = run("proxy", wire=wire)
+    metrics, _, setup = run("proxy", wire=S_BEND)
     assert setup.path.length == pytest.approx(0.30, rel=0.05)
     assert metrics["completed"] and metrics["contacts"] == 0
     assert metrics["zone_sequence"] == ["A", "B", "C", "B", "A"]
@@ -152,7 +167,7 @@ def test_joint_speeds_stay_within_the_bound_on_a_hard_wire_with_a_fast_operator(
     """The S-bend wire with a 0.4 m/s operator: the virtual robot's joint speeds stay within the 1 rad/s of
     Eq. 39 by default (the whole joint velocity is capped), and exceed it with the paper's task-only bound
     (enforce_joint_speed false), so the cap is what keeps them there."""
-    wire = str(Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "wire_s_bend.csv")
+    wire = S_BEND
     peaks = {}
     for enforce in (True, False):
         scenario = load_scenario(guides=guides, duration_s=8.0)

@@ -193,3 +193,18 @@ def test_a_plausible_spike_does_not_throw_the_real_arm():
         peaks[bound] = peak
     assert peaks[True] <= 1.0
     assert np.any(peaks[False] > plant.GetVelocityUpperLimits())
+
+
+def test_a_velocity_level_hold_brakes_within_the_acceleration_bound():
+    """Pushed to speed, then NaN wrenches from 0.4 s: the 1 kHz velocity level brakes to rest at the joint
+    acceleration bound (every step's change of the commanded joint velocity within 30 rad/s^2 x 1 ms, to
+    1e-9), reaches rest within speed / bound (and stays), where it used to stop in one step."""
+    config = VirtualRobotConfig(time_step=0.001)
+    _robot, states = run(config, push_with_faults([(0.4, 0.6)]), duration_s=0.55)
+    velocities = states[:, 7:]
+    t = np.arange(len(states)) * 0.001
+    before = np.abs(velocities[np.argmin(np.abs(t - 0.399))]).max()
+    assert before > 0.05  # moving when the fault begins
+    assert np.abs(np.diff(velocities, axis=0)).max() <= 30.0 * 0.001 * (1 + 1e-9)
+    at_rest = t >= 0.4 + before / 30.0 + 0.003
+    assert np.abs(velocities[at_rest]).max() < 1e-12

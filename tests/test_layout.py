@@ -11,6 +11,7 @@ FLOORS = {
     "vg_drake.realtime": 0,
     "vg_drake.files": 0,
     "vg_drake.jit": 0,
+    "vg_drake.warming": 0,
     "vg_drake.robot": 1,
     "vg_drake.guides": 2,
     "vg_drake.paths": 2,

@@ -10,6 +10,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
 
 from vg_drake.paths.bounds import path_speed_bound
+from vg_drake.paths.proxy_law import braking_speed
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.kinematics import damped_inverse
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
@@ -113,6 +114,34 @@ def test_proxy_stops_at_both_ends_without_overshoot(direction):
     assert abs(data["s_dot"][-1]) < 1e-6
 
 
+@pytest.mark.parametrize("direction", [+1.0, -1.0])
+def test_proxy_brakes_into_an_end_at_the_end_deceleration(direction):
+    """At the 0.25 m/s bound into an end: it brakes along the discrete braking profile (braking_speed,
+    a = end_deceleration = 2 m/s^2, to 1e-9) at a deceleration of a (to 1e-6) until the last
+    2 a / end_gain^2 = 1.6 mm, where the exponential creep takes over at 2 a / end_gain = 0.08 m/s with
+    end_gain times its speed, at most 2 a; with end_deceleration = inf (the creep alone) the same run
+    stops at end_gain times 0.25 m/s, 12.5 m/s^2."""
+    config = replace(CONFIGS["1kHz"], s0=LINE.length / 2)
+    peaks = {}
+    for a in (config.end_deceleration, np.inf):
+        data, _, _ = run(LINE, replace(config, end_deceleration=a), [0, 0, 0, 20.0 * direction, 0, 0], 2.0)
+        assert np.all(data["s"] >= 0.0) and np.all(data["s"] <= LINE.length)
+        assert data["s"][-1] == pytest.approx(LINE.length if direction > 0 else 0.0, abs=1e-6)
+        deceleration = np.abs(np.diff(data["s_dot"]))[data["t"][1:] > 0.1] / config.time_step
+        peaks[a] = deceleration.max()  # after the run-up from rest to the bound
+        if np.isfinite(a):
+            # the speed of a step is capped at the distance before it
+            before = (LINE.length - data["s"] if direction > 0 else data["s"])[:-1]
+            speed = np.abs(data["s_dot"][1:])
+            braking = (before > 2.0 * a / config.end_gain**2) & (speed < 0.249) & (data["t"][1:] > 0.1)
+            assert braking.sum() > 50
+            profile = [braking_speed(d, a, config.time_step) for d in before[braking]]
+            np.testing.assert_allclose(speed[braking], profile, rtol=1e-9)
+            assert np.max(np.abs(np.diff(speed))[braking[1:]]) / config.time_step <= a * (1 + 1e-6)
+    assert peaks[config.end_deceleration] <= 2.0 * config.end_deceleration * 1.01
+    assert peaks[np.inf] == pytest.approx(config.end_gain * 0.25, rel=0.02)
+
+
 def test_joint_bound_uses_the_connected_inverse():
     """With J^# at the virtual robot's q connected, s_dot_max is Eq. 42 with it (here the joints bind)."""
     q = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
@@ -157,6 +186,7 @@ def test_nan_wrench_pushes_nothing():
         ("force_gain", np.inf, "force_gain must be finite, got inf"),
         ("time_step", -0.001, "time_step must be >= 0, got -0.001"),
         ("end_gain", 2000.0, "end_gain \\* time_step must be <= 1"),
+        ("end_deceleration", 0.0, "end_deceleration must be > 0 \\[m/s\\^2\\] \\(inf: none\\), got 0.0"),
         ("s0", 10.0, "s0 must lie on the path, in \\[0, .*\\] m, got 10.0"),
         ("arm", "ur5", "arm must be one of .*'ur5'"),
         ("joint_speed_limit", [1.0] * 3, "joint_speed_limit must be 7 positive speeds"),

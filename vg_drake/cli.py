@@ -167,13 +167,13 @@ def run_record(metrics: dict, scenario, sensor_faults: list[SensorFault] = ()) -
     }
 
 
-def _start_meshcat(live: bool):
+def _start_meshcat(live: bool, host: str = "localhost"):
     """Meshcat for a live view (the usual port, 7000 and up) or only for recording a replay (a free port,
-    so that a replay does not take 7000); both on localhost."""
+    so that a replay does not take 7000); on localhost unless ``host`` opens it."""
     from pydrake.geometry import Meshcat, MeshcatParams
 
     params = MeshcatParams()
-    params.host = "localhost"
+    params.host = host
     if not live:
         with socket.socket() as probe:
             probe.bind(("localhost", 0))
@@ -326,6 +326,7 @@ EXAMPLES = """examples:
   vg-drake buzzwire --interactive                     be the operator: Meshcat's sliders move the hand
   vg-drake push --arm iiwa14 --level acceleration
   vg-drake passivity --markdown
+  vg-drake robot-sim & vg-drake controller            the controller against a simulated cell over LCM
   vg-drake study models/studies/ten_operators.yaml --out out/ten --workers 2
 """
 
@@ -442,6 +443,69 @@ def _parser() -> argparse.ArgumentParser:
         "--no-arm", action="store_true", help="leave out the 1 kHz loops with the arm (the slowest models)"
     )
     passivity.add_argument("--json", metavar="FILE", help="also write the rows to FILE")
+    for name, text, description in (
+        (
+            "controller",
+            "the Buzz-Wire controller on an iiwa cell over LCM (drake-iiwa-driver, an F/T driver)",
+            "Runs the Buzz-Wire controller (virtual robot, guide selector, path proxy: the same diagram as "
+            "the simulation's) at real time against IIWA_STATUS and the F/T channel, publishing "
+            "IIWA_COMMAND, at the status period. It waits for the first status, refuses a posture farther "
+            "than driver.start_tolerance_rad from the scenario's start, and holds on a stale status or F/T "
+            "reading or an arm that does not follow. See docs/real_cell.md.",
+        ),
+        (
+            "robot-sim",
+            "a simulated iiwa14 cell with the simulated operator behind the same LCM protocol",
+            "Simulates the iiwa14 station (MultibodyPlant) and the operator at real time behind "
+            "drake-iiwa-driver's protocol: IIWA_STATUS at the status period, the F/T reading from the "
+            "simulated physics, positions from IIWA_COMMAND. It publishes its status at rest until the "
+            "first command arrives, then starts. Prints the link's figures at the end.",
+        ),
+    ):
+        cell = commands.add_parser(name, help=text, description=description, formatter_class=formatter)
+        cell.add_argument("--lcm", metavar="URL", help="LCM URL (default: the scenario's driver.lcm_url)")
+        cell.add_argument(
+            "--scenario",
+            metavar="FILE",
+            help="scenario YAML: any subset of fields, over the built-in scenario",
+        )
+        cell.add_argument(
+            "--set", action="append", metavar="FIELD=VALUE", help="set one scenario field (repeatable)"
+        )
+        cell.add_argument(
+            "--duration",
+            type=float,
+            metavar="S",
+            help="run this long [s] (the scenario's duration_s: the operator's imperfections are drawn for "
+            "it)",
+        )
+        cell.add_argument("--json", metavar="FILE", help="write the run's figures to FILE")
+        cell.add_argument(
+            "--quiet", action="store_true", help="log warnings only (default: holds and start-up)"
+        )
+        if name == "robot-sim":
+            cell.add_argument(
+                "--record", metavar="FILE", help="write the measured motion (t, q, p_T) as a NumPy .npz"
+            )
+        else:
+            cell.add_argument(
+                "--interactive",
+                action="store_true",
+                help="a slider hand in Meshcat that pushes the arm: refused on the real path unless "
+                "--allow-slider-hand is given too",
+            )
+            cell.add_argument(
+                "--allow-slider-hand",
+                action="store_true",
+                help="let --interactive's sliders push the real arm (their force adds to the F/T reading)",
+            )
+            cell.add_argument(
+                "--meshcat-host",
+                default="localhost",
+                metavar="HOST",
+                help="where --interactive's Meshcat listens (another host than localhost opens it to the "
+                "network)",
+            )
     study = commands.add_parser(
         "study",
         help="a simulated-operator study (a study YAML) on a Dask cluster; a Parquet table and its summary",
@@ -506,8 +570,68 @@ def run_push_command(args) -> int:
     return 0
 
 
+def _cell_scenario(args):
+    """The scenario of `vg-drake controller` / `robot-sim`: models/buzzwire/cell.yaml (the iiwa14, the
+    protocol's arm, with gains stable at 5 ms) or --scenario over the default scenario, then --set and
+    --lcm."""
+    from vg_drake.buzzwire.scenario import CELL_SCENARIO, apply_setting, load_scenario
+
+    overrides = {} if args.duration is None else {"duration_s": args.duration}
+    scenario = load_scenario(args.scenario if args.scenario is not None else CELL_SCENARIO, **overrides)
+    for setting in args.set or []:
+        apply_setting(scenario, setting)
+    if args.lcm is not None:
+        scenario.driver.lcm_url = args.lcm
+    scenario.validate()
+    return scenario
+
+
+def run_cell_command(args) -> int:
+    """`vg-drake controller` / `vg-drake robot-sim`: one end of the LCM link at real time."""
+    import logging
+
+    from vg_drake.diagrams.lcm_cell import NoStatusError, StartPostureError, run_controller, run_robot_sim
+
+    logging.basicConfig(level=logging.WARNING if args.quiet else logging.INFO, format="%(message)s")
+    json_path = _writable_file("--json", args.json)
+    slider = getattr(args, "interactive", False)
+    if slider and not args.allow_slider_hand:
+        raise CommandError(
+            "--interactive is refused on the real path: Meshcat's sliders would push the real arm; add "
+            "--allow-slider-hand to enable it"
+        )
+    if not slider and getattr(args, "allow_slider_hand", False):
+        raise CommandError("--allow-slider-hand enables --interactive's sliders: give --interactive too")
+    scenario = _cell_scenario(args)
+    print(f"vg-drake {args.command}: LCM {scenario.driver.lcm_url}", file=sys.stderr, flush=True)
+    try:
+        if args.command == "controller":
+            hand = None
+            if slider:
+                from vg_drake.diagrams.buzzwire import buzzwire_setup
+                from vg_drake.systems.interactive_hand import SliderHand
+
+                meshcat = _start_meshcat(True, args.meshcat_host)
+                print(f"  slider hand ENABLED: Meshcat at {meshcat.web_url()}", file=sys.stderr, flush=True)
+                hand = SliderHand(meshcat, buzzwire_setup(scenario).p_start)
+            run = run_controller(scenario, slider_hand=hand)
+        else:
+            run = run_robot_sim(scenario)
+    except (NoStatusError, StartPostureError) as error:
+        raise CommandError(str(error)) from error
+    figures = run.figures()
+    if getattr(args, "record", None):
+        run.save(args.record)
+    print(json.dumps(figures, indent=2))
+    if json_path is not None:
+        write_atomically(json_path, json.dumps(figures, indent=2))
+    return 0
+
+
 COMMANDS = {
     "buzzwire": run_buzzwire_command,
+    "controller": run_cell_command,
+    "robot-sim": run_cell_command,
     "push": run_push_command,
     "passivity": run_passivity_command,
     "study": run_study_command,

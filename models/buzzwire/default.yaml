@@ -47,3 +47,14 @@ operator:
     tracking_error_m: 0.003
     tracking_error_time_s: 0.5
     tremor_amplitude_m: 0.0003
+driver:  # vg-drake controller / robot-sim only (docs/real_cell.md)
+  lcm_url: udpm://239.255.76.67:7667?ttl=0  # Drake's default; ttl=0 keeps the traffic on this host
+  status_channel: IIWA_STATUS
+  command_channel: IIWA_COMMAND
+  ft_channel: FT_SENSOR
+  status_period_s: 0.005     # drake-iiwa-driver's default; the controller runs at it
+  ft_period_s: 0.005
+  max_status_age_s: 0.05     # hold when no new status for this long
+  max_wrench_age_s: 0.05     # hold when no new F/T reading for this long
+  start_tolerance_rad: 0.1   # start only within this of the scenario's start posture (every joint)
+  start_timeout_s: 10.0

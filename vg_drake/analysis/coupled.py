@@ -1,177 +1,43 @@
-"""The coupled human-robot loop along one task axis, continuous and sampled, and its stability maps.
-
-The loop (Fig. 1 along one translational axis, deviations from rest)::
-
-    human hand, attached to the tool:   F = -(m_h x'' + B_h x' + K_h x)
-    virtual robot (velocity level):     D x_v' = F_hat - K x_v,   (M/D) F_hat' = F - F_hat   (Eq. 13, 18)
-                 (acceleration level):  M v_v' = F - D v_v - K x_v,   x_v' = v_v           (Eq. 11)
-    stiff position-controlled arm:      x'' = w_r^2 (x_v - x) + 2 zeta_r w_r (v_v - x')        (Eq. 6-7)
-
-x is the tool's position, F the force the sensor measures, m_h, B_h, K_h the hand's mass, damping and
-stiffness, w_r = 2 pi f_r the position loop's bandwidth. Without the force filter (velocity level) the
-sensor force and the command form an algebraic loop through m_h x'', solved exactly.
-
-Sampled at h (:class:`CoupledAxis` with ``time_step > 0``), as the implementation runs: at each tick k the
-virtual robot reads F[k] and steps once (v_v[k+1] from the state at k, x_v[k+1] = x_v[k] + h v_v[k+1], the
-filter's exact zero-order-hold step), and the arm tracks the command of tick k, held over the period
-(the arm and the hand are integrated exactly between ticks). The tick's force is the sensor's at the
-tick, with the held command in x''.
-
-:func:`stability_margin` is max Re(eig) of the closed loop (continuous) or max |eig| - 1 (sampled): < 0
-is stable. :func:`stability_map` evaluates it on a grid of hand stiffness and damping.
+"""Stability maps of the coupled human-robot loop along one task axis (the model, continuous and sampled,
+is :mod:`vg_drake.guides.coupled_loop`, where the controller's check of its gains uses it):
+:func:`stability_map` evaluates the stability margin on a grid of hand stiffness and damping.
 
 Ranges of the hand from the pHRI literature: stiffness 100-5000 N/m (about 300 N/m relaxed, a few
 thousand co-contracted: Mussa-Ivaldi et al. 1985, Perreault et al. 2004), damping 2-100 N s/m (Tsuji et
 al. 1995: 5-30 N s/m in a posture task), mass 1-3 kg (Tsuji et al. 1995).
 """
 
-from dataclasses import dataclass
-
 import numpy as np
-import scipy.linalg
 
-HAND_STIFFNESS_RANGE = (100.0, 5000.0)  # N/m
-HAND_DAMPING_RANGE = (2.0, 100.0)  # N s/m
-HAND_MASS = 1.5  # kg
+from vg_drake.guides.coupled_loop import (
+    HAND_DAMPING_RANGE,
+    HAND_MASS,
+    HAND_STIFFNESS_RANGE,
+    CoupledAxis,
+    HandImpedance,
+    UnstableLoopError,
+    check_coupled_stability,
+    continuous_loop,
+    sampled_loop,
+    smallest_stable_damping,
+    stability_margin,
+)
 
-
-@dataclass(frozen=True)
-class HandImpedance:
-    """m_h [kg], B_h [N s/m], K_h [N/m]."""
-
-    mass: float = HAND_MASS
-    damping: float = 15.0
-    stiffness: float = 300.0
-
-
-@dataclass(frozen=True)
-class CoupledAxis:
-    """The robot side of one axis: admittance M [kg], D [N s/m], K [N/m], its level and force filter, the
-    arm's position loop (bandwidth [Hz], damping ratio) and the control period [s] (0: continuous)."""
-
-    mass: float = 0.05
-    damping: float = 20.0
-    stiffness: float = 0.0
-    level: str = "velocity"
-    force_filter: bool = True
-    position_bandwidth_hz: float = 40.0
-    position_damping_ratio: float = 1.0
-    time_step: float = 0.001
-
-    def validate(self) -> None:
-        for name in ("mass", "damping", "position_bandwidth_hz", "position_damping_ratio"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value!r}")
-        if not (np.isfinite(self.stiffness) and self.stiffness >= 0):
-            raise ValueError(f"stiffness must be >= 0, got {self.stiffness!r}")
-        if self.level not in ("velocity", "acceleration"):
-            raise ValueError(f"level must be 'velocity' or 'acceleration', got {self.level!r}")
-        if not (np.isfinite(self.time_step) and self.time_step >= 0):
-            raise ValueError(f"time_step must be >= 0, got {self.time_step!r}")
-
-
-def _arm(axis: CoupledAxis) -> tuple[float, float]:
-    w = 2 * np.pi * axis.position_bandwidth_hz
-    return w * w, 2 * axis.position_damping_ratio * w
-
-
-def _robot_state_names(axis: CoupledAxis) -> list[str]:
-    if axis.level == "acceleration":
-        return ["x_v", "v_v"]
-    return ["x_v", "F_hat"] if axis.force_filter else ["x_v"]
-
-
-def continuous_loop(axis: CoupledAxis, hand: HandImpedance) -> np.ndarray:
-    """The closed loop's A (continuous), state [robot state (see the module doc); x; x']."""
-    axis.validate()
-    kp, kd = _arm(axis)
-    M, D, K = axis.mass, axis.damping, axis.stiffness
-    m_h, B_h, K_h = hand.mass, hand.damping, hand.stiffness
-    r = len(_robot_state_names(axis))
-    n = r + 2
-    ix, iv = r, r + 1
-    # The command velocity v_v = c_v . z + c_F F, and the force F = f . z + f_F v_v (through x'').
-    c_v, c_F = np.zeros(n), 0.0
-    if axis.level == "acceleration":
-        c_v[1] = 1.0
-    elif axis.force_filter:
-        c_v[0], c_v[1] = -K / D, 1.0 / D
-    else:
-        c_v[0], c_F = -K / D, 1.0 / D
-    # x'' = kp (x_v - x) + kd (v_v - x'):  x'' = a . z + kd v_v
-    a = np.zeros(n)
-    a[0], a[ix], a[iv] = kp, -kp, -kd
-    # F = -K_h x - B_h x' - m_h x''
-    f = np.zeros(n)
-    f[ix], f[iv] = -K_h, -B_h
-    f = f - m_h * a
-    f_v = -m_h * kd
-    # Solve F = f.z + f_v (c_v.z + c_F F)
-    F_row = (f + f_v * c_v) / (1.0 - f_v * c_F)
-    v_row = c_v + c_F * F_row
-    A = np.zeros((n, n))
-    A[0] = v_row  # x_v' = v_v
-    if axis.level == "acceleration":
-        A[1] = (F_row - D * np.eye(n)[1] - K * np.eye(n)[0]) / M
-    elif axis.force_filter:
-        A[1] = (F_row - np.eye(n)[1]) * (D / M)
-    A[ix, iv] = 1.0
-    A[iv] = a + kd * v_row
-    return A
-
-
-def sampled_loop(axis: CoupledAxis, hand: HandImpedance) -> np.ndarray:
-    """The closed loop's one-tick map Phi (sampled, ``axis.time_step > 0``), state [x_v; v_v; F_hat (with
-    the filter at the velocity level); x; x'; x_v and v_v of the previous tick] at the tick."""
-    axis.validate()
-    h = axis.time_step
-    if h <= 0:
-        raise ValueError(f"sampled_loop needs time_step > 0, got {h!r}")
-    kp, kd = _arm(axis)
-    M, D, K = axis.mass, axis.damping, axis.stiffness
-    m_h, B_h, K_h = hand.mass, hand.damping, hand.stiffness
-    # Arm + hand between ticks: z = [x, x'], z' = A_z z + B_z [x_v_held, v_v_held], exactly (the hand's
-    # mass does not change the arm's motion: the position loop imposes it; it changes what the sensor reads).
-    A_z = np.array([[0.0, 1.0], [-kp, -kd]])
-    B_z = np.array([[0.0, 0.0], [kp, kd]])
-    block = scipy.linalg.expm(np.block([[A_z, B_z], [np.zeros((2, 4))]]) * h)
-    Phi_z, Gamma_z = block[:2, :2], block[:2, 2:]
-    # The state at tick k: [x_v, v_v, (F_hat), x, x', x_v_prev, v_v_prev]: the command (x_v[k], v_v[k]) is
-    # held over [k, k+1]; the previous one, held over [k-1, k], is what the sensor's force at the tick
-    # was measured under (the station's F/T reading is the plant's last step's, as in the simulation).
-    names = ["x_v", "v_v"] + (["F_hat"] if axis.level == "velocity" and axis.force_filter else [])
-    n = len(names) + 4
-    ix, ip = len(names), len(names) + 2
-    # Sensor force at the tick: F = -K_h x - B_h x' - m_h (kp (x_v_prev - x) + kd (v_v_prev - x')).
-    F = np.zeros(n)
-    F[ip], F[ip + 1] = -m_h * kp, -m_h * kd
-    F[ix], F[ix + 1] = -K_h + m_h * kp, -B_h + m_h * kd
-    Phi = np.zeros((n, n))
-    # The virtual robot's step.
-    if axis.level == "acceleration":
-        v_next = np.eye(n)[1] + h * (F - D * np.eye(n)[1] - K * np.eye(n)[0]) / M
-    elif axis.force_filter:
-        v_next = (np.eye(n)[2] - K * np.eye(n)[0]) / D
-        blend = -np.expm1(-h * D / M)
-        Phi[2] = np.eye(n)[2] + blend * (F - np.eye(n)[2])
-    else:
-        v_next = (F - K * np.eye(n)[0]) / D
-    Phi[1] = v_next
-    Phi[0] = np.eye(n)[0] + h * v_next
-    # The arm and the hand over the tick, driven by the held command (x_v[k], v_v[k]).
-    Phi[ix : ix + 2, ix : ix + 2] = Phi_z
-    Phi[ix : ix + 2, 0] += Gamma_z[:, 0]
-    Phi[ix : ix + 2, 1] += Gamma_z[:, 1]
-    Phi[ip, 0] = Phi[ip + 1, 1] = 1.0
-    return Phi
-
-
-def stability_margin(axis: CoupledAxis, hand: HandImpedance) -> float:
-    """max Re(eig A) (continuous) or max |eig Phi| - 1 (sampled); < 0 is stable."""
-    if axis.time_step > 0:
-        return float(np.max(np.abs(np.linalg.eigvals(sampled_loop(axis, hand)))) - 1.0)
-    return float(np.max(np.linalg.eigvals(continuous_loop(axis, hand)).real))
+__all__ = [
+    "HAND_DAMPING_RANGE",
+    "HAND_MASS",
+    "HAND_STIFFNESS_RANGE",
+    "CoupledAxis",
+    "HandImpedance",
+    "UnstableLoopError",
+    "check_coupled_stability",
+    "continuous_loop",
+    "hand_grid",
+    "sampled_loop",
+    "smallest_stable_damping",
+    "stability_map",
+    "stability_margin",
+]
 
 
 def stability_map(

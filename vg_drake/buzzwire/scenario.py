@@ -21,6 +21,8 @@ from vg_drake.robot.models import models_dir
 
 GUIDE_MODES = ("none", "admittance", "proxy")
 DEFAULT_SCENARIO = "package://vg_drake/buzzwire/default.yaml"
+# The default for a cell (vg-drake controller / robot-sim): default.yaml with gains stable at 5 ms.
+CELL_SCENARIO = "package://vg_drake/buzzwire/cell.yaml"
 
 
 def resolve(url: str) -> Path:
@@ -287,6 +289,62 @@ class OperatorConfig:
                 raise ValueError(f"operator.imperfections.{name} must be non-negative, got {value!r}")
 
 
+DEFAULT_LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
+
+
+@dataclass
+class DriverConfig:
+    """The LCM side of a cell (``vg-drake controller`` and ``vg-drake robot-sim``; docs/real_cell.md).
+
+    Attributes:
+        lcm_url: the LCM URL both ends use. The default is Drake's, with ttl=0: the traffic stays on this
+            host. A lab network needs ttl=1 (it then reaches every host of the subnet).
+        status_channel, command_channel: drake-iiwa-driver's channels (lcmt_iiwa_status, lcmt_iiwa_command).
+        ft_channel: the F/T sensor's channel (lcmt_force_torque, [N] and [N m] in the sensor frame S, raw:
+            the tool's weight is removed by the controller).
+        status_period_s: the period of the arm's status [s] (5 ms: drake-iiwa-driver's default; 1 ms where
+            FRI runs at 1 ms); the controller runs at it.
+        ft_period_s: how often the simulated cell publishes the F/T reading [s].
+        max_status_age_s: the controller holds when no new status arrived for this long [s].
+        max_wrench_age_s: the controller holds when no new F/T reading arrived for this long [s].
+        start_tolerance_rad: the controller starts only when every joint is within this of the scenario's
+            start posture [rad].
+        start_timeout_s: how long the controller waits for the first status before it gives up [s].
+    """
+
+    lcm_url: str = DEFAULT_LCM_URL
+    status_channel: str = "IIWA_STATUS"
+    command_channel: str = "IIWA_COMMAND"
+    ft_channel: str = "FT_SENSOR"
+    status_period_s: float = 0.005
+    ft_period_s: float = 0.005
+    max_status_age_s: float = 0.05
+    max_wrench_age_s: float = 0.05
+    start_tolerance_rad: float = 0.1
+    start_timeout_s: float = 10.0
+
+    def validate(self) -> None:
+        for name in (
+            "status_period_s",
+            "ft_period_s",
+            "max_status_age_s",
+            "max_wrench_age_s",
+            "start_tolerance_rad",
+            "start_timeout_s",
+        ):
+            _positive("driver", name, getattr(self, name))
+        for name in ("status_channel", "command_channel", "ft_channel"):
+            if not getattr(self, name):
+                raise ValueError(f"driver.{name} must be a channel name, got {getattr(self, name)!r}")
+        if not self.lcm_url.startswith(("udpm://", "memq://")):
+            raise ValueError(f"driver.lcm_url must be a udpm:// or memq:// URL, got {self.lcm_url!r}")
+        if self.max_status_age_s < self.status_period_s:
+            raise ValueError(
+                f"driver.max_status_age_s must be at least the status period {self.status_period_s!r} s, "
+                f"got {self.max_status_age_s!r}"
+            )
+
+
 @dataclass
 class BuzzWireScenario:
     """One Buzz-Wire run.
@@ -296,7 +354,7 @@ class BuzzWireScenario:
             C with the on-wire task-frame guide) or "proxy" (zones A, B and the path proxy on the wire).
         duration_s: simulated time [s].
         arm: "lwr4" or "iiwa14".
-        wire, zones, admittance, operator: see their classes.
+        wire, zones, admittance, operator, driver: see their classes (driver: only the LCM commands).
     """
 
     guides: str = "proxy"
@@ -306,6 +364,7 @@ class BuzzWireScenario:
     zones: ZoneConfig = field(default_factory=ZoneConfig)
     admittance: AdmittanceSettings = field(default_factory=AdmittanceSettings)
     operator: OperatorConfig = field(default_factory=OperatorConfig)
+    driver: DriverConfig = field(default_factory=DriverConfig)
 
     def validate(self) -> None:
         """Raises ValueError naming the first bad field and its value."""
@@ -316,6 +375,7 @@ class BuzzWireScenario:
         self.zones.validate()
         self.admittance.validate()
         self.operator.validate()
+        self.driver.validate()
 
 
 def _first_line(error: Exception) -> str:

@@ -14,23 +14,27 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    Demultiplexer,
+    DiscreteTimeDelay,
+    LogVectorOutput,
+)
 
 from vg_drake.buzzwire.operator import TaskRoute
 from vg_drake.buzzwire.scenario import BuzzWireScenario
 from vg_drake.buzzwire.zones import BuzzWirePolicy, Zone
+from vg_drake.diagrams.controller import ControllerConfig, controller_systems, make_buzzwire_controller
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.diagrams.warm import load_compiled_kernels
 from vg_drake.guides.energy import port_energy
 from vg_drake.paths.bounds import path_speed_bound
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.ik import tool_pose_configuration
-from vg_drake.systems.guide_selector import GuideSelector
 from vg_drake.systems.human import HumanOperator
 from vg_drake.systems.interactive_hand import InteractiveHand
-from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
+from vg_drake.systems.path_proxy import PathProxyConfig
 from vg_drake.systems.sensor_faults import SensorFault, SensorFaults
-from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
 CONTROL_PERIOD_S = 0.001
 RECORD_PERIOD_S = 0.01
@@ -163,47 +167,33 @@ def make_buzzwire(
     meshcat=None,
     interactive: bool = False,
     sensor_faults: list[SensorFault] | None = None,
+    controller_config: ControllerConfig | None = None,
+    command_delay_s: float = 0.0,
 ) -> tuple[Diagram, BuzzWireSetup, BuzzWireRecorder]:
-    """The Buzz-Wire Diagram, what it was built from, and its recorder. With ``meshcat`` the scene is drawn
-    there (see :mod:`vg_drake.diagrams.visualization`); with ``interactive`` a person's
+    """The Buzz-Wire Diagram, what it was built from, and its recorder: the controller
+    (:func:`make_buzzwire_controller`, subsystem "controller", with ``controller_config``: by default at
+    CONTROL_PERIOD_S) wired to the simulated station ("station") and operator ("operator"). With ``meshcat``
+    the scene is drawn there (see :mod:`vg_drake.diagrams.visualization`); with ``interactive`` a person's
     :class:`InteractiveHand` (Meshcat sliders) replaces the simulated operator; with ``sensor_faults`` a
-    :class:`SensorFaults` system (named "sensor_faults") sits between the F/T sensor and the virtual robot,
-    whose watchdog reads its sequence number."""
+    :class:`SensorFaults` system (named "sensor_faults") sits between the F/T sensor and the controller,
+    whose virtual robot's watchdog reads its sequence number. ``command_delay_s`` delays the desired state
+    on its way to the station (in the station's steps: a model of a link's delay). With a
+    ``controller_config`` of ``ft_compensation="gravity"`` the station's sensor reads raw, as a cell's
+    does."""
     if interactive and meshcat is None:
         raise ValueError("interactive=True needs a meshcat to put the hand's sliders in")
     setup = buzzwire_setup(scenario)
-    admittance = scenario.admittance
     builder = DiagramBuilder()
-    station = builder.AddNamedSystem(
-        "station", make_arm_station(StationConfig(arm=scenario.arm, q0=list(setup.q0)))
+    controller_config = (
+        controller_config if controller_config is not None else ControllerConfig(CONTROL_PERIOD_S)
     )
-    robot_config = VirtualRobotConfig(
-        arm=scenario.arm,
-        level="velocity",
-        time_step=CONTROL_PERIOD_S,
-        force_filter=True,
-        joint_speed_limit=[admittance.joint_speed_max_rad_per_s] * 7
-        if admittance.enforce_joint_speed
-        else [],
-        joint_acceleration_limit=[admittance.joint_acceleration_max_rad_per_s2] * 7,
-    )
-    initial_command = setup.policy.command(Zone.A, RigidTransform(setup.policy.R_0, setup.p_start), 0.0)
-    robot = builder.AddNamedSystem(
-        "virtual_robot", AdmittanceVirtualRobot(robot_config, q0=setup.q0, command=initial_command)
-    )
-    for template in setup.policy.templates():  # the selector's guides reach the robot packed: check them here
-        robot.check_stability(template)
-    selector = builder.AddNamedSystem(
-        "guide_selector", GuideSelector(setup.policy, time_step=CONTROL_PERIOD_S)
-    )
-    proxy_config = PathProxyConfig(
-        arm=scenario.arm,
-        damping=admittance.damping,
-        linear_speed_max=admittance.path_speed_max_m_per_s,
-        joint_speed_limit=[admittance.joint_speed_max_rad_per_s] * 7,
-        time_step=CONTROL_PERIOD_S,
-    )
-    proxy = builder.AddNamedSystem("path_proxy", PathProxy(setup.path, proxy_config))
+    station_config = StationConfig(arm=scenario.arm, q0=list(setup.q0))
+    if controller_config.ft_compensation == "gravity":  # the controller removes the load: a raw sensor
+        station_config.ft_compensation = "none"
+    station = builder.AddNamedSystem("station", make_arm_station(station_config))
+    controller = builder.AddNamedSystem("controller", make_buzzwire_controller(setup, controller_config))
+    _, proxy_config = controller_systems(setup, controller_config)
+    period = controller_config.control_period_s
     if interactive:
         human = builder.AddNamedSystem("operator", InteractiveHand(meshcat, setup.p_start))
         progress = builder.AddNamedSystem("no_progress", ConstantVectorSource([0.0])).get_output_port()
@@ -216,52 +206,32 @@ def make_buzzwire(
     builder.Connect(human.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
     builder.Connect(station.GetOutputPort("X_WT"), human.GetInputPort("X_WT"))
     builder.Connect(station.GetOutputPort("V_WT"), human.GetInputPort("V_WT"))
-    if sensor_faults:
-        faults = builder.AddNamedSystem(
-            "sensor_faults", SensorFaults(sensor_faults, time_step=CONTROL_PERIOD_S)
-        )
-        builder.Connect(station.GetOutputPort("measured_wrench"), faults.GetInputPort("wrench_in"))
-        builder.Connect(faults.GetOutputPort("wrench_out"), robot.GetInputPort("measured_wrench"))
-        builder.Connect(faults.GetOutputPort("sequence"), robot.GetInputPort("wrench_sequence"))
-    else:
-        builder.Connect(station.GetOutputPort("measured_wrench"), robot.GetInputPort("measured_wrench"))
-    builder.Connect(station.GetOutputPort("external_torque"), robot.GetInputPort("external_torque"))
-    builder.Connect(robot.GetOutputPort("desired_state"), station.GetInputPort("desired_state"))
-    # The blocks exchange one packed vector each way (one evaluation per step; see the systems' docs).
-    builder.Connect(robot.GetOutputPort("virtual_tool"), selector.GetInputPort("virtual_tool"))
-    builder.Connect(selector.GetOutputPort("guide_command"), robot.GetInputPort("guide_command"))
-    builder.Connect(robot.GetOutputPort("virtual_tool"), proxy.GetInputPort("virtual_tool"))
-    builder.Connect(selector.GetOutputPort("on_wire"), proxy.GetInputPort("active"))
-    if scenario.guides == "proxy":
-        builder.Connect(proxy.GetOutputPort("proxy_state"), selector.GetInputPort("proxy_state"))
+    connect_station(builder, station, controller, sensor_faults, period, command_delay_s)
 
     recorder = builder.AddNamedSystem("recorder", BuzzWireRecorder(setup, proxy_config))
-    builder.Connect(robot.GetOutputPort("J_pinv"), recorder.GetInputPort("J_pinv"))
+    for name in ("J_pinv", "zone", "desired_state", "s_dot_max", "s_dot", "switch_energy", "blend_weight"):
+        builder.Connect(controller.GetOutputPort(name), recorder.GetInputPort(name))
     builder.Connect(station.GetOutputPort("X_WT"), recorder.GetInputPort("X_WT"))
     builder.Connect(station.GetOutputPort("V_WT"), recorder.GetInputPort("V_WT"))
     builder.Connect(human.GetOutputPort("applied_wrench"), recorder.GetInputPort("applied_wrench"))
-    builder.Connect(selector.GetOutputPort("zone"), recorder.GetInputPort("zone"))
-    builder.Connect(robot.GetOutputPort("desired_state"), recorder.GetInputPort("desired_state"))
-    builder.Connect(proxy.GetOutputPort("s_dot_max"), recorder.GetInputPort("s_dot_max"))
-    builder.Connect(proxy.GetOutputPort("s_dot"), recorder.GetInputPort("s_dot"))
     builder.Connect(progress, recorder.GetInputPort("progress"))
-    builder.Connect(selector.GetOutputPort("switch_energy"), recorder.GetInputPort("switch_energy"))
-    builder.Connect(selector.GetOutputPort("blend_weight"), recorder.GetInputPort("blend_weight"))
     # The commanded tool motion at the control rate (a C++ logger: cheap), for the zone-switch metric.
     # The hand port's power, F . V, at the control rate (its energy is summed after the run: the loggers
     # sample the wrench the plant applies and the velocity it applies it at, before the plant's step; an
     # observer system updating after the step would recompute the operator's wrench once more per tick).
     # V_WV as the slice of virtual_tool that Drake's C++ Demultiplexer picks (no second Python evaluation).
     tool_parts = builder.AddNamedSystem(
-        "virtual_tool_parts", Demultiplexer([12, 6, robot.GetOutputPort("virtual_tool").size() - 18])
+        "virtual_tool_parts", Demultiplexer([12, 6, controller.GetOutputPort("virtual_tool").size() - 18])
     )
-    builder.Connect(robot.GetOutputPort("virtual_tool"), tool_parts.get_input_port())
+    builder.Connect(controller.GetOutputPort("virtual_tool"), tool_parts.get_input_port())
     for port, name in (
         (tool_parts.get_output_port(1), COMMANDED_MOTION_LOG),
         (human.GetOutputPort("applied_wrench"), HAND_WRENCH_LOG),
         (station.GetOutputPort("V_WT"), TOOL_VELOCITY_LOG),
     ):
-        LogVectorOutput(port, builder, CONTROL_PERIOD_S).set_name(name)
+        LogVectorOutput(port, builder, period if name == COMMANDED_MOTION_LOG else CONTROL_PERIOD_S).set_name(
+            name
+        )
 
     if meshcat is not None:
         from vg_drake.diagrams.visualization import add_buzzwire_visuals
@@ -270,6 +240,47 @@ def make_buzzwire(
     diagram = builder.Build()
     diagram.set_name("buzzwire")
     return diagram, setup, recorder
+
+
+def connect_station(
+    builder: DiagramBuilder,
+    station,
+    controller,
+    sensor_faults=None,
+    period: float = CONTROL_PERIOD_S,
+    command_delay_s: float = 0.0,
+) -> None:
+    """Wires a controller (:func:`make_buzzwire_controller`) to a simulated station (:func:`make_arm_station`)
+    as a cell's driver would: the measured state, tau_ext and the F/T reading in, the desired state out. With
+    ``sensor_faults`` a :class:`SensorFaults` system (named "sensor_faults") sits between the F/T sensor and
+    the controller, whose watchdog reads its sequence number."""
+    n = station.GetOutputPort("external_torque").size()
+    measured = builder.AddNamedSystem("measured_state_parts", Demultiplexer([n, n]))
+    builder.Connect(station.GetOutputPort("measured_state"), measured.get_input_port())
+    builder.Connect(measured.get_output_port(0), controller.GetInputPort("position_measured"))
+    builder.Connect(measured.get_output_port(1), controller.GetInputPort("velocity_estimated"))
+    if sensor_faults:
+        faults = builder.AddNamedSystem("sensor_faults", SensorFaults(sensor_faults, time_step=period))
+        builder.Connect(station.GetOutputPort("measured_wrench"), faults.GetInputPort("wrench_in"))
+        builder.Connect(faults.GetOutputPort("wrench_out"), controller.GetInputPort("wrench"))
+        builder.Connect(faults.GetOutputPort("sequence"), controller.GetInputPort("wrench_sequence"))
+    else:
+        builder.Connect(station.GetOutputPort("measured_wrench"), controller.GetInputPort("wrench"))
+    builder.Connect(station.GetOutputPort("external_torque"), controller.GetInputPort("torque_external"))
+    desired = controller.GetOutputPort("desired_state")
+    step = StationConfig().time_step
+    delay_steps = round(command_delay_s / step)
+    if delay_steps > 0:
+        delay = builder.AddNamedSystem("command_delay", DiscreteTimeDelay(step, delay_steps, 2 * n))
+        builder.Connect(desired, delay.get_input_port())
+        desired = delay.get_output_port()
+    builder.Connect(desired, station.GetInputPort("desired_state"))
+
+
+def controller_part(diagram: Diagram, name: str):
+    """The system ``name`` ("virtual_robot", "guide_selector", "path_proxy", "watchdog") of the controller
+    inside a Buzz-Wire diagram."""
+    return diagram.GetSubsystemByName("controller").GetSubsystemByName(name)
 
 
 # A zone switch's effect on the commanded motion is looked for from one recorder sample before the recorded
@@ -408,16 +419,28 @@ def run_buzzwire(
     until_complete: bool = False,
     realtime_rate: float | None = None,
     sensor_faults: list[SensorFault] | None = None,
+    controller_config: ControllerConfig | None = None,
+    command_delay_s: float = 0.0,
 ) -> tuple[dict, dict, BuzzWireSetup]:
     """Simulates a scenario; returns its metrics, the recorded signals and the setup. ``progress(t)`` is
     called every simulated second. ``interactive`` runs with a person's hand, at real-time pace at most.
     ``until_complete`` ends the run within CHUNK_S (0.1 s) after the first record sample where the task is
     done (else it runs for ``scenario.duration_s``). ``realtime_rate`` paces the simulation (1.0: real
-    time; default: as fast as it goes, or 1.0 when interactive)."""
+    time; default: as fast as it goes, or 1.0 when interactive). ``controller_config`` and
+    ``command_delay_s``: see :func:`make_buzzwire`."""
     if realtime_rate is not None and not (np.isfinite(realtime_rate) and realtime_rate > 0):
         raise ValueError(f"realtime_rate must be positive, got {realtime_rate!r}")
-    diagram, setup, recorder = make_buzzwire(scenario, meshcat, interactive, sensor_faults)
+    diagram, setup, recorder = make_buzzwire(
+        scenario, meshcat, interactive, sensor_faults, controller_config, command_delay_s
+    )
     simulator = Simulator(diagram)
+    if command_delay_s > 0:  # the delay line starts full of the start posture at rest, as the arm is
+        delay = diagram.GetSubsystemByName("command_delay")
+        state = delay.GetMyMutableContextFromRoot(simulator.get_mutable_context()).get_mutable_discrete_state(
+            0
+        )
+        at_rest = np.concatenate([setup.q0, np.zeros(len(setup.q0))])
+        state.SetFromVector(np.tile(at_rest, state.size() // len(at_rest)))
     if realtime_rate is None and interactive:
         realtime_rate = 1.0
     if realtime_rate is not None:
@@ -456,5 +479,5 @@ def run_buzzwire(
     record["port_energy"] = energy[samples_before]
     sim_time = simulator.get_context().get_time()
     metrics = buzzwire_metrics(record, setup, sim_time, wall)
-    metrics["fault_episodes"] = diagram.GetSubsystemByName("virtual_robot").fault_episodes
+    metrics["fault_episodes"] = controller_part(diagram, "virtual_robot").fault_episodes
     return metrics, record, setup

@@ -2,14 +2,38 @@
 
 from pydrake.systems.framework import Diagram
 
+from vg_drake.warming import warming_up
+
+
+def _leaves(diagram: Diagram):
+    for system in diagram.GetSystems():
+        if isinstance(system, Diagram):
+            yield from _leaves(system)
+        else:
+            yield system
+
 
 def load_compiled_kernels(diagram: Diagram, context) -> None:
-    """Evaluates every periodic discrete update and every exported output of ``diagram`` once, on a copy of
-    ``context``: each compiled kernel on the 1 kHz path is then loaded from numba's cache (or compiled) for
-    the argument types it meets, which costs about 0.1 s once per process. Run commands call this before
-    they start the clock, so that a real-time factor measures the simulation; ``context`` is left as it is.
+    """Evaluates every output port and every periodic discrete update of every leaf system of ``diagram``
+    once (the package's systems: Drake's own have no kernels), on a copy of ``context`` (each leaf at its
+    own period, so a diagram of several rates is covered): each
+    compiled kernel of the control path is then loaded from numba's cache (or compiled) for the argument
+    types it meets, which costs about 0.1 s once per process. Run commands call this before they start the
+    clock, so that a real-time factor measures the simulation, and a real-time controller's first tick is
+    not late; ``context`` is left as it is, nothing is published, and the systems' Python-side bookkeeping
+    is skipped (:func:`vg_drake.warming.warming_up`).
     """
     clone = context.Clone()
-    for index in range(diagram.num_output_ports()):
-        diagram.get_output_port(index).Eval(clone)
-    diagram.EvalUniquePeriodicDiscreteUpdate(clone)
+    with warming_up():
+        _evaluate_all(diagram, clone)
+
+
+def _evaluate_all(diagram: Diagram, clone) -> None:
+    for leaf in _leaves(diagram):
+        if not type(leaf).__module__.startswith("vg_drake."):  # Drake's own systems have no kernels
+            continue
+        leaf_context = leaf.GetMyContextFromRoot(clone)
+        for index in range(leaf.num_output_ports()):
+            leaf.get_output_port(index).Eval(leaf_context)
+        if leaf.GetUniquePeriodicDiscreteUpdateAttribute() is not None:
+            leaf.EvalUniquePeriodicDiscreteUpdate(leaf_context)

@@ -12,12 +12,14 @@ the parts are the kernels of :mod:`vg_drake.guides.admittance` and :mod:`vg_drak
     singular_value_threshold | max_damping | self_motion_damping [1/s] | joint_limit_gain [1/s]
     plausible_force [N] | plausible_torque [N m]
 
-Status codes the law returns: ``LAW_OK``, or the cause of a fault (``LAW_FAULTS`` names them): an input
-that is not finite (the wrench, tau_ext, the guide, the state) or a law whose result is not finite. On a
-fault the robot holds: zero joint velocity at the velocity level, braking within one step at the
-acceleration level, the virtual force zero, and the force filter's state kept (continuous time: its rate
-zero; discrete: kept, or reset to zero when it is itself poisoned), so nothing non-finite reaches the state
-and the law recovers at the first valid input.
+Status codes the law returns: ``LAW_OK``, or the cause of a fault (``LAW_FAULTS`` names them): an input that
+is not finite (the wrench, tau_ext, the guide, the state) or a law whose result is not finite. On a fault the
+robot holds: zero joint velocity at the velocity level (discrete: reached by braking at the joint acceleration
+bound), braking within one step at the acceleration level, the virtual force zero, and the force filter's
+state kept (continuous time: its rate zero; discrete: kept, or reset to zero when it is itself poisoned), so
+nothing non-finite reaches the state and the law recovers at the first valid input. Faults found outside the
+law (a stale F/T reading, a stale arm status, an arm that does not follow) are passed in as ``forced_fault``
+and held for alike.
 """
 
 import numpy as np
@@ -66,7 +68,7 @@ from vg_drake.robot.spatial import pose_error_from_parts, sensor_wrench_in_world
 SETTINGS_SIZE = 12
 LAW_OK, VELOCITY_NOT_FINITE, ACCELERATION_NOT_FINITE = 0, 1, 2
 WRENCH_NOT_FINITE, TORQUE_NOT_FINITE, GUIDE_NOT_FINITE, STATE_NOT_FINITE = 3, 4, 5, 6
-WRENCH_IMPLAUSIBLE, WRENCH_STALE = 7, 8
+WRENCH_IMPLAUSIBLE, WRENCH_STALE, ARM_STATUS_STALE, ARM_NOT_FOLLOWING = 7, 8, 9, 10
 LAW_FAULTS = {
     VELOCITY_NOT_FINITE: "the velocity-level law is not finite",
     ACCELERATION_NOT_FINITE: "the acceleration-level law is not finite",
@@ -76,6 +78,8 @@ LAW_FAULTS = {
     STATE_NOT_FINITE: "the virtual robot's state is not finite",
     WRENCH_IMPLAUSIBLE: "the measured wrench is implausibly large",
     WRENCH_STALE: "the F/T reading is stale (its sequence number stopped)",
+    ARM_STATUS_STALE: "the arm's status is stale (its time stopped)",
+    ARM_NOT_FOLLOWING: "the arm does not follow the command (tracking error or joint speed above the limits)",
 }
 
 
@@ -230,13 +234,17 @@ def _hold(
     upper,
     speed,
     joint_limit_gain,
+    max_acceleration,
     rate,
     filtered_next,
     F_n,
 ) -> None:
-    """The fail-safe outputs (module doc): the velocity level stops, the acceleration level brakes to rest
-    within one step (a velocity that is not finite counts as rest), the virtual force is zero and the force
-    filter holds its state (or, discrete, restarts from zero when that state is not finite)."""
+    """The fail-safe outputs (module doc): the velocity level stops (discrete: brakes from the last commanded
+    joint velocity as fast as ``max_acceleration`` allows, :func:`bound_acceleration`, so a hold never
+    commands a step of acceleration above the bound; at most ``speed / max_acceleration``, 33 ms at the
+    defaults), the acceleration level brakes to rest within one step (a velocity that is not finite counts
+    as rest), the virtual force is zero and the force filter holds its state (or, discrete, restarts from
+    zero when that state is not finite)."""
     n = len(q)
     F_n[:] = 0.0
     if filtering:
@@ -246,6 +254,8 @@ def _hold(
             filtered_next[:] = F_hat
     if not acceleration:
         rate[:] = 0.0
+        if not continuous and np.isfinite(q.sum()) and np.isfinite(v.sum()):
+            bound_acceleration(q, v, rate, max_acceleration, time_step, lower, upper, speed, joint_limit_gain)
         return
     step = time_step if time_step > 0 else braking_time
     q_safe = q.copy()
@@ -462,6 +472,7 @@ def admittance_law(
             upper,
             speed,
             settings[9],
+            max_acceleration,
             rate,
             filtered_next,
             F_n,

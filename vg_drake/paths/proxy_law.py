@@ -5,8 +5,10 @@
 
     mass m_s [kg] | damping b_s [N s/m] | force_gain k_s | desired_speed [m/s] | linear_speed_max [m/s]
     angular_speed_max [rad/s] | step [s] (time_step, or braking_time in continuous time) | end_gain [1/s]
-    length [m]
+    length [m] | end_deceleration [m/s^2]
 """
+
+import math
 
 import numpy as np
 
@@ -15,7 +17,17 @@ from vg_drake.paths.bounds import path_speed_bound
 from vg_drake.paths.rbf_path import path_point_into
 from vg_drake.robot.kinematics import limit_velocity_into
 
-PROXY_SETTINGS_SIZE = 9
+PROXY_SETTINGS_SIZE = 10
+
+
+@kernel
+def braking_speed(distance, deceleration, step):
+    """The speed [m/s] from which a discrete motion of period ``step`` that moves by its new speed each step
+    (``d' = d - h v'``) stops within ``distance`` at ``deceleration`` a: the root of ``d = v^2 / (2 a) + v h
+    / 2``, ``v = -a h / 2 + sqrt((a h / 2)^2 + 2 a d)`` (sqrt(2 a d) as h -> 0). Capped at this speed at
+    every step, the speed falls by exactly a h per step."""
+    half = 0.5 * deceleration * step
+    return -half + math.sqrt(half * half + 2.0 * deceleration * distance)
 
 
 @kernel
@@ -25,9 +37,14 @@ def proxy_law(settings, s, s_dot, J_s, F, J_pinv, joint_speed, has_pinv, inactiv
 
     ``s_ddot = (b_s (s_dot_d - s_dot) + k_s J_s^T F) / m_s``, or with ``inactive`` the braking
     ``-b_s s_dot / m_s``; a wrench that is not finite pushes nothing. The speed reached after one step is
-    kept within the bound and, near the ends, below ``end_gain * distance``, so s stays in [0, length]."""
+    kept within the bound and, near the ends, below ``min(braking_speed(distance), end_gain * distance)``:
+    the proxy brakes towards an end at the deceleration a_e = ``end_deceleration``, then, in the last
+    ``2 a_e / end_gain^2``, creeps in exponentially (time constant 1 / end_gain, deceleration ``end_gain``
+    times its speed: at most 2 a_e), so s stays in [0, length]. Without the first cap it would
+    arrive at an end at full speed and stop within a few steps (end_gain times its speed: 8.5 m/s^2 at
+    0.17 m/s), which the virtual tool, and the arm, would follow."""
     mass, damping, force_gain, desired_speed = settings[0], settings[1], settings[2], settings[3]
-    step, end_gain, length = settings[6], settings[7], settings[8]
+    step, end_gain, length, end_deceleration = settings[6], settings[7], settings[8], settings[9]
     if has_pinv:
         bound = path_speed_bound(J_s, settings[4], settings[5], J_pinv, joint_speed)
     else:
@@ -50,8 +67,13 @@ def proxy_law(settings, s, s_dot, J_s, F, J_pinv, joint_speed, has_pinv, inactiv
         end_gain,
         limited,
     )
+    s_dot_next = limited[0]
+    if np.isfinite(end_deceleration):
+        towards_start = braking_speed(max(s, 0.0), end_deceleration, step)
+        towards_end = braking_speed(max(length - s, 0.0), end_deceleration, step)
+        s_dot_next = min(max(s_dot_next, -towards_start), towards_end)
     out[0] = bound
-    out[1] = (limited[0] - s_dot) / step
+    out[1] = (s_dot_next - s_dot) / step
 
 
 @kernel

@@ -59,6 +59,24 @@ def compensated_reading(
     return raw - load
 
 
+def tool_load_model(
+    plant: MultibodyPlant, sensor_frame: Frame
+) -> tuple[ToolInertia, SerialChain, np.ndarray]:
+    """What the tool-load compensation needs of a finalized plant: the tool's inertia about its centre of
+    mass (sensor_frame S must be the tool body's frame), the serial chain from the base to the tool's centre
+    of mass with S's orientation, and the gravity vector in W."""
+    if not sensor_frame.GetFixedPoseInBodyFrame().IsExactlyIdentity():
+        raise ValueError(f"sensor_frame must be the tool body frame, got {sensor_frame.name()!r}")
+    spatial_inertia = sensor_frame.body().CalcSpatialInertiaInBodyFrame(plant.CreateDefaultContext())
+    tool = ToolInertia(
+        mass=spatial_inertia.get_mass(),
+        p_SCm_S=spatial_inertia.get_com(),
+        I_Cm_S=spatial_inertia.Shift(spatial_inertia.get_com()).CalcRotationalInertia().CopyToFullMatrix3(),
+    )
+    chain = SerialChain.from_plant(plant, sensor_frame, tool.p_SCm_S)
+    return tool, chain, plant.gravity_field().gravity_vector()
+
+
 class ForceTorqueSensor(LeafSystem):
     """The F/T reading at frame S of the weld between the flange and the tool body."""
 
@@ -67,8 +85,6 @@ class ForceTorqueSensor(LeafSystem):
         if compensation not in COMPENSATIONS:
             raise ValueError(f"compensation must be one of {COMPENSATIONS}, got {compensation!r}")
         tool_body = sensor_frame.body()
-        if not sensor_frame.GetFixedPoseInBodyFrame().IsExactlyIdentity():
-            raise ValueError(f"sensor_frame must be the tool body frame, got {sensor_frame.name()!r}")
         welds = [
             plant.get_joint(index)
             for index in plant.GetJointIndices(tool_body.model_instance())
@@ -78,16 +94,7 @@ class ForceTorqueSensor(LeafSystem):
             raise ValueError(f"the tool body {tool_body.name()!r} must hang on exactly one joint")
         self._joint_index = int(welds[0].index())
         self._compensation = COMPENSATIONS.index(compensation)
-        spatial_inertia = tool_body.CalcSpatialInertiaInBodyFrame(plant.CreateDefaultContext())
-        self._tool = ToolInertia(
-            mass=spatial_inertia.get_mass(),
-            p_SCm_S=spatial_inertia.get_com(),
-            I_Cm_S=spatial_inertia.Shift(spatial_inertia.get_com())
-            .CalcRotationalInertia()
-            .CopyToFullMatrix3(),
-        )
-        self._chain = SerialChain.from_plant(plant, sensor_frame, self._tool.p_SCm_S)
-        self._gravity = plant.gravity_field().gravity_vector()
+        self._tool, self._chain, self._gravity = tool_load_model(plant, sensor_frame)
         n = plant.num_velocities()
         self._reactions = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
@@ -108,6 +115,52 @@ class ForceTorqueSensor(LeafSystem):
                 self._chain.axes,
                 self._state.Eval(context) if self._compensation else self._no_acceleration,
                 self._acceleration.Eval(context) if self._compensation == 2 else self._no_acceleration,
+                tool.mass,
+                tool.p_SCm_S,
+                tool.I_Cm_S,
+                self._gravity,
+            )
+        )
+
+
+class ToolLoadCompensation(LeafSystem):
+    """A raw F/T reading F_S_S (what a sensor's driver publishes: hand wrench plus the tool's load) minus the
+    tool's weight at the measured joint positions (:func:`compensated_reading`, compensation ``"gravity"``):
+    what the controller of a real cell does with its sensor. The tool's inertial wrench is not removed (a
+    real cell measures no joint acceleration to take it from): at the Buzz-Wire's 5 m/s^2 peaks it is 1.5 N
+    for the 0.3 kg ring tool.
+
+    .. pydrake_system::
+
+        name: ToolLoadCompensation
+        input_ports:
+        - raw_wrench
+        - position_measured
+        output_ports:
+        - wrench
+    """
+
+    def __init__(self, plant: MultibodyPlant, sensor_frame: Frame):
+        super().__init__()
+        self._tool, self._chain, self._gravity = tool_load_model(plant, sensor_frame)
+        n = plant.num_positions()
+        self._x, self._no_acceleration = np.zeros(2 * n), np.zeros(n)
+        self._raw = self.DeclareVectorInputPort("raw_wrench", 6)
+        self._q = self.DeclareVectorInputPort("position_measured", n)
+        self.DeclareVectorOutputPort("wrench", 6, self._calc, {self.all_input_ports_ticket()})
+
+    def _calc(self, context, output) -> None:
+        n = len(self._no_acceleration)
+        self._x[:n] = self._q.Eval(context)
+        tool = self._tool
+        output.SetFromVector(
+            compensated_reading(
+                np.asarray(self._raw.Eval(context), dtype=float),
+                1,
+                self._chain.segments,
+                self._chain.axes,
+                self._x,
+                self._no_acceleration,
                 tool.mass,
                 tool.p_SCm_S,
                 tool.I_Cm_S,

@@ -23,27 +23,44 @@ from pydrake.systems.framework import LeafSystem
 SLIDERS = ("hand x [m]", "hand y [m]", "hand z [m]")
 
 
-class InteractiveHand(LeafSystem):
-    """The hand of a person at the Meshcat page (see the module doc)."""
+class SliderHand:
+    """The sliders and the impedance of the module doc, without a system: ``wrench(p_T, v_T)`` is the hand's
+    wrench on the tool ``[0; F]`` at T in W. :class:`InteractiveHand` is this as a LeafSystem; on a real
+    cell the controller adds it to the F/T reading (`vg-drake controller --interactive
+    --allow-slider-hand`)."""
 
     def __init__(self, meshcat, p_start_W: np.ndarray, *, stiffness: float = 300.0, damping: float = 15.0):
-        super().__init__()
         if not (np.isfinite(stiffness) and stiffness > 0 and np.isfinite(damping) and damping >= 0):
             raise ValueError(f"stiffness must be > 0 and damping >= 0, got {stiffness!r} and {damping!r}")
         self._meshcat, self._p_start = meshcat, np.asarray(p_start_W, dtype=float)
         self._stiffness, self._damping = stiffness, damping
         for name in SLIDERS:
             meshcat.AddSlider(name, -0.3, 0.3, 0.001, 0.0)
+
+    def target(self) -> np.ndarray:
+        """Where the sliders put the hand [m]."""
+        return self._p_start + np.array([self._meshcat.GetSliderValue(name) for name in SLIDERS])
+
+    def wrench(self, p_T: np.ndarray, v_T: np.ndarray) -> np.ndarray:
+        force = self._stiffness * (self.target() - p_T) - self._damping * v_T
+        return np.concatenate([(0.0, 0.0, 0.0), force])
+
+
+class InteractiveHand(LeafSystem):
+    """The hand of a person at the Meshcat page (see the module doc)."""
+
+    def __init__(self, meshcat, p_start_W: np.ndarray, *, stiffness: float = 300.0, damping: float = 15.0):
+        super().__init__()
+        self._hand = SliderHand(meshcat, p_start_W, stiffness=stiffness, damping=damping)
         self._pose = self.DeclareAbstractInputPort("X_WT", AbstractValue.Make(RigidTransform()))
         self._velocity = self.DeclareVectorInputPort("V_WT", 6)
         self.DeclareVectorOutputPort("applied_wrench", 6, self._calc)
 
     def target(self) -> np.ndarray:
         """Where the sliders put the hand [m]."""
-        return self._p_start + np.array([self._meshcat.GetSliderValue(name) for name in SLIDERS])
+        return self._hand.target()
 
     def _calc(self, context, output) -> None:
-        p_T = self._pose.Eval(context).translation()
-        v_T = self._velocity.Eval(context)[3:]
-        force = self._stiffness * (self.target() - p_T) - self._damping * v_T
-        output.SetFromVector(np.concatenate([(0.0, 0.0, 0.0), force]))
+        output.SetFromVector(
+            self._hand.wrench(self._pose.Eval(context).translation(), self._velocity.Eval(context)[3:])
+        )

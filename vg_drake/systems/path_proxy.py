@@ -25,7 +25,10 @@ The law of one tick is the compiled kernel :func:`vg_drake.paths.proxy_law.proxy
 The bound acts on the speed reached after one step (``time_step``, or ``braking_time`` in continuous
 time), so ``|s_dot| <= s_dot_max`` at every step; near the ends the speed towards them is also capped at
 ``end_gain * distance``, so s never leaves [0, s_max] (with ``end_gain * time_step <= 1``). These are the
-bounds of :class:`vg_drake.robot.kinematics.JointLimits` applied to the one coordinate s.
+bounds of :class:`vg_drake.robot.kinematics.JointLimits` applied to the one coordinate s. Before that the
+speed towards an end is capped at ``sqrt(2 end_deceleration distance)``: the proxy brakes at that
+deceleration and does not arrive at a path end at full speed (with a 0.4 m/s operator the end stop took
+8.5 m/s^2, and the ring's commanded acceleration 9.4 m/s^2, as it left the wire at its start).
 
 .. pydrake_system::
 
@@ -80,6 +83,8 @@ class PathProxyConfig:
         arm: the arm whose J^# ``J_pinv`` carries (its joint count and default speed limits).
         time_step: update period [s]; 0 for continuous time.
         end_gain: speed cap towards a path end per metre of distance [1/s].
+        end_deceleration: the largest deceleration [m/s^2] with which the proxy brakes towards a path end
+            (its speed there is capped at sqrt(2 end_deceleration distance)); ``inf``: no such cap.
         braking_time: continuous time: time within which an excess speed is removed [s].
         s0: initial s [m].
     """
@@ -94,6 +99,7 @@ class PathProxyConfig:
     arm: str = "lwr4"
     time_step: float = 0.001
     end_gain: float = 50.0
+    end_deceleration: float = 2.0
     braking_time: float = 0.001
     s0: float = 0.0
 
@@ -102,6 +108,10 @@ class PathProxyConfig:
         require_positive(
             self, "mass", "damping", "linear_speed_max", "angular_speed_max", "end_gain", "braking_time"
         )
+        if not (self.end_deceleration > 0):  # inf allowed: no braking cap
+            raise ValueError(
+                f"end_deceleration must be > 0 [m/s^2] (inf: none), got {self.end_deceleration!r}"
+            )
         for name in ("force_gain", "desired_speed"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")
@@ -164,6 +174,7 @@ class PathProxy(LeafSystem):
                 config.time_step if config.time_step > 0 else config.braking_time,
                 config.end_gain,
                 path.length,
+                config.end_deceleration,
             ]
         )
         self._continuous = config.time_step == 0.0

@@ -55,6 +55,7 @@ zero-order-hold step).
     - guide_command (optional)
     - external_torque (optional)
     - wrench_sequence (optional)
+    - hold (optional)
     output_ports:
     - desired_state
     - X_WV
@@ -72,7 +73,9 @@ unconnected, the constructor's ``command`` holds. ``external_torque`` is the
 station's tau_ext [N m] for Eq. 54's second term. ``wrench_sequence`` is the F/T reading's sequence number
 (:class:`vg_drake.systems.sensor_faults.SensorFaults` gives one): when it stands still for more than
 ``max_stale_steps`` steps the robot holds, as it does for a wrench above ``plausible_force`` /
-``plausible_torque``. ``desired_state`` is ``[q_v; v_v]`` for the station,
+``plausible_torque``. ``hold``, when connected and not 0, is the code of a fault found outside (one of
+``LAW_FAULTS``: a controller's watchdog gives ``ARM_STATUS_STALE`` or ``WRENCH_STALE``): the robot holds
+for it. ``desired_state`` is ``[q_v; v_v]`` for the station,
 ``X_WV`` the virtual tool pose (RigidTransform), ``V_WV`` its velocity, ``wrench_W`` the hand wrench F_T_W
 the law uses (for the path proxy and the guide selector), ``virtual_force`` F_n in W, ``J_pinv`` the damped
 inverse J^# of the tool Jacobian at q_v that the law uses (n x 6, row-major; the path proxy's Eq. 41).
@@ -108,6 +111,7 @@ from vg_drake.robot.kinematics import JointLimits
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
 from vg_drake.robot.spatial import sensor_wrench_in_world
 from vg_drake.validation import require_positive
+from vg_drake.warming import is_warming_up
 
 _LOG = logging.getLogger(__name__)
 LEVELS = ("velocity", "acceleration")
@@ -340,6 +344,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._command_port = self.DeclareAbstractInputPort("guide_command", AbstractValue.Make(command))
         self._torque_port = self.DeclareVectorInputPort("external_torque", n)
         self._sequence_port = self.DeclareVectorInputPort("wrench_sequence", 1)
+        self._hold_port = self.DeclareVectorInputPort("hold", 1)
         self._last_sequence, self._stale_steps = None, 0
         self._kinematics_cache = self.DeclareCacheEntry(
             "tool kinematics at q_v",
@@ -505,14 +510,22 @@ class AdmittanceVirtualRobot(LeafSystem):
         return self._last_guide
 
     def _watchdog(self, context) -> int:
-        """WRENCH_STALE when the F/T sequence number has stood still for more than ``max_stale_steps``
-        control steps (called once per periodic step), else LAW_OK; LAW_OK without ``wrench_sequence``."""
-        if not self._sequence_port.HasValue(context):
-            return LAW_OK
-        sequence = float(self._sequence_port.Eval(context)[0])
-        self._stale_steps = self._stale_steps + 1 if sequence == self._last_sequence else 0
-        self._last_sequence = sequence
-        return WRENCH_STALE if self._stale_steps > self._config.max_stale_steps else LAW_OK
+        """The ``hold`` input's fault code when it is not 0; else WRENCH_STALE when the F/T sequence number
+        has stood still for more than ``max_stale_steps`` control steps (called once per periodic step),
+        else LAW_OK (LAW_OK without ``wrench_sequence``)."""
+        status = LAW_OK
+        if self._sequence_port.HasValue(context):
+            sequence = float(self._sequence_port.Eval(context)[0])
+            stale = self._stale_steps + 1 if sequence == self._last_sequence else 0
+            if not is_warming_up():
+                self._stale_steps, self._last_sequence = stale, sequence
+            status = WRENCH_STALE if stale > self._config.max_stale_steps else LAW_OK
+        if self._hold_port.HasValue(context):
+            code = int(self._hold_port.Eval(context)[0])
+            if code != LAW_OK and code not in LAW_FAULTS:
+                raise ValueError(f"hold must be 0 or a fault code of LAW_FAULTS, got {code!r}")
+            status = code if code != LAW_OK else status
+        return status
 
     @staticmethod
     def _needs_torque(guide: np.ndarray) -> bool:
@@ -560,6 +573,13 @@ class AdmittanceVirtualRobot(LeafSystem):
         )
         self._report(context, status, F)
 
+    def sensor_reading_of(self, F_T_W: np.ndarray, R_WT: np.ndarray) -> np.ndarray:
+        """The sensor reading F_S_S that this robot reads as the wrench F_T_W at the tool with the tool at
+        orientation R_WT: the inverse of its map from a reading (``sensor_wrench_in_world``, linear in the
+        reading), so a wrench applied at T can be added to a reading."""
+        columns = [sensor_wrench_in_world(unit, R_WT, self._R_TS, self._p_ST) for unit in np.eye(6)]
+        return np.linalg.solve(np.column_stack(columns), np.asarray(F_T_W, dtype=float))
+
     @property
     def fault_episodes(self) -> int:
         """How many fault episodes (runs of ticks on which the law held, see the module doc) began so far."""
@@ -573,6 +593,8 @@ class AdmittanceVirtualRobot(LeafSystem):
     def _report(self, context, status: int, F: np.ndarray) -> None:
         """Tracks fault episodes: a warning when one begins (at most one per ``FAULT_WARNING_INTERVAL_S``; the
         next one says how many began in between) and a note when the law is valid again."""
+        if is_warming_up():
+            return
         ongoing = bool(self._faults) and self._faults[-1][1] is None
         if status == LAW_OK:
             if ongoing:

@@ -1,0 +1,86 @@
+"""The commanded acceleration at the zone switches over wires, guide modes, operator speeds and seeds: the
+README's switch table.
+
+Each run is the default Buzz-Wire scenario with the wire, the on-wire guide, the operator's preferred speed
+and seed changed, until the task is complete (at most ``--duration`` s). Per run: the largest commanded
+linear acceleration of the virtual tool in each of the four zone switches' windows
+(:func:`vg_drake.diagrams.buzzwire.switch_accelerations`), whether the task was completed with the zone
+sequence A, B, C, B, A, and the contacts. Runs on ``--workers`` processes. Prints a markdown table (the
+largest peak per wire, mode and speed over the seeds); writes JSON (default
+benchmarks/results/switch_survey.json). Run as ``python benchmarks/switch_survey.py``.
+"""
+
+import argparse
+import json
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+from vg_drake.buzzwire.scenario import load_scenario
+from vg_drake.diagrams.buzzwire import run_buzzwire, switch_accelerations
+from vg_drake.realtime import use_single_threaded_blas
+
+WIRES = {"default": None, "s_bend": "package://vg_drake/buzzwire/wire_s_bend.csv"}
+MODES = ("admittance", "proxy")
+SPEEDS = (0.08, 0.2, 0.4)
+SEEDS = (0, 1)
+BOUND = 8.0  # m/s^2, the bound the tests hold the switches to
+
+
+def survey_run(case: tuple[str, str, float, int, float]) -> dict:
+    wire, guides, speed, seed, duration = case
+    use_single_threaded_blas()
+    scenario = load_scenario(guides=guides, duration_s=duration)
+    scenario.operator.preferred_speed_m_per_s, scenario.operator.seed = speed, seed
+    if WIRES[wire] is not None:
+        scenario.wire.csv = WIRES[wire]
+    metrics, record, _ = run_buzzwire(scenario)
+    return {
+        "wire": wire,
+        "guides": guides,
+        "speed_m_per_s": speed,
+        "seed": seed,
+        "switch_accelerations_mps2": switch_accelerations(record),
+        "completed": bool(metrics["completed"]),
+        "zone_sequence": metrics["zone_sequence"],
+        "contacts": int(metrics["contacts"]),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--duration", type=float, default=25.0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--json", default="benchmarks/results/switch_survey.json")
+    args = parser.parse_args()
+    cases = [
+        (wire, guides, speed, seed, args.duration)
+        for wire in WIRES
+        for guides in MODES
+        for speed in SPEEDS
+        for seed in SEEDS
+    ]
+    with ProcessPoolExecutor(args.workers) as pool:
+        rows = list(pool.map(survey_run, cases))
+    print(
+        "| wire | guides | operator speed [m/s] | largest switch acceleration [m/s^2], seeds 0 and 1 | done |"
+    )
+    print("|---|---|---|---|---|")
+    for wire in WIRES:
+        for guides in MODES:
+            for speed in SPEEDS:
+                group = [
+                    r for r in rows if (r["wire"], r["guides"], r["speed_m_per_s"]) == (wire, guides, speed)
+                ]
+                peaks = ", ".join(f"{max(r['switch_accelerations_mps2']):.2f}" for r in group)
+                done = sum(r["completed"] and r["zone_sequence"] == list("ABCBA") for r in group)
+                print(f"| {wire} | {guides} | {speed} | {peaks} | {done}/{len(group)} |")
+    largest = max(max(r["switch_accelerations_mps2"]) for r in rows)
+    print(f"\n{len(rows)} runs; largest switch acceleration {largest:.2f} m/s^2 (bound {BOUND})")
+    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.json).write_text(
+        json.dumps({"bound_mps2": BOUND, "largest_mps2": largest, "runs": rows}, indent=1)
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,519 @@
+"""The controller on a cell over LCM (issue #18): the controller diagram is the simulation's; the simulated
+cell behind drake-iiwa-driver's protocol; in-process over memq:// and as two processes over loopback
+udpm://; the watchdogs (a status that stops, an arm that does not follow), the start-posture check, the
+tool-load compensation of a raw reading, and the coupled-loop check that decides the gains at 5 ms."""
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from drake import lcmt_iiwa_status
+from pydrake.lcm import DrakeLcm
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+from scipy.integrate import solve_ivp
+
+from vg_drake.analysis.coupled import (
+    CoupledAxis,
+    HandImpedance,
+    UnstableLoopError,
+    sampled_loop,
+    stability_margin,
+)
+from vg_drake.buzzwire.scenario import CELL_SCENARIO, load_scenario
+from vg_drake.diagrams.buzzwire import buzzwire_setup, controller_part, make_buzzwire, run_buzzwire
+from vg_drake.diagrams.controller import ControllerConfig, make_buzzwire_controller
+from vg_drake.diagrams.lcm_cell import (
+    CellRun,
+    NoStatusError,
+    StartPostureError,
+    cell_controller_config,
+    check_start_posture,
+    run_cell_in_process,
+    run_controller,
+)
+from vg_drake.diagrams.station import StationConfig, make_arm_station
+from vg_drake.guides.unified_law import ARM_NOT_FOLLOWING, ARM_STATUS_STALE, LAW_FAULTS, LAW_OK
+from vg_drake.robot.models import add_arm_with_tool
+from vg_drake.systems.cell_watchdog import CellWatchdog
+from vg_drake.systems.ft_sensor import ToolLoadCompensation
+
+from .conftest import FunctionSource
+
+SEGMENT_S = 6.0  # zones A, B and the first second and a half on the wire
+
+
+def free_udpm_url() -> str:
+    """A loopback multicast URL on a port no other test uses (ttl=0: this host only)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(("", 0))
+        port = probe.getsockname()[1]
+    return f"udpm://239.255.76.67:{port}?ttl=0"
+
+
+def launch(role: str, url: str, duration: float, json_file, *extra: str) -> subprocess.Popen:
+    """`vg-drake ROLE --lcm URL --duration D --quiet --json FILE [extra]` as its own process (stderr kept)."""
+    arguments = [sys.executable, "-m", "vg_drake.cli", role, "--lcm", url, "--duration", str(duration)]
+    arguments += ["--quiet", "--json", str(json_file), *extra]
+    environment = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.Popen(
+        arguments, env=environment, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
+
+
+# -- pieces ---------------------------------------------------------------------------------------------
+
+
+def test_tool_load_compensation_of_a_raw_reading_equals_the_sensors_own():
+    """At four postures with a hand wrench applied: the raw reading (station "none") minus the tool's weight
+    at the measured posture (ToolLoadCompensation) equals the station sensor's own "gravity" compensation
+    to 1e-9 N, and differs from the raw reading by the tool's 2.94 N weight."""
+    plant = MultibodyPlant(time_step=0.0)
+    model = add_arm_with_tool(plant, "iiwa14")
+    plant.Finalize()
+    hand = np.array([0.1, -0.2, 0.05, 3.0, -2.0, 1.0])
+    rng = np.random.default_rng(3)
+    for _ in range(4):
+        q = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0]) + rng.uniform(-0.4, 0.4, 7)
+        readings = {}
+        for compensation in ("none", "gravity"):
+            builder = DiagramBuilder()
+            station = builder.AddSystem(
+                make_arm_station(StationConfig(arm="iiwa14", q0=list(q), ft_compensation=compensation))
+            )
+            hold = builder.AddSystem(ConstantVectorSource(np.r_[q, np.zeros(7)]))
+            push = builder.AddSystem(ConstantVectorSource(hand))
+            builder.Connect(hold.get_output_port(), station.GetInputPort("desired_state"))
+            builder.Connect(push.get_output_port(), station.GetInputPort("applied_wrench"))
+            if compensation == "none":
+                compensator = builder.AddSystem(ToolLoadCompensation(plant, model.sensor))
+                builder.Connect(
+                    station.GetOutputPort("measured_wrench"), compensator.GetInputPort("raw_wrench")
+                )
+                q_source = builder.AddSystem(ConstantVectorSource(q))
+                builder.Connect(q_source.get_output_port(), compensator.GetInputPort("position_measured"))
+            diagram = builder.Build()
+            context = diagram.CreateDefaultContext()
+            readings[compensation] = station.GetOutputPort("measured_wrench").Eval(
+                station.GetMyContextFromRoot(context)
+            )
+            if compensation == "none":
+                readings["compensated"] = compensator.GetOutputPort("wrench").Eval(
+                    compensator.GetMyContextFromRoot(context)
+                )
+        np.testing.assert_allclose(readings["compensated"], readings["gravity"], atol=1e-9)
+        assert np.linalg.norm(readings["none"][3:] - readings["gravity"][3:]) == pytest.approx(
+            0.3 * 9.81, rel=1e-6
+        )
+
+
+def watchdog_run(status_time, q_measured, v_measured, duration=0.2, config=None):
+    """The watchdog at 5 ms, commanded q = 0, with scripted inputs; returns its hold code per tick."""
+    builder = DiagramBuilder()
+    dog = builder.AddSystem(CellWatchdog(np.full(7, 1.5), 0.005, config))
+    for port, function in (
+        ("status_time", lambda t: [status_time(t)]),
+        ("position_measured", q_measured),
+        ("velocity_estimated", v_measured),
+        ("position_commanded", lambda t: np.zeros(7)),
+    ):
+        source = builder.AddSystem(FunctionSource(1 if port == "status_time" else 7, function))
+        builder.Connect(source.get_output_port(), dog.GetInputPort(port))
+    simulator = Simulator(builder.Build())
+    context = dog.GetMyContextFromRoot(simulator.get_context())
+    codes = []
+    for k in range(1, round(duration / 0.005) + 1):
+        simulator.AdvanceTo(k * 0.005)
+        codes.append((k * 0.005, int(dog.GetOutputPort("hold").Eval(context)[0])))
+    return dog, codes
+
+
+def test_the_watchdog_holds_on_a_status_that_stands_still_and_on_none():
+    """A status whose time stops at 0.1 s: no hold before 0.1 + max_status_age_s (50 ms), ARM_STATUS_STALE
+    after (within one tick of it); before the first status (NaN) it holds too; the hold is logged once with
+    its start."""
+    zero = lambda t: np.zeros(7)  # noqa: E731
+    dog, codes = watchdog_run(lambda t: min(t, 0.1) if t >= 0.02 else np.nan, zero, zero)
+    first = [t for t, code in codes if code == ARM_STATUS_STALE]
+    assert first[0] == pytest.approx(0.005, abs=1e-9)  # no status yet
+    resumed = [t for t, code in codes if t >= 0.03 and code == LAW_OK]
+    assert resumed and resumed[0] <= 0.035 + 1e-9
+    stale_again = [t for t, code in codes if t > 0.1 and code == ARM_STATUS_STALE]
+    assert 0.15 <= stale_again[0] <= 0.16 + 1e-9
+    assert dog.holds[-1][2] == LAW_FAULTS[ARM_STATUS_STALE] and dog.holds[-1][1] is None
+
+
+def test_the_watchdog_holds_on_an_arm_that_does_not_follow():
+    """A measured position 0.25 rad from the command (above max_tracking_error_rad, 0.2), and a measured
+    speed of 2 rad/s (above 1.25 x 1.5 rad/s): ARM_NOT_FOLLOWING; within both: no hold."""
+    fresh = lambda t: t  # noqa: E731
+    zero = lambda t: np.zeros(7)  # noqa: E731
+    for q, v, expected in (
+        (lambda t: np.r_[0.25, np.zeros(6)], zero, ARM_NOT_FOLLOWING),
+        (zero, lambda t: np.r_[0.0, 2.0, np.zeros(5)], ARM_NOT_FOLLOWING),
+        (lambda t: np.r_[0.15, np.zeros(6)], lambda t: np.r_[0.0, 1.8, np.zeros(5)], LAW_OK),
+    ):
+        _, codes = watchdog_run(fresh, q, v, duration=0.05)
+        assert {code for _, code in codes[1:]} == {expected}
+
+
+def test_a_far_posture_is_refused_naming_the_joints():
+    """check_start_posture names every joint beyond the tolerance, with both positions."""
+    start = np.zeros(7)
+    check_start_posture(start + 0.09, start, 0.1)
+    with pytest.raises(
+        StartPostureError, match=r"joint 2: \+0\.300 rad, start \+0\.000 rad, joint 7: -0\.200"
+    ):
+        check_start_posture(np.r_[0.0, 0.3, 0.0, 0.0, 0.0, 0.0, -0.2], start, 0.1)
+
+
+def _publish_status(url: str, q, stop: threading.Event) -> None:
+    lcm = DrakeLcm(url)
+    message = lcmt_iiwa_status()
+    message.num_joints = 7
+    for name in (
+        "joint_position_measured",
+        "joint_position_commanded",
+        "joint_position_ipo",
+        "joint_velocity_estimated",
+        "joint_torque_measured",
+        "joint_torque_commanded",
+        "joint_torque_external",
+    ):
+        setattr(message, name, list(q) if "position" in name else [0.0] * 7)
+    while not stop.is_set():
+        message.utime += 5000
+        lcm.Publish("IIWA_STATUS", message.encode())
+        time.sleep(0.005)
+
+
+def test_the_controller_refuses_a_cell_far_from_the_start_and_a_silent_one():
+    """Over loopback udpm: a status 0.3 rad off the start on joint 4 is refused before anything is commanded;
+    with nobody publishing, the controller gives up after start_timeout_s with a message naming the
+    channel and the URL."""
+    scenario = load_scenario(CELL_SCENARIO)
+    scenario.driver.lcm_url = free_udpm_url()
+    scenario.driver.start_timeout_s = 1.0
+    q = buzzwire_setup(scenario).q0 + np.r_[0.0, 0.0, 0.0, 0.3, 0.0, 0.0, 0.0]
+    stop = threading.Event()
+    commands = []
+    listener = DrakeLcm(scenario.driver.lcm_url)
+    listener.Subscribe("IIWA_COMMAND", lambda data: commands.append(data))
+    publisher = threading.Thread(target=_publish_status, args=(scenario.driver.lcm_url, q, stop))
+    publisher.start()
+    try:
+        with pytest.raises(StartPostureError, match="joint 4: "):
+            run_controller(scenario, duration_s=1.0)
+    finally:
+        stop.set()
+        publisher.join()
+    listener.HandleSubscriptions(50)
+    assert commands == []
+    start = time.monotonic()
+    with pytest.raises(NoStatusError, match=r"no IIWA_STATUS status on udpm://.* within 1\.0 s"):
+        run_controller(scenario, duration_s=1.0)
+    assert 0.9 < time.monotonic() - start < 5.0
+
+
+# -- the gains at the cell's rate ------------------------------------------------------------------------
+
+
+def test_the_delayed_sampled_loop_matches_a_step_by_step_simulation():
+    """The one-tick map with a link delay of 1 and 2 ticks (5 ms, the hand carrying 0.3 kg) against a direct
+    simulation: the arm and the hand integrated by solve_ivp (RK45, rtol 1e-10) between ticks under the
+    command of tick k - d, the virtual robot's velocity-level step with the exact filter, the sensor's force
+    at each tick from the arm's acceleration under the command then held. 40 ticks from a random state
+    agree to 1e-7 (relative)."""
+    hand = HandImpedance(mass=0.3, damping=15.0, stiffness=300.0)
+    for delay in (1, 2):
+        axis = CoupledAxis(
+            mass=0.2, damping=20.0, stiffness=2000.0, time_step=0.005, command_delay_ticks=delay
+        )
+        Phi = sampled_loop(axis, hand)
+        rng = np.random.default_rng(delay)
+        state = rng.normal(size=Phi.shape[0]) * 1e-3
+        kp, kd = (2 * np.pi * 40.0) ** 2, 2 * 2 * np.pi * 40.0
+        x_v, v_v, F_hat, x, xd = state[:5]
+        past = [tuple(state[5 + 2 * j : 7 + 2 * j]) for j in range(delay + 1)]  # ticks k-1 .. k-1-d
+        by_map = state.copy()
+        for _ in range(40):
+            by_map = Phi @ by_map
+            held_before = past[delay]
+            F = (
+                -hand.stiffness * x
+                - hand.damping * xd
+                - hand.mass * (kp * (held_before[0] - x) + kd * (held_before[1] - xd))
+            )
+            applied = (x_v, v_v) if delay == 0 else past[delay - 1]
+            F_hat_next = F_hat + (-np.expm1(-0.005 * 20.0 / 0.2)) * (F - F_hat)
+            v_next = (F_hat - 2000.0 * x_v) / 20.0
+            x_v_next = x_v + 0.005 * v_next
+            arm = solve_ivp(
+                lambda t, z, held=applied, kp=kp, kd=kd: [
+                    z[1],
+                    kp * (held[0] - z[0]) + kd * (held[1] - z[1]),
+                ],
+                (0.0, 0.005),
+                [x, xd],
+                rtol=1e-10,
+                atol=1e-14,
+            )
+            past = [(x_v, v_v), *past[:-1]]
+            x, xd = arm.y[:, -1]
+            x_v, v_v, F_hat = x_v_next, v_next, F_hat_next
+        direct = np.r_[x_v, v_v, F_hat, x, xd, np.ravel(past)]
+        np.testing.assert_allclose(by_map, direct, rtol=1e-7, atol=1e-12 * np.abs(direct).max())
+
+
+def test_the_paper_gains_are_refused_at_5_ms_and_the_cell_gains_pass():
+    """default.yaml's gains (filter 400 1/s) on the cell path at 5 ms: refused, naming the guide, the
+    gains, the period and the smallest stable damping, which is stable while 5 % below it is not; 1 ms
+    in-process (the tool's inertia removed) passes; cell.yaml (100 1/s) passes at 5 ms and at 1 ms."""
+    scenario = load_scenario(arm="iiwa14")
+    setup = buzzwire_setup(scenario)
+    config = cell_controller_config(scenario.driver, setup.q0)
+    with pytest.raises(UnstableLoopError) as refused:
+        make_buzzwire_controller(setup, config)
+    message = str(refused.value)
+    assert "guide 'far' (K = 2000 N/m, D = 14 N s/m" in message and "sampled at 0.005 s" in message
+    smallest = float(message.split("smallest stable damping is ")[1].split(" ")[0])
+    hand = HandImpedance(
+        mass=0.3, damping=scenario.operator.hand_damping, stiffness=scenario.operator.hand_stiffness
+    )
+    axis = CoupledAxis(stiffness=2000.0, time_step=0.005, command_delay_ticks=1)
+    for damping, stable in ((smallest * 1.01, True), (smallest * 0.95, False)):
+        margin = stability_margin(replace(axis, damping=damping, mass=damping / 280.0), hand)
+        assert (margin < 0) == stable
+    make_buzzwire_controller(setup, ControllerConfig(control_period_s=0.001))
+    make_buzzwire_controller(setup, replace(config, allow_unstable_gains=True))
+    cell = load_scenario(CELL_SCENARIO)
+    cell_setup = buzzwire_setup(cell)
+    make_buzzwire_controller(cell_setup, cell_controller_config(cell.driver, cell_setup.q0))
+    make_buzzwire_controller(
+        cell_setup, replace(cell_controller_config(cell.driver, cell_setup.q0), control_period_s=0.001)
+    )
+
+
+def test_the_simulation_runs_the_controller_diagram():
+    """make_buzzwire wires the one controller factory's Diagram: its blocks sit inside "controller"."""
+    diagram, _, _ = make_buzzwire(load_scenario(duration_s=1.0))
+    assert diagram.GetSubsystemByName("controller").get_name() == "controller"
+    for name in ("virtual_robot", "guide_selector", "path_proxy", "watchdog"):
+        assert controller_part(diagram, name).get_name() == name
+
+
+# -- the link ----------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def memq_cell() -> CellRun:
+    return run_cell_in_process(load_scenario(CELL_SCENARIO, duration_s=SEGMENT_S), SEGMENT_S)
+
+
+@pytest.fixture(scope="module")
+def reference_path() -> tuple[np.ndarray, dict, float]:
+    """The in-process simulation of the same controller (5 ms, raw reading) with the link's delay: the
+    desired state reaches the station one status period later. Also the time the ring entered zone C."""
+    scenario = load_scenario(CELL_SCENARIO, duration_s=SEGMENT_S)
+    setup = buzzwire_setup(scenario)
+    metrics, record, _ = run_buzzwire(
+        scenario,
+        controller_config=cell_controller_config(scenario.driver, setup.q0),
+        command_delay_s=scenario.driver.status_period_s,
+    )
+    on_wire = record["t"][np.flatnonzero(record["zone"] == 2)[0]]
+    return record["p_T"], metrics, on_wire
+
+
+def wire_distances(p_T: np.ndarray) -> np.ndarray:
+    """The ring centre's distance from the cell scenario's wire at each sample [m]."""
+    path = buzzwire_setup(load_scenario(CELL_SCENARIO)).path
+    s, distances = 0.0, []
+    for p in p_T:
+        projection = path.project(p, s)
+        s = projection.s
+        distances.append(projection.distance_m)
+    return np.array(distances)
+
+
+@pytest.mark.slow
+def test_over_memq_the_cell_does_the_segment_as_the_in_process_simulation(memq_cell, reference_path):
+    """6 s over memq:// (zones A, B and onto the wire): no hold, tracking within 3 mrad, the commands within
+    the joint speed and acceleration bounds; the ring's path agrees with the in-process simulation with the
+    link's one-period delay within 15 mm (largest) and 7 mm (RMS): measured 10 and 4.9 mm. (Not to 1e-6:
+    the cell commands positions only, so the station's desired velocity is the command's difference, and
+    the human model's zone decisions magnify the rounding of that; the link's delay itself is the
+    simulation's.)"""
+    figures = memq_cell.figures()
+    assert memq_cell.holds == [] and memq_cell.fault_episodes == 0
+    assert figures["tracking_error_rad"]["max"] < 3e-3
+    assert figures["max_joint_speed_rad_s"] <= 1.0 + 1e-9
+    assert figures["max_joint_acceleration_rad_s2"] <= 30.0 * (1 + 1e-6)
+    reference, metrics, _ = reference_path
+    assert metrics["zone_sequence"] == ["A", "B", "C"] and metrics["contacts"] == 0
+    cell_path = memq_cell.tool_positions()
+    k = min(len(cell_path), len(reference))
+    error = np.linalg.norm(cell_path[:k] - reference[:k], axis=1)
+    assert error.max() < 0.015 and np.sqrt(np.mean(error**2)) < 0.007
+
+
+@pytest.mark.slow
+def test_a_status_that_stops_makes_the_controller_hold():
+    """The cell's statuses stop at 2.0 s (on the way to the wire): the controller holds with
+    ARM_STATUS_STALE from within max_status_age_s plus two ticks, its command comes to rest within the
+    acceleration bound (braking, no step) and stays there."""
+    scenario = load_scenario(CELL_SCENARIO, duration_s=3.0)
+    run = run_cell_in_process(scenario, 3.0, status_stops_at=2.0)
+    (start, end, cause), *_ = run.holds
+    assert cause == LAW_FAULTS[ARM_STATUS_STALE] and end is None
+    assert 2.0 < start <= 2.0 + scenario.driver.max_status_age_s + 2 * scenario.driver.status_period_s + 1e-9
+    after = run.command_q[run.command_t >= start + 0.05]
+    assert len(after) > 100 and np.abs(np.diff(after, axis=0)).max() == 0.0
+    peaks = run.figures()
+    assert peaks["max_joint_acceleration_rad_s2"] <= 30.0 * (1 + 1e-6)
+
+
+@pytest.mark.slow
+def test_two_processes_over_udpm_do_the_segment(tmp_path, memq_cell, reference_path):
+    """`vg-drake robot-sim` and `vg-drake controller` as two OS processes on a loopback udpm URL, the
+    controller started second, both bounded by timeouts: both exit 0; the cell received a command per
+    status (median period 5 ms, 99 % within 10 ms); the status-to-command delay is below 2 ms at the median
+    and one tick at the 99th percentile (this 2-core VM with both processes and the test on it: measured
+    0.1 and 5.9 ms); tracking within 10 mrad (measured 2.3-6.4); the controller held only when the cell
+    stopped. The ring's path agrees with the memq run within 40 mm (largest) and 20 mm (RMS) over the 6 s
+    (measured 16-33 mm, growing along the wire: the link's jitter, a command now and then a tick late,
+    changes the tempo of an operator whose corrections are closed loop), and once on the wire (0.5 s after
+    the simulation's ring entered zone C) it stays within the wire's clearance."""
+    url = free_udpm_url()
+    robot = launch(
+        "robot-sim", url, SEGMENT_S, tmp_path / "robot.json", "--record", str(tmp_path / "robot.npz")
+    )
+    try:
+        controller = launch("controller", url, SEGMENT_S + 0.5, tmp_path / "controller.json")
+        controller_err = controller.communicate(timeout=120)[1]
+        robot_err = robot.communicate(timeout=60)[1]
+    finally:
+        robot.kill()
+        controller.kill()
+    assert controller.returncode == 0, controller_err
+    assert robot.returncode == 0, robot_err
+    cell = json.loads((tmp_path / "robot.json").read_text())
+    control = json.loads((tmp_path / "controller.json").read_text())
+    assert cell["commands"] >= 0.95 * SEGMENT_S / 0.005
+    assert 4.5 < cell["command_period_ms"]["median"] < 5.5 and cell["command_period_ms"]["p99"] < 10.0
+    assert cell["delay_ms"]["median"] < 2.0 and cell["delay_ms"]["p99"] < 10.0
+    assert cell["tracking_error_rad"]["max"] < 1e-2
+    assert all(start > SEGMENT_S - 0.5 for start, _, _ in control["holds"])
+    recorded = np.load(tmp_path / "robot.npz")
+    memq_path = memq_cell.tool_positions()
+    k = min(len(recorded["p_T"]), len(memq_path))
+    error = np.linalg.norm(recorded["p_T"][:k] - memq_path[:k], axis=1)
+    assert error.max() < 0.04 and np.sqrt(np.mean(error**2)) < 0.02
+    _, _, on_wire = reference_path
+    settled = recorded["t"] > on_wire + 0.5
+    clearance = load_scenario(CELL_SCENARIO).wire.clearance_m()
+    assert settled.sum() > 100 and wire_distances(recorded["p_T"][settled]).max() < clearance
+
+
+# -- who can move the arm ---------------------------------------------------------------------------------
+
+
+def test_the_slider_hand_is_refused_on_the_real_path_unless_enabled(capsys):
+    """`vg-drake controller --interactive` exits 2 naming --allow-slider-hand before anything connects;
+    --allow-slider-hand alone is an error too."""
+    from vg_drake.cli import main
+
+    for argv, message in (
+        (["controller", "--interactive"], "--interactive is refused on the real path"),
+        (["controller", "--allow-slider-hand"], "give --interactive too"),
+    ):
+        with pytest.raises(SystemExit) as exited:
+            main(argv)
+        assert exited.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_a_reading_made_from_a_tool_wrench_is_read_back_as_that_wrench():
+    """sensor_reading_of inverts the virtual robot's reading-to-tool-wrench map: at random orientations a
+    wrench at T made into a sensor reading is read back as itself (1e-12)."""
+    from pydrake.math import RotationMatrix
+
+    from vg_drake.guides.command import GuideCommand
+    from vg_drake.robot.models import tool_pose
+    from vg_drake.robot.spatial import sensor_wrench_in_world
+    from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+
+    q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
+    command = GuideCommand(X_WD=tool_pose("iiwa14", q0))
+    robot = AdmittanceVirtualRobot(VirtualRobotConfig(arm="iiwa14"), q0=q0, command=command)
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        R = RotationMatrix.MakeFromOneVector(rng.normal(size=3), 2).matrix()
+        F = rng.normal(size=6)
+        reading = robot.sensor_reading_of(F, R)
+        np.testing.assert_allclose(
+            sensor_wrench_in_world(reading, R, robot._R_TS, robot._p_ST), F, atol=1e-12
+        )
+
+
+@pytest.mark.slow
+def test_an_enabled_slider_hand_pushes_the_arm():
+    """Explicitly enabled, the slider hand's pull adds to the reading: with its "hand x" slider at +5 cm the
+    ring ends 1.5 s later farther along +x than with it at 0 (by more than 5 mm), over memq://."""
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    from vg_drake.systems.interactive_hand import SliderHand
+
+    scenario = load_scenario(CELL_SCENARIO, duration_s=1.5)
+    p_start = buzzwire_setup(scenario).p_start
+    ends = {}
+    for offset in (0.0, 0.05):
+        params = MeshcatParams()
+        with socket.socket() as probe:
+            probe.bind(("localhost", 0))
+            params.host, params.port = "localhost", probe.getsockname()[1]
+        meshcat = Meshcat(params)
+        hand = SliderHand(meshcat, p_start)
+        meshcat.SetSliderValue("hand x [m]", offset)
+        run = run_cell_in_process(scenario, 1.5, slider_hand=hand)
+        ends[offset] = run.tool_positions()[-1]
+    assert ends[0.05][0] - ends[0.0][0] > 0.005
+
+
+@pytest.mark.slow
+def test_the_controller_may_start_first_and_ctrl_c_stops_the_cell_cleanly(tmp_path):
+    """The other start-up order over loopback udpm: the controller first (it waits for a status), the cell
+    1 s later; 6 s after its launch (about 3 s into its run) the cell gets SIGINT (Ctrl-C): it stops
+    cleanly (exit 0, its figures written, about 3 s of commands), and the controller holds on the stale
+    status (ARM_STATUS_STALE) until its end, exit 0, never commanding a step above the bounds."""
+    import signal
+
+    url = free_udpm_url()
+    controller = launch("controller", url, 5.0, tmp_path / "c.json")
+    time.sleep(1.0)
+    robot = launch("robot-sim", url, 20.0, tmp_path / "r.json")
+    try:
+        time.sleep(6.0)  # the cell's start-up (about 3 s here), then about 3 s of its run
+        robot.send_signal(signal.SIGINT)
+        robot_err = robot.communicate(timeout=30)[1]
+        controller_err = controller.communicate(timeout=60)[1]
+    finally:
+        robot.kill()
+        controller.kill()
+    assert robot.returncode == 0, robot_err
+    assert controller.returncode == 0, controller_err
+    cell = json.loads((tmp_path / "r.json").read_text())
+    control = json.loads((tmp_path / "c.json").read_text())
+    assert 0.3 * 3.0 / 0.005 < cell["commands"] < 1.5 * 4.0 / 0.005
+    stale = [hold for hold in control["holds"] if hold[2] == LAW_FAULTS[ARM_STATUS_STALE]]
+    assert stale and stale[-1][1] is None  # held from the cell's stop to the end
+    assert control["max_joint_speed_rad_s"] <= 1.0 + 1e-9
+    assert control["max_joint_acceleration_rad_s2"] <= 30.0 * (1 + 1e-6)
