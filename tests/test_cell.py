@@ -11,6 +11,7 @@ import sys
 import threading
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -301,6 +302,19 @@ def test_the_paper_gains_are_refused_at_5_ms_and_the_cell_gains_pass():
     make_buzzwire_controller(
         cell_setup, replace(cell_controller_config(cell.driver, cell_setup.q0), control_period_s=0.001)
     )
+
+
+def test_the_controller_command_refuses_unstable_gains_before_it_connects(capsys):
+    """`vg-drake controller --scenario default.yaml` (the paper's filter) ends at once with exit 2 and the
+    refusal's message, before it waits for any status."""
+    from vg_drake.cli import main
+
+    start = time.monotonic()
+    with pytest.raises(SystemExit) as exited:
+        default = Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "default.yaml"
+        main(["controller", "--scenario", str(default), "--set", "arm=iiwa14"])
+    assert exited.value.code == 2
+    assert "guide 'far'" in capsys.readouterr().err and time.monotonic() - start < 8.0
 
 
 def test_the_simulation_runs_the_controller_diagram():

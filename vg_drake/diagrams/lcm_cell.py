@@ -555,6 +555,7 @@ def run_controller(
     require_cell_arm(scenario)
     setup = buzzwire_setup(scenario)
     driver = scenario.driver
+    make_buzzwire_controller(setup, cell_controller_config(driver, setup.q0))  # gains refused before LCM
     lcm = DrakeLcm(driver.lcm_url)
     stop = _Stop()
     try:
