@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from drake import lcmt_iiwa_status
 from pydrake.lcm import DrakeLcm
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
@@ -41,6 +40,7 @@ from vg_drake.diagrams.lcm_cell import (
     check_start_posture,
     run_cell_in_process,
     run_controller,
+    status_at_rest,
 )
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.guides.unified_law import ARM_NOT_FOLLOWING, ARM_STATUS_STALE, LAW_FAULTS, LAW_OK
@@ -179,18 +179,7 @@ def test_a_far_posture_is_refused_naming_the_joints():
 
 def _publish_status(url: str, q, stop: threading.Event) -> None:
     lcm = DrakeLcm(url)
-    message = lcmt_iiwa_status()
-    message.num_joints = 7
-    for name in (
-        "joint_position_measured",
-        "joint_position_commanded",
-        "joint_position_ipo",
-        "joint_velocity_estimated",
-        "joint_torque_measured",
-        "joint_torque_commanded",
-        "joint_torque_external",
-    ):
-        setattr(message, name, list(q) if "position" in name else [0.0] * 7)
+    message = status_at_rest(q)
     while not stop.is_set():
         message.utime += 5000
         lcm.Publish("IIWA_STATUS", message.encode())

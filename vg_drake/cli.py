@@ -594,6 +594,7 @@ def run_cell_command(args) -> int:
 
     logging.basicConfig(level=logging.WARNING if args.quiet else logging.INFO, format="%(message)s")
     json_path = _writable_file("--json", args.json)
+    record_path = _writable_file("--record", getattr(args, "record", None))
     slider = getattr(args, "interactive", False)
     if slider and not args.allow_slider_hand:
         raise CommandError(
@@ -620,8 +621,8 @@ def run_cell_command(args) -> int:
     except (NoStatusError, StartPostureError) as error:
         raise CommandError(str(error)) from error
     figures = run.figures()
-    if getattr(args, "record", None):
-        run.save(args.record)
+    if record_path is not None:
+        run.save(record_path)
     print(json.dumps(figures, indent=2))
     if json_path is not None:
         write_atomically(json_path, json.dumps(figures, indent=2))

@@ -6,7 +6,7 @@ is raw: the controller removes the tool's weight at the measured posture but not
 sensor reads the hand's force minus the tool's mass times its acceleration (the hand, in the coupled
 model, carries the tool's mass). :func:`margin_rows` evaluates the coupled loop of
 :mod:`vg_drake.analysis.coupled` for every zone guide of a scenario at each rate, link delay and tool mass
-(the check :func:`vg_drake.diagrams.controller.check_loop` makes at construction);
+(the check :func:`vg_drake.diagrams.controller.check_gains` makes at construction);
 :func:`cell_passivity_rows` the virtual robot's passivity (velocity level with the force filter, the
 translational port) at each rate and filter cutoff; :func:`cell_stability_maps` the stability maps over the
 hand's stiffness and damping at 5 ms.
@@ -34,7 +34,6 @@ from vg_drake.systems.virtual_robot import VirtualRobotConfig
 # (period [s], link delay [ticks]): in-process at 1 ms; a cell at 1 ms and at 5 ms, one tick late.
 RATES = ((0.001, 0), (0.001, 1), (0.005, 1))
 TOOL_MASS_KG = 0.30  # the ring tool's (models/tools/ring_tool.urdf)
-GUIDE_NAMES = ("free", "far", "approach", "on-wire tangent", "on-wire proxy")
 
 
 @dataclass(frozen=True)
@@ -61,7 +60,7 @@ def margin_rows(scenarios: dict[str, BuzzWireScenario]) -> list[MarginRow]:
     for label, scenario in scenarios.items():
         setup = buzzwire_setup(scenario)
         operator = scenario.operator
-        for name, command in zip(GUIDE_NAMES, setup.policy.templates(), strict=True):
+        for name, command in setup.policy.templates().items():
             case = worst_cases(command)[0]
             for time_step, delay in RATES:
                 axis = CoupledAxis(

@@ -159,15 +159,15 @@ class BuzzWirePolicy:
             for zone in Zone
         ]
 
-    def templates(self) -> tuple[GuideCommand, ...]:
-        """The zone commands' templates (their gains and regions: what a stability check needs)."""
-        return (
-            self._free_command,
-            self._far_command,
-            self._approach_command,
-            replace(self._tangent_command, regions=(self._roll_region,)),
-            replace(self._proxy_command, regions=(self._roll_region,)),
-        )
+    def templates(self) -> dict[str, GuideCommand]:
+        """The zone commands' templates by name (their gains and regions: what a stability check needs)."""
+        return {
+            "free": self._free_command,
+            "far": self._far_command,
+            "approach": self._approach_command,
+            "on-wire tangent": replace(self._tangent_command, regions=(self._roll_region,)),
+            "on-wire proxy": replace(self._proxy_command, regions=(self._roll_region,)),
+        }
 
     def uses_projection(self) -> bool:
         """Whether the commands need the ring's projection on the wire (the proxy guide uses its own s)."""

@@ -268,7 +268,7 @@ def connect_station(
         builder.Connect(station.GetOutputPort("measured_wrench"), controller.GetInputPort("wrench"))
     builder.Connect(station.GetOutputPort("external_torque"), controller.GetInputPort("torque_external"))
     desired = controller.GetOutputPort("desired_state")
-    step = StationConfig().time_step
+    step = station.GetSubsystemByName("plant").time_step()
     delay_steps = round(command_delay_s / step)
     if delay_steps > 0:
         delay = builder.AddNamedSystem("command_delay", DiscreteTimeDelay(step, delay_steps, 2 * n))

@@ -46,6 +46,7 @@ from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer
 
 from vg_drake.buzzwire.zones import Zone
 from vg_drake.guides.coupled_loop import CoupledAxis, HandImpedance, check_coupled_stability
+from vg_drake.guides.stability import check_sampled_stability
 from vg_drake.robot.models import add_arm_with_tool
 from vg_drake.systems.cell_watchdog import CellWatchdog, WatchdogConfig
 from vg_drake.systems.ft_sensor import ToolLoadCompensation
@@ -122,13 +123,21 @@ def controller_systems(setup, config: ControllerConfig) -> tuple[VirtualRobotCon
     return robot_config, proxy_config
 
 
-def check_loop(setup, config: ControllerConfig, tool_mass_kg: float) -> None:
-    """Refuses (:class:`vg_drake.analysis.coupled.UnstableLoopError`) a zone guide whose loop with the
-    scenario's operator hand and the arm is unstable at the control period
-    (:func:`vg_drake.analysis.coupled.check_coupled_stability`). With ``ft_compensation="gravity"`` the
-    tool's inertia is not removed from the reading: the hand is modelled carrying the tool's mass."""
+def check_gains(setup, config: ControllerConfig) -> None:
+    """Refuses the zone guides the controller could not run stably at ``config``'s period (unless it allows
+    unstable gains): first a guide whose sampled admittance is unstable
+    (:func:`vg_drake.guides.stability.check_sampled_stability`, UnstableGuideError: what the virtual robot
+    checks of a command), then one whose loop with the scenario's operator hand and the arm is
+    (:func:`vg_drake.guides.coupled_loop.check_coupled_stability`, UnstableLoopError). With
+    ``ft_compensation="gravity"`` the tool's inertia is not removed from the reading: the hand is modelled
+    carrying the tool's mass. Needs no diagram, so a cell's controller checks before it connects."""
     if config.allow_unstable_gains:
         return
+    templates = setup.policy.templates()
+    for template in templates.values():
+        check_sampled_stability(template, "velocity", config.control_period_s)
+    plant = MultibodyPlant(time_step=0.0)
+    tool_mass_kg = add_arm_with_tool(plant, setup.scenario.arm).sensor.body().default_mass()
     operator = setup.scenario.operator
     hand = HandImpedance(
         mass=tool_mass_kg if config.ft_compensation == "gravity" else 0.0,
@@ -143,19 +152,17 @@ def check_loop(setup, config: ControllerConfig, tool_mass_kg: float) -> None:
         time_step=config.control_period_s,
         command_delay_ticks=config.command_delay_ticks,
     )
-    names = ("free", "far", "approach", "on-wire tangent", "on-wire proxy")
-    check_coupled_stability(dict(zip(names, setup.policy.templates(), strict=True)), axis, hand)
+    check_coupled_stability(templates, axis, hand)
 
 
 def make_buzzwire_controller(setup, config: ControllerConfig | None = None) -> Diagram:
     """The controller Diagram (named "buzzwire_controller"; subsystems "virtual_robot", "guide_selector",
     "path_proxy", "watchdog" and, with ``ft_compensation="gravity"``, "tool_load_compensation") for a
-    :class:`vg_drake.diagrams.buzzwire.BuzzWireSetup`. Every block is checked at construction: a guide whose
-    sampled admittance is unstable at ``control_period_s`` is refused (the virtual robot's
-    ``check_stability``), and so is one whose loop with the operator's hand and the arm is
-    (:func:`check_loop`)."""
+    :class:`vg_drake.diagrams.buzzwire.BuzzWireSetup`. The zone guides are checked first
+    (:func:`check_gains`)."""
     config = config if config is not None else ControllerConfig()
     config.validate()
+    check_gains(setup, config)  # the selector's guides reach the robot packed: checked here
     plant = MultibodyPlant(time_step=0.0)
     model = add_arm_with_tool(plant, setup.scenario.arm)
     plant.Finalize()
@@ -167,9 +174,6 @@ def make_buzzwire_controller(setup, config: ControllerConfig | None = None) -> D
     robot = builder.AddNamedSystem(
         "virtual_robot", AdmittanceVirtualRobot(robot_config, q0=q0, command=initial_command)
     )
-    for template in setup.policy.templates():  # the selector's guides reach the robot packed: check them here
-        robot.check_stability(template)
-    check_loop(setup, config, model.sensor.body().default_mass())
     selector = builder.AddNamedSystem("guide_selector", GuideSelector(setup.policy, time_step=period))
     proxy = builder.AddNamedSystem("path_proxy", PathProxy(setup.path, proxy_config))
     n = len(q0)

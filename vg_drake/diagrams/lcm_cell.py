@@ -17,7 +17,8 @@ names, rates and the URL are the scenario's ``driver`` section
   physics, and tracks the commanded positions (differentiated at the status period, as the driver's
   interpolation does).
 - :func:`run_controller` and :func:`run_robot_sim` run either end at real time in its own process;
-  :func:`run_cell_in_process` runs both in one diagram over ``memq://`` (for tests and comparisons).
+  :func:`run_cell_in_process` runs both in one process over ``memq://``, the cell's Simulator stepped and
+  the controller ticked on each status, as fast as it goes (for tests and comparisons).
 
 Start-up, either order: the simulated cell publishes its status at rest until the first command arrives
 and only then starts its clock (and the operator); the controller waits for the first status
@@ -39,7 +40,6 @@ from pydrake.manipulation import (
     IiwaControlMode,
     IiwaStatusSender,
 )
-from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
@@ -52,10 +52,10 @@ from pydrake.systems.primitives import (
 
 from vg_drake.buzzwire.scenario import BuzzWireScenario, DriverConfig
 from vg_drake.diagrams.buzzwire import RECORD_PERIOD_S, BuzzWireSetup, buzzwire_setup
-from vg_drake.diagrams.controller import ControllerConfig, make_buzzwire_controller
+from vg_drake.diagrams.controller import ControllerConfig, check_gains, make_buzzwire_controller
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.diagrams.warm import load_compiled_kernels
-from vg_drake.robot.models import add_arm_with_tool
+from vg_drake.robot.models import tool_poses
 from vg_drake.systems.cell_watchdog import WatchdogConfig
 from vg_drake.systems.human import HumanOperator
 from vg_drake.systems.interactive_hand import SliderHand
@@ -66,7 +66,6 @@ _LOG = logging.getLogger(__name__)
 CELL_ARM = "iiwa14"
 CELL_STATE_LOG = "cell_state"
 SILENT_TICK_PERIODS = 1.5  # without a status, the controller ticks after this many periods
-COMMAND_LOG = "position_commanded"
 RECEIVED_LOG = "position_received"
 
 
@@ -104,8 +103,8 @@ class CellController:
     the latest status and F/T messages, its position command published after each tick.
 
     :meth:`serve` ticks once per arriving status (drake-iiwa-driver expects a command in answer to each
-    status), or once a period without one (then the watchdog sees the status stand still and holds), so the
-    command answers the status it was computed from: its ``utime`` echoes the status's."""
+    status), or after SILENT_TICK_PERIODS without one (then the watchdog sees the status stand still and
+    holds), so the command answers the status it was computed from: its ``utime`` echoes the status's."""
 
     def __init__(
         self, setup: BuzzWireSetup, driver: DriverConfig, lcm, q0, slider_hand: SliderHand | None = None
@@ -277,10 +276,9 @@ class LinkMonitor:
 
 @dataclass
 class RobotSim:
-    """The simulated cell's parts that a runner needs: the station, the operator, the command interpolator."""
+    """The simulated cell's parts that a runner needs: the station, the command interpolator, the monitor."""
 
     station: Diagram
-    operator: HumanOperator
     interpolator: StateInterpolatorWithDiscreteDerivative
     monitor: LinkMonitor
 
@@ -349,7 +347,7 @@ def add_cell_robot_sim(builder: DiagramBuilder, setup: BuzzWireSetup, driver: Dr
         CELL_STATE_LOG
     )
     LogVectorOutput(command.GetOutputPort("position"), builder, RECORD_PERIOD_S).set_name(RECEIVED_LOG)
-    return RobotSim(station, operator, interpolator, LinkMonitor(lcm, driver))
+    return RobotSim(station, interpolator, LinkMonitor(lcm, driver))
 
 
 @dataclass
@@ -383,15 +381,7 @@ class CellRun:
 
     def tool_positions(self, arm: str = CELL_ARM) -> np.ndarray:
         """p_WT of the ring centre at each logged sample [m] (rows), from the measured joint positions."""
-        plant = MultibodyPlant(time_step=0.0)
-        model = add_arm_with_tool(plant, arm)
-        plant.Finalize()
-        context = plant.CreateDefaultContext()
-        positions = []
-        for q in self.q:
-            plant.SetPositions(context, q)
-            positions.append(model.tool_frame.CalcPoseInWorld(context).translation())
-        return np.array(positions).reshape(-1, 3)
+        return np.array([pose.translation() for pose in tool_poses(arm, self.q)]).reshape(-1, 3)
 
     def save(self, file: str) -> None:
         """The logs as a NumPy archive: t [s], q [rad], received_q [rad], p_T [m]."""
@@ -502,9 +492,8 @@ def wait_for_status(lcm: DrakeLcm, driver: DriverConfig, stop: _Stop | None = No
     del subscription
     if not received:
         raise NoStatusError(
-            f"no {driver.status_channel} status on {driver.lcm_url} within {driver.start_timeout_s} s: is the"
-            " "
-            "driver (or vg-drake robot-sim) running with the same LCM URL?"
+            f"no {driver.status_channel} status on {driver.lcm_url} within {driver.start_timeout_s} s: "
+            "is the driver (or vg-drake robot-sim) running with the same LCM URL?"
         )
     return received[-1]
 
@@ -555,7 +544,7 @@ def run_controller(
     require_cell_arm(scenario)
     setup = buzzwire_setup(scenario)
     driver = scenario.driver
-    make_buzzwire_controller(setup, cell_controller_config(driver, setup.q0))  # gains refused before LCM
+    check_gains(setup, cell_controller_config(driver, setup.q0))  # refused before anything connects
     lcm = DrakeLcm(driver.lcm_url)
     stop = _Stop()
     try:
@@ -597,24 +586,24 @@ def run_robot_sim(scenario: BuzzWireScenario, duration_s: float | None = None) -
         stop.restore()
 
 
+def status_at_rest(q) -> lcmt_iiwa_status:
+    """An arm status at joint positions ``q`` [rad], at rest (velocities and torques zero), utime 0."""
+    n = len(q)
+    message = lcmt_iiwa_status()
+    message.num_joints = n
+    message.joint_position_measured = message.joint_position_commanded = message.joint_position_ipo = list(q)
+    zero = [0.0] * n
+    message.joint_velocity_estimated = message.joint_torque_measured = zero
+    message.joint_torque_commanded = message.joint_torque_external = zero
+    return message
+
+
 def _publish_at_rest_until_commanded(lcm: DrakeLcm, driver: DriverConfig, q0, stop: _Stop) -> bool:
     """Publishes the arm's status at rest at ``q0`` every status period until a command arrives (True) or a
     stop is requested (False)."""
     commanded = []
     subscription = lcm.Subscribe(driver.command_channel, lambda data: commanded.append(True))
-    n = len(q0)
-    message = lcmt_iiwa_status()
-    message.num_joints = n
-    message.joint_position_measured = list(q0)
-    message.joint_position_commanded = list(q0)
-    message.joint_position_ipo = list(q0)
-    for name in (
-        "joint_velocity_estimated",
-        "joint_torque_measured",
-        "joint_torque_commanded",
-        "joint_torque_external",
-    ):
-        setattr(message, name, [0.0] * n)
+    message = status_at_rest(q0)
     start = time.monotonic()
     while not commanded and not stop.requested:
         message.utime = int((time.monotonic() - start) * 1e6)

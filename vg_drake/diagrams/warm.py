@@ -16,12 +16,12 @@ def _leaves(diagram: Diagram):
 def load_compiled_kernels(diagram: Diagram, context) -> None:
     """Evaluates every output port and every periodic discrete update of every leaf system of ``diagram``
     once (the package's systems: Drake's own have no kernels), on a copy of ``context`` (each leaf at its
-    own period, so a diagram of several rates is covered): each
-    compiled kernel of the control path is then loaded from numba's cache (or compiled) for the argument
-    types it meets, which costs about 0.1 s once per process. Run commands call this before they start the
-    clock, so that a real-time factor measures the simulation, and a real-time controller's first tick is
-    not late; ``context`` is left as it is, nothing is published, and the systems' Python-side bookkeeping
-    is skipped (:func:`vg_drake.warming.warming_up`).
+    own period, so a diagram of several rates is covered): each compiled kernel of the control path is then
+    loaded from numba's cache (or compiled) for the argument types it meets, which costs about 0.1 s once
+    per process. Run commands call this before they start the clock, so that a real-time factor measures
+    the simulation, and a real-time controller's first tick is not late; ``context`` is left as it is,
+    nothing is published, and the systems' Python-side bookkeeping is skipped
+    (:func:`vg_drake.warming.warming_up`).
     """
     clone = context.Clone()
     with warming_up():

@@ -79,9 +79,17 @@ def add_arm_with_tool(
 
 def tool_pose(arm: str, q) -> RigidTransform:
     """X_WT of the ring centre with the arm at joint positions ``q`` [rad] (base at the world origin)."""
+    return tool_poses(arm, [q])[0]
+
+
+def tool_poses(arm: str, postures) -> list[RigidTransform]:
+    """X_WT at each of ``postures`` (rows of joint positions [rad]), from one plant."""
     plant = MultibodyPlant(time_step=0.0)
     model = add_arm_with_tool(plant, arm)
     plant.Finalize()
     context = plant.CreateDefaultContext()
-    plant.SetPositions(context, q)
-    return model.tool_frame.CalcPoseInWorld(context)
+    poses = []
+    for q in postures:
+        plant.SetPositions(context, q)
+        poses.append(model.tool_frame.CalcPoseInWorld(context))
+    return poses
