@@ -89,6 +89,10 @@ def main() -> None:
             "controller tick period, 99th percentile [ms]",
             [r["controller"]["tick_period_ms"]["p99"] for r in runs],
         ),
+        (
+            "statuses the controller answered [%]",
+            [100.0 * r["cell"]["statuses_answered"] / r["cell"]["statuses"] for r in runs],
+        ),
         ("command period at the cell, median [ms]", [r["cell"]["command_period_ms"]["median"] for r in runs]),
         (
             "command period at the cell, 99th percentile [ms]",

@@ -385,18 +385,41 @@ def test_a_status_that_stops_makes_the_controller_hold():
     assert peaks["max_joint_acceleration_rad_s2"] <= 30.0 * (1 + 1e-6)
 
 
+def distance_from_polyline(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Each point's distance from the polyline through ``polyline``'s rows (the nearest of its segments)
+    [m]: a path's deviation from another that ignores when each was where."""
+    a, b = polyline[:-1], polyline[1:]
+    ab = b - a
+    lengths = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    distances = []
+    for p in points:
+        u = np.clip(np.einsum("ij,ij->i", p - a, ab) / lengths, 0.0, 1.0)
+        distances.append(np.linalg.norm(a + u[:, None] * ab - p, axis=1).min())
+    return np.array(distances)
+
+
+def test_distance_from_polyline_is_the_distance_to_the_nearest_segment():
+    """Against the closed form on an L: a point beside a leg, beyond its end, and at the corner."""
+    polyline = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]])
+    points = np.array([[0.5, -0.2, 0.0], [-0.3, 0.0, 0.4], [1.1, 0.5, 0.0], [1.0, 0.0, 0.0]])
+    np.testing.assert_allclose(distance_from_polyline(points, polyline), [0.2, 0.5, 0.1, 0.0], atol=1e-15)
+
+
 @pytest.mark.slow
 def test_two_processes_over_udpm_do_the_segment(tmp_path, memq_cell, reference_path):
     """`vg-drake robot-sim` and `vg-drake controller` as two OS processes on a loopback udpm URL, the
-    controller started second, both bounded by timeouts: both exit 0; the cell received a command per status
-    (median period 5 ms, 99 % within 10 ms); the status-to-command delay is below 2 ms at the median and one
-    tick at the 99th percentile (this 2-core VM with both processes and the test on it: measured 0.1 and 5.9
-    ms); the tracking error at most one command gap's motion (the 1 rad/s bound times the largest gap between
-    commands, plus 5 mrad; measured 2.3-10.2 mrad against gaps of up to 30 ms); the controller held only when
-    the cell stopped. The ring's path agrees with the memq run within 40 mm (largest) and 20 mm (RMS) over the
-    6 s (measured 16-33 mm, growing along the wire: the link's jitter, a command now and then a tick late,
-    changes the tempo of an operator whose corrections are closed loop), and once on the wire (0.5 s after the
-    simulation's ring entered zone C) it stays within the wire's clearance."""
+    controller started second, both bounded by timeouts: both exit 0. The protocol: every command answered a
+    status the cell sent, none an older status than the command before it, and the controller answered at
+    least 75 % of the statuses (it answers the newest status when it falls behind; measured 96-99.8 % alone,
+    90-97 % with a CPU hog on one of the VM's two cores). The arm is at most one command gap behind (the
+    1 rad/s bound times the largest gap between commands, plus 5 mrad; measured 2.3-12 mrad against gaps of
+    up to 120 ms); the controller held only when the cell stopped. The ring took the memq run's path: over
+    the first 5.5 s every point within 15 mm of that path (measured 2.4-3.9 mm alone, 2.9-6.2 mm with the
+    hog; the distance to the path, not to the memq ring at the same time, since the link's jitter changes the
+    tempo of an operator whose corrections are closed loop), and once on the wire (0.5 s after the
+    simulation's ring entered zone C) it stays within the wire's clearance. The link's timing (period
+    jitter, delay) is a benchmark's figure (benchmarks/lcm_link.py), not asserted here: a loaded CI machine
+    saw a 15 ms 99th-percentile period."""
     url = free_udpm_url()
     robot = launch(
         "robot-sim", url, SEGMENT_S, tmp_path / "robot.json", "--record", str(tmp_path / "robot.npz")
@@ -412,17 +435,16 @@ def test_two_processes_over_udpm_do_the_segment(tmp_path, memq_cell, reference_p
     assert robot.returncode == 0, robot_err
     cell = json.loads((tmp_path / "robot.json").read_text())
     control = json.loads((tmp_path / "controller.json").read_text())
-    assert cell["commands"] >= 0.95 * SEGMENT_S / 0.005
-    assert 4.5 < cell["command_period_ms"]["median"] < 5.5 and cell["command_period_ms"]["p99"] < 10.0
-    assert cell["delay_ms"]["median"] < 2.0 and cell["delay_ms"]["p99"] < 10.0
+    assert cell["statuses"] >= 0.95 * SEGMENT_S / 0.005
+    assert cell["statuses_answered"] >= 0.75 * cell["statuses"]
+    assert cell["unanswerable_commands"] == 0 and cell["out_of_order_commands"] == 0
     # the arm is at most one command gap behind: the speed bound times the largest gap, plus 5 mrad
     assert cell["tracking_error_rad"]["max"] < 1.0 * cell["command_period_ms"]["max"] * 1e-3 + 5e-3
     assert all(start > SEGMENT_S - 0.5 for start, _, _ in control["holds"])
     recorded = np.load(tmp_path / "robot.npz")
-    memq_path = memq_cell.tool_positions()
-    k = min(len(recorded["p_T"]), len(memq_path))
-    error = np.linalg.norm(recorded["p_T"][:k] - memq_path[:k], axis=1)
-    assert error.max() < 0.04 and np.sqrt(np.mean(error**2)) < 0.02
+    within = recorded["t"] <= SEGMENT_S - 0.5  # not ahead of the memq path's end
+    deviation = distance_from_polyline(recorded["p_T"][within], memq_cell.tool_positions())
+    assert deviation.max() < 0.015
     _, _, on_wire = reference_path
     settled = recorded["t"] > on_wire + 0.5
     clearance = load_scenario(CELL_SCENARIO).wire.clearance_m()

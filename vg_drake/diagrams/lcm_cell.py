@@ -242,12 +242,15 @@ def command_peaks(command_t: np.ndarray, command_q: np.ndarray) -> dict:
 
 class LinkMonitor:
     """Watches the link from the simulated cell's side (its own LCM subscriptions, handled whenever the
-    diagram's LcmInterfaceSystem handles messages): when each status went out and each command came in
-    (wall clock), and which status each command answered (its ``utime`` echoes the status's)."""
+    diagram's LcmInterfaceSystem handles messages): when each status came back and each command came in
+    (wall clock), and which status each command answered (its ``utime`` echoes the status's). The cell sends
+    a status at every multiple of the status period (``utime`` the simulation time in us); the monitor hears
+    its own statuses over the link, which (udpm) may drop a copy, so what was sent is that schedule."""
 
     def __init__(self, lcm, driver: DriverConfig):
         self.status_wall: dict[int, float] = {}
         self.commands: list[tuple[float, int]] = []
+        self._period_us = driver.status_period_s * 1e6
         lcm.Subscribe(driver.status_channel, self._on_status)
         lcm.Subscribe(driver.command_channel, self._on_command)
 
@@ -257,20 +260,39 @@ class LinkMonitor:
     def _on_command(self, data) -> None:
         self.commands.append((time.perf_counter(), lcmt_iiwa_command.decode(data).utime))
 
-    def figures(self) -> dict:
-        """The command period's statistics and the status-to-command delay [ms] (median, 99th percentile,
-        largest), over the commands received."""
-        arrivals = np.array([wall for wall, _ in self.commands])
-        periods = np.diff(arrivals) * 1e3
-        delays = np.array(
-            [wall - self.status_wall[utime] for wall, utime in self.commands if utime in self.status_wall]
-        )
-        delays = delays[delays >= 0] * 1e3
+    def _tick(self, utime: int) -> int | None:
+        """The status period ``utime`` [us] falls on (the cell stamps the simulation time, truncated to the
+        microsecond), or None if it falls on none."""
+        tick = round(utime / self._period_us)
+        return tick if abs(utime - tick * self._period_us) <= 1.0 else None
 
+    def figures(self) -> dict:
+        """The link's figures, from the first command that answers one of the run's statuses on (not the
+        wait's, still in flight). The protocol's counts, independent of timing: the statuses sent (the
+        schedule up to the last one heard), the commands received, the distinct statuses a command answered,
+        the commands that answered no status sent, and those that answered an older status than the command
+        before them. The timing: the command period's statistics and the status-to-command delay [ms]
+        (median, 99th percentile, largest; over the statuses heard back)."""
+        heard = {self._tick(utime): wall for utime, wall in self.status_wall.items()}
+        heard.pop(None, None)
+        last = max(heard, default=-1)
+        ticks = [self._tick(utime) for _, utime in self.commands]
+        answers = [tick is not None and tick <= last for tick in ticks]
+        first = answers.index(True) if any(answers) else len(ticks)
+        walls = [wall for wall, _ in self.commands[first:]]
+        answers, ticks = answers[first:], ticks[first:]
+        answered = [tick for tick, answer in zip(ticks, answers, strict=True) if answer]
+        pairs = zip(walls, ticks, strict=True)
+        delays = np.array([wall - heard[tick] for wall, tick in pairs if tick in heard])
         return {
-            "commands": len(self.commands),
-            "command_period_ms": _stats(periods),
-            "delay_ms": _stats(delays),
+            "statuses": last + 1,
+            "statuses_heard": len(heard),
+            "commands": len(walls),
+            "statuses_answered": len(set(answered)),
+            "unanswerable_commands": answers.count(False),
+            "out_of_order_commands": int(np.sum(np.diff(answered) < 0)),
+            "command_period_ms": _stats(np.diff(walls) * 1e3),
+            "delay_ms": _stats(delays[delays >= 0] * 1e3),
         }
 
 
