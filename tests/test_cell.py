@@ -51,6 +51,7 @@ from vg_drake.systems.ft_sensor import ToolLoadCompensation
 from .conftest import FunctionSource
 
 SEGMENT_S = 6.0  # zones A, B and the first second and a half on the wire
+START_TIMEOUT = ("--set", "driver.start_timeout_s=120")  # however slowly the cell starts on a loaded VM
 
 
 def free_udpm_url() -> str:
@@ -425,7 +426,14 @@ def test_two_processes_over_udpm_do_the_segment(tmp_path, memq_cell, reference_p
         "robot-sim", url, SEGMENT_S, tmp_path / "robot.json", "--record", str(tmp_path / "robot.npz")
     )
     try:
-        controller = launch("controller", url, SEGMENT_S + 0.5, tmp_path / "controller.json")
+        controller = launch(
+            "controller",
+            url,
+            SEGMENT_S + 0.5,
+            tmp_path / "controller.json",
+            "--set",
+            "driver.start_timeout_s=120",
+        )
         controller_err = controller.communicate(timeout=120)[1]
         robot_err = robot.communicate(timeout=60)[1]
     finally:
@@ -518,17 +526,23 @@ def test_an_enabled_slider_hand_pushes_the_arm():
 @pytest.mark.slow
 def test_the_controller_may_start_first_and_ctrl_c_stops_the_cell_cleanly(tmp_path):
     """The other start-up order over loopback udpm: the controller first (it waits for a status), the cell
-    1 s later; 6 s after its launch (about 3 s into its run) the cell gets SIGINT (Ctrl-C): it stops
-    cleanly (exit 0, its figures written, about 3 s of commands), and the controller holds on the stale
+    1 s later; 3 s after the first command (the test listens on the link) the cell gets SIGINT (Ctrl-C): it
+    stops cleanly (exit 0, its figures written, about 3 s of commands), and the controller holds on the stale
     status (ARM_STATUS_STALE) until its end, exit 0, never commanding a step above the bounds."""
     import signal
 
     url = free_udpm_url()
-    controller = launch("controller", url, 5.0, tmp_path / "c.json")
+    listener, commanded = DrakeLcm(url), []
+    listener.Subscribe("IIWA_COMMAND", lambda data: commanded.append(time.monotonic()))
+    controller = launch("controller", url, 5.0, tmp_path / "c.json", *START_TIMEOUT)
     time.sleep(1.0)
     robot = launch("robot-sim", url, 20.0, tmp_path / "r.json")
     try:
-        time.sleep(6.0)  # the cell's start-up (about 3 s here), then about 3 s of its run
+        deadline = time.monotonic() + 120
+        while not commanded and time.monotonic() < deadline and robot.poll() is None:
+            listener.HandleSubscriptions(100)
+        assert commanded, "no command came within 120 s of the cell's launch"
+        time.sleep(max(0.0, 3.0 - (time.monotonic() - commanded[0])))  # about 3 s of the cell's run
         robot.send_signal(signal.SIGINT)
         robot_err = robot.communicate(timeout=30)[1]
         controller_err = controller.communicate(timeout=60)[1]
