@@ -43,7 +43,13 @@ from vg_drake.diagrams.lcm_cell import (
     status_at_rest,
 )
 from vg_drake.diagrams.station import StationConfig, make_arm_station
-from vg_drake.guides.unified_law import ARM_NOT_FOLLOWING, ARM_STATUS_STALE, LAW_FAULTS, LAW_OK
+from vg_drake.guides.unified_law import (
+    ARM_NOT_FOLLOWING,
+    ARM_STATUS_STALE,
+    LAW_FAULTS,
+    LAW_OK,
+    WRENCH_STALE,
+)
 from vg_drake.robot.models import add_arm_with_tool
 from vg_drake.systems.cell_watchdog import CellWatchdog
 from vg_drake.systems.ft_sensor import ToolLoadCompensation
@@ -409,18 +415,30 @@ def test_distance_from_polyline_is_the_distance_to_the_nearest_segment():
 @pytest.mark.slow
 def test_two_processes_over_udpm_do_the_segment(tmp_path, memq_cell, reference_path):
     """`vg-drake robot-sim` and `vg-drake controller` as two OS processes on a loopback udpm URL, the
-    controller started second, both bounded by timeouts: both exit 0. The protocol: every command answered a
-    status the cell sent, none an older status than the command before it, and the controller answered at
-    least 75 % of the statuses (it answers the newest status when it falls behind; measured 96-99.8 % alone,
-    90-97 % with a CPU hog on one of the VM's two cores). The arm is at most one command gap behind (the
-    1 rad/s bound times the largest gap between commands, plus 5 mrad; measured 2.3-12 mrad against gaps of
-    up to 120 ms); the controller held only when the cell stopped. The ring took the memq run's path: over
-    the first 5.5 s every point within 15 mm of that path (measured 2.4-3.9 mm alone, 2.9-6.2 mm with the
-    hog; the distance to the path, not to the memq ring at the same time, since the link's jitter changes the
-    tempo of an operator whose corrections are closed loop), and once on the wire (0.5 s after the
-    simulation's ring entered zone C) it stays within the wire's clearance. The link's timing (period
-    jitter, delay) is a benchmark's figure (benchmarks/lcm_link.py), not asserted here: a loaded CI machine
-    saw a 15 ms 99th-percentile period."""
+    controller started second, both bounded by timeouts: both exit 0.
+
+    The protocol: every command answered a status the cell sent, none an older status than the command
+    before it, and the controller answered at least 75 % of the statuses (it answers the newest status when
+    it falls behind; measured 96-99.8 % alone, 90-97 % with a CPU hog on one of the VM's two cores).
+
+    The arm is at most one command gap behind: the 1 rad/s bound times the largest gap between commands,
+    plus 5 mrad (measured 2.3-12 mrad against gaps of up to 120 ms; with two hogs, one run in seven was
+    above it, 102 mrad: docs/real_cell.md, "An overloaded host").
+
+    The controller held only when the cell stopped, or, mid-run, briefly for an overloaded link: a stale
+    status or F/T reading, or an arm above 1.25 x its speed limits catching up a command that ran ahead
+    while the cell's statuses stood still. Each such hold ends within ten ticks, and all of them take at
+    most 2 % of the run. Alone and with one hog, one run in about twenty held mid-run; with two hogs most
+    runs held for 5-25 ms.
+
+    The ring took the memq run's path: over the first 5.5 s every point within 15 mm of that path
+    (measured 2.4-3.9 mm alone, 2.9-6.2 mm with the hog). This is the distance to the path, not to the
+    memq ring at the same time, since the link's jitter changes the tempo of an operator whose corrections
+    are closed loop. Once on the wire (0.5 s after the simulation's ring entered zone C) it stays within
+    the wire's clearance.
+
+    The link's timing (period jitter, delay) is a benchmark's figure (benchmarks/lcm_link.py), not
+    asserted here: a loaded CI machine saw a 15 ms 99th-percentile period."""
     url = free_udpm_url()
     robot = launch(
         "robot-sim", url, SEGMENT_S, tmp_path / "robot.json", "--record", str(tmp_path / "robot.npz")
@@ -448,7 +466,14 @@ def test_two_processes_over_udpm_do_the_segment(tmp_path, memq_cell, reference_p
     assert cell["unanswerable_commands"] == 0 and cell["out_of_order_commands"] == 0
     # the arm is at most one command gap behind: the speed bound times the largest gap, plus 5 mrad
     assert cell["tracking_error_rad"]["max"] < 1.0 * cell["command_period_ms"]["max"] * 1e-3 + 5e-3
-    assert all(start > SEGMENT_S - 0.5 for start, _, _ in control["holds"])
+    # Before the cell's stop, a hold is the watchdog's brief answer to an overloaded link (statuses that
+    # stand still, or two commands taken in one period so that the arm runs above 1.25 x its limits): each
+    # ends within ten ticks, and together they take at most 2 % of the run.
+    early = [hold for hold in control["holds"] if hold[0] <= SEGMENT_S - 0.5]
+    link_faults = {LAW_FAULTS[code] for code in (ARM_STATUS_STALE, WRENCH_STALE, ARM_NOT_FOLLOWING)}
+    assert all(end is not None and end - start <= 0.05 for start, end, _ in early), early
+    assert {cause for _, _, cause in early} <= link_faults, early
+    assert sum(end - start for start, end, _ in early) <= 0.02 * SEGMENT_S, early
     recorded = np.load(tmp_path / "robot.npz")
     within = recorded["t"] <= SEGMENT_S - 0.5  # not ahead of the memq path's end
     deviation = distance_from_polyline(recorded["p_T"][within], memq_cell.tool_positions())

@@ -271,8 +271,10 @@ class LinkMonitor:
         wait's, still in flight). The protocol's counts, independent of timing: the statuses sent (the
         schedule up to the last one heard), the commands received, the distinct statuses a command answered,
         the commands that answered no status sent, and those that answered an older status than the command
-        before them. The timing: the command period's statistics and the status-to-command delay [ms]
-        (median, 99th percentile, largest; over the statuses heard back)."""
+        before them. The timing: the largest wall-clock gap between consecutive statuses heard back (the
+        cell's own outages: a starved process sends none), the commands that came within a fifth of a period
+        of the one before (bunched: the cell may take only the later), the command period's statistics and the
+        status-to-command delay [ms] (median, 99th percentile, largest; over the statuses heard back)."""
         heard = {self._tick(utime): wall for utime, wall in self.status_wall.items()}
         heard.pop(None, None)
         last = max(heard, default=-1)
@@ -282,6 +284,7 @@ class LinkMonitor:
         walls = [wall for wall, _ in self.commands[first:]]
         answers, ticks = answers[first:], ticks[first:]
         answered = [tick for tick, answer in zip(ticks, answers, strict=True) if answer]
+        heard_walls = [heard[tick] for tick in sorted(heard)]
         pairs = zip(walls, ticks, strict=True)
         delays = np.array([wall - heard[tick] for wall, tick in pairs if tick in heard])
         return {
@@ -291,6 +294,8 @@ class LinkMonitor:
             "statuses_answered": len(set(answered)),
             "unanswerable_commands": answers.count(False),
             "out_of_order_commands": int(np.sum(np.diff(answered) < 0)),
+            "largest_status_gap_ms": float(np.diff(heard_walls).max() * 1e3) if len(heard) > 1 else 0.0,
+            "bunched_commands": int(np.sum(np.diff(walls) < 0.2 * self._period_us * 1e-6)),
             "command_period_ms": _stats(np.diff(walls) * 1e3),
             "delay_ms": _stats(delays[delays >= 0] * 1e3),
         }
