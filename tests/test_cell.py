@@ -78,6 +78,14 @@ def launch(role: str, url: str, duration: float, json_file, *extra: str) -> subp
     )
 
 
+def exit_figures(process: subprocess.Popen, json_file: Path, timeout_s: float) -> dict:
+    """Waits up to ``timeout_s`` for a process from :func:`launch` to end, asserts it exited 0 (its stderr
+    the message) and returns the figures it wrote to its ``--json`` file."""
+    error = process.communicate(timeout=timeout_s)[1]
+    assert process.returncode == 0, error
+    return json.loads(json_file.read_text())
+
+
 # -- pieces ---------------------------------------------------------------------------------------------
 
 
@@ -444,23 +452,12 @@ def test_two_processes_over_udpm_do_the_segment(tmp_path, memq_cell, reference_p
         "robot-sim", url, SEGMENT_S, tmp_path / "robot.json", "--record", str(tmp_path / "robot.npz")
     )
     try:
-        controller = launch(
-            "controller",
-            url,
-            SEGMENT_S + 0.5,
-            tmp_path / "controller.json",
-            "--set",
-            "driver.start_timeout_s=120",
-        )
-        controller_err = controller.communicate(timeout=120)[1]
-        robot_err = robot.communicate(timeout=60)[1]
+        controller = launch("controller", url, SEGMENT_S + 0.5, tmp_path / "controller.json", *START_TIMEOUT)
+        control = exit_figures(controller, tmp_path / "controller.json", 120)
+        cell = exit_figures(robot, tmp_path / "robot.json", 60)
     finally:
         robot.kill()
         controller.kill()
-    assert controller.returncode == 0, controller_err
-    assert robot.returncode == 0, robot_err
-    cell = json.loads((tmp_path / "robot.json").read_text())
-    control = json.loads((tmp_path / "controller.json").read_text())
     assert cell["statuses"] >= 0.95 * SEGMENT_S / 0.005
     assert cell["statuses_answered"] >= 0.75 * cell["statuses"]
     assert cell["unanswerable_commands"] == 0 and cell["out_of_order_commands"] == 0
@@ -569,15 +566,11 @@ def test_the_controller_may_start_first_and_ctrl_c_stops_the_cell_cleanly(tmp_pa
         assert commanded, "no command came within 120 s of the cell's launch"
         time.sleep(max(0.0, 3.0 - (time.monotonic() - commanded[0])))  # about 3 s of the cell's run
         robot.send_signal(signal.SIGINT)
-        robot_err = robot.communicate(timeout=30)[1]
-        controller_err = controller.communicate(timeout=60)[1]
+        cell = exit_figures(robot, tmp_path / "r.json", 30)
+        control = exit_figures(controller, tmp_path / "c.json", 60)
     finally:
         robot.kill()
         controller.kill()
-    assert robot.returncode == 0, robot_err
-    assert controller.returncode == 0, controller_err
-    cell = json.loads((tmp_path / "r.json").read_text())
-    control = json.loads((tmp_path / "c.json").read_text())
     assert 0.3 * 3.0 / 0.005 < cell["commands"] < 1.5 * 4.0 / 0.005
     stale = [hold for hold in control["holds"] if hold[2] == LAW_FAULTS[ARM_STATUS_STALE]]
     assert stale and stale[-1][1] is None  # held from the cell's stop to the end

@@ -244,27 +244,31 @@ class LinkMonitor:
     """Watches the link from the simulated cell's side (its own LCM subscriptions, handled whenever the
     diagram's LcmInterfaceSystem handles messages): when each status came back and each command came in
     (wall clock), and which status each command answered (its ``utime`` echoes the status's). The cell sends
-    a status at every multiple of the status period (``utime`` the simulation time in us); the monitor hears
-    its own statuses over the link, which (udpm) may drop a copy, so what was sent is that schedule."""
+    a status at every multiple of the status period (``utime`` the simulation time in us), so both are kept
+    by that status's tick (None for a ``utime`` on no tick); the monitor hears its own statuses over the
+    link, which (udpm) may drop a copy, so what was sent is that schedule."""
 
     def __init__(self, lcm, driver: DriverConfig):
-        self.status_wall: dict[int, float] = {}
-        self.commands: list[tuple[float, int]] = []
-        self._period_us = driver.status_period_s * 1e6
+        self.status_wall: dict[int, float] = {}  # tick -> when the status came back
+        self.commands: list[tuple[float, int | None]] = []  # (when it came in, the tick it answered)
+        self._period_s = driver.status_period_s
         lcm.Subscribe(driver.status_channel, self._on_status)
         lcm.Subscribe(driver.command_channel, self._on_command)
-
-    def _on_status(self, data) -> None:
-        self.status_wall.setdefault(lcmt_iiwa_status.decode(data).utime, time.perf_counter())
-
-    def _on_command(self, data) -> None:
-        self.commands.append((time.perf_counter(), lcmt_iiwa_command.decode(data).utime))
 
     def _tick(self, utime: int) -> int | None:
         """The status period ``utime`` [us] falls on (the cell stamps the simulation time, truncated to the
         microsecond), or None if it falls on none."""
-        tick = round(utime / self._period_us)
-        return tick if abs(utime - tick * self._period_us) <= 1.0 else None
+        period_us = self._period_s * 1e6
+        tick = round(utime / period_us)
+        return tick if abs(utime - tick * period_us) <= 1.0 else None
+
+    def _on_status(self, data) -> None:
+        tick = self._tick(lcmt_iiwa_status.decode(data).utime)
+        if tick is not None:
+            self.status_wall.setdefault(tick, time.perf_counter())
+
+    def _on_command(self, data) -> None:
+        self.commands.append((time.perf_counter(), self._tick(lcmt_iiwa_command.decode(data).utime)))
 
     def figures(self) -> dict:
         """The link's figures, from the first command that answers one of the run's statuses on (not the
@@ -275,27 +279,24 @@ class LinkMonitor:
         cell's own outages: a starved process sends none), the commands that came within a fifth of a period
         of the one before (bunched: the cell may take only the later), the command period's statistics and the
         status-to-command delay [ms] (median, 99th percentile, largest; over the statuses heard back)."""
-        heard = {self._tick(utime): wall for utime, wall in self.status_wall.items()}
-        heard.pop(None, None)
+        heard = self.status_wall
         last = max(heard, default=-1)
-        ticks = [self._tick(utime) for _, utime in self.commands]
-        answers = [tick is not None and tick <= last for tick in ticks]
-        first = answers.index(True) if any(answers) else len(ticks)
-        walls = [wall for wall, _ in self.commands[first:]]
-        answers, ticks = answers[first:], ticks[first:]
-        answered = [tick for tick, answer in zip(ticks, answers, strict=True) if answer]
+        answers = [tick is not None and tick <= last for _, tick in self.commands]
+        first = answers.index(True) if any(answers) else len(answers)
+        commands, answers = self.commands[first:], answers[first:]
+        walls = np.array([wall for wall, _ in commands])
+        answered = [tick for (_, tick), answer in zip(commands, answers, strict=True) if answer]
+        delays = np.array([wall - heard[tick] for wall, tick in commands if tick in heard])
         heard_walls = [heard[tick] for tick in sorted(heard)]
-        pairs = zip(walls, ticks, strict=True)
-        delays = np.array([wall - heard[tick] for wall, tick in pairs if tick in heard])
         return {
             "statuses": last + 1,
             "statuses_heard": len(heard),
-            "commands": len(walls),
+            "commands": len(commands),
             "statuses_answered": len(set(answered)),
             "unanswerable_commands": answers.count(False),
             "out_of_order_commands": int(np.sum(np.diff(answered) < 0)),
             "largest_status_gap_ms": float(np.diff(heard_walls).max() * 1e3) if len(heard) > 1 else 0.0,
-            "bunched_commands": int(np.sum(np.diff(walls) < 0.2 * self._period_us * 1e-6)),
+            "bunched_commands": int(np.sum(np.diff(walls) < 0.2 * self._period_s)),
             "command_period_ms": _stats(np.diff(walls) * 1e3),
             "delay_ms": _stats(delays[delays >= 0] * 1e3),
         }
