@@ -427,23 +427,24 @@ def test_two_processes_over_udpm_do_the_segment(tmp_path, memq_cell, reference_p
 
     The protocol: every command answered a status the cell sent, none an older status than the command
     before it, and the controller answered at least 75 % of the statuses (it answers the newest status when
-    it falls behind; measured 96-99.8 % alone, 90-97 % with a CPU hog on one of the VM's two cores).
+    it falls behind; measured 98.4-99.8 % alone, 91.6-98.6 % with a CPU hog on one of the VM's two cores,
+    84-92 % with two).
 
     The arm is at most one command gap behind: the 1 rad/s bound times the largest gap between commands,
-    plus 5 mrad (measured 2.3-12 mrad against gaps of up to 120 ms; with two hogs, one run in seven was
-    above it, 102 mrad: docs/real_cell.md, "An overloaded host").
+    plus 5 mrad (measured 2.3-12 mrad, with gaps of up to 120 ms; with two hogs, one run in about seventeen
+    was above it, 102 mrad: docs/real_cell.md, "An overloaded host").
 
     The controller held only when the cell stopped, or, mid-run, briefly for an overloaded link: a stale
     status or F/T reading, or an arm above 1.25 x its speed limits catching up a command that ran ahead
     while the cell's statuses stood still. Each such hold ends within ten ticks, and all of them take at
-    most 2 % of the run. Alone and with one hog, one run in about twenty held mid-run; with two hogs most
-    runs held for 5-25 ms.
+    most 2 % of the run. With two hogs most runs held for 5-25 ms; alone and with one hog none of the runs
+    I looked at did, and one of about twenty failed the older, strict check for a reason not recorded.
 
     The ring took the memq run's path: over the first 5.5 s every point within 15 mm of that path
-    (measured 2.4-3.9 mm alone, 2.9-6.2 mm with the hog). This is the distance to the path, not to the
-    memq ring at the same time, since the link's jitter changes the tempo of an operator whose corrections
-    are closed loop. Once on the wire (0.5 s after the simulation's ring entered zone C) it stays within
-    the wire's clearance.
+    (measured 2.4-3.9 mm alone, 2.5-6.2 mm with one hog, 2.4-5.7 mm with two). This is the distance to
+    the path, not to the memq ring at the same time, since the link's jitter changes the tempo of an
+    operator whose corrections are closed loop. Once on the wire (0.5 s after the simulation's ring
+    entered zone C) it stays within the wire's clearance.
 
     The link's timing (period jitter, delay) is a benchmark's figure (benchmarks/lcm_link.py), not
     asserted here: a loaded CI machine saw a 15 ms 99th-percentile period."""
