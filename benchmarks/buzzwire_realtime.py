@@ -4,9 +4,20 @@ with BLAS on one thread as the CLI runs it. The target (issue #14) is a median o
 
 Run as ``python benchmarks/buzzwire_realtime.py`` (``--repeats N``, ``--duration S``, ``--json FILE``).
 Prints one line per run and the median; writes JSON (default benchmarks/results/buzzwire_realtime.json).
+
+``--baseline TREE`` compares with another checkout of the project (a ``git worktree`` of an older commit,
+its kernels compiled there with ``PYTHONPATH=TREE python -m vg_drake.warm_up``): before each run of this
+tree, one run of TREE's own copy of this benchmark in a subprocess with TREE first on ``PYTHONPATH``, so the
+two alternate through the VM's drifts; prints each pair and the ratio of the medians.
 """
 
 import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
 
 import numpy as np
 from report import write_report
@@ -23,11 +34,15 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--duration", type=float, default=None, help="simulated seconds (default 25)")
     parser.add_argument("--json", default="benchmarks/results/buzzwire_realtime.json")
+    parser.add_argument("--baseline", metavar="TREE", help="alternate with the runs of this checkout")
     args = parser.parse_args()
     use_single_threaded_blas()
     overrides = {} if args.duration is None else {"duration_s": args.duration}
-    runs = []
+    runs, baseline = [], []
     for k in range(args.repeats):
+        if args.baseline:
+            baseline.append(baseline_run(Path(args.baseline), args.duration))
+            print(f"baseline run {k}: real-time factor {baseline[-1]:.2f}", flush=True)
         metrics, _, _ = run_buzzwire(load_scenario(**overrides))
         runs.append({key: metrics[key] for key in ("sim_time_s", "wall_time_s", "realtime_factor")})
         print(
@@ -38,7 +53,28 @@ def main() -> None:
     median = float(np.median([run["realtime_factor"] for run in runs]))
     verdict = "met" if median >= TARGET else "not met"
     print(f"median real-time factor {median:.2f} (target {TARGET:g}: {verdict})")
-    write_report(args.json, {"runs": runs, "median_realtime_factor": median, "target": TARGET})
+    report = {"runs": runs, "median_realtime_factor": median, "target": TARGET}
+    if baseline:
+        ratios = [run["realtime_factor"] / before for run, before in zip(runs, baseline, strict=True)]
+        before = float(np.median(baseline))
+        print(
+            f"baseline median {before:.2f}; this tree is {median / before:.2f} times as fast (pairs: "
+            f"{', '.join(f'{r:.2f}' for r in ratios)})"
+        )
+        report["baseline"] = {"tree": args.baseline, "realtime_factors": baseline, "ratios": ratios}
+    write_report(args.json, report)
+
+
+def baseline_run(tree: Path, duration_s: float | None) -> float:
+    """One run of ``tree``'s own copy of this benchmark, in a subprocess that imports ``tree``'s package:
+    its real-time factor."""
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder) / "baseline.json"
+        command = [sys.executable, str(tree / "benchmarks" / "buzzwire_realtime.py"), "--repeats", "1"]
+        command += ["--json", str(out)] + ([] if duration_s is None else ["--duration", str(duration_s)])
+        path = os.pathsep.join([str(tree), str(tree / "benchmarks"), os.environ.get("PYTHONPATH", "")])
+        subprocess.run(command, check=True, capture_output=True, env={**os.environ, "PYTHONPATH": path})
+        return float(json.loads(out.read_text())["median_realtime_factor"])
 
 
 if __name__ == "__main__":

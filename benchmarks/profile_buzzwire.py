@@ -30,6 +30,7 @@ from vg_drake.paths import rbf_path as path
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.systems import (
     applied_wrench,
+    cell_watchdog,
     ft_sensor,
     guide_selector,
     human,
@@ -48,6 +49,7 @@ TIMED = [
             "_calc_pose",
             "_wrench_W",
             "_guide",
+            "_calc_virtual_tool",
         ),
     ),
     (guide_selector.GuideSelector, ("_update", "_calc_command", "_tool", "_proxy")),
@@ -55,9 +57,10 @@ TIMED = [
     (path_proxy.PathProxy, ("_discrete_update", "_calc_control", "_calc_point", "_calc_proxy_state")),
     (human.HumanOperator, ("_calc_wrench", "_update")),
     (ft_sensor.ForceTorqueSensor, ("_calc",)),
-    (tool_kinematics.FrameKinematics, ("_calc_pose", "_calc_velocity")),
+    (tool_kinematics.FrameKinematics, ("_calc_motion", "_calc_pose", "_calc_velocity")),
     (applied_wrench.ToolWrenchApplicator, ("_calc",)),
     (buzzwire.BuzzWireRecorder, ("_sample",)),
+    (cell_watchdog.CellWatchdog, ("_update",)),
     (path.RbfPath, ("point", "project", "packed_point")),
 ]
 

@@ -4,10 +4,12 @@ one periodic update and the outputs the wiring gives it, connected as in the Buz
 
 Two wirings are timed, interleaved (``--rounds``):
 
-- ``today``: the ports the Buzz-Wire diagram connects now (the virtual robot's X_WV, V_WV, wrench_W and
-  J_pinv; the proxy's X_WP, V_WP, A_WP, s and its ``active`` input from the selector's ``on_wire``);
+- ``separate``: the ports the Buzz-Wire diagram connected before the compiled core (the virtual robot's
+  X_WV, V_WV, wrench_W and J_pinv; the proxy's X_WP, V_WP, A_WP, s and its ``active`` input from the
+  selector's ``on_wire``; the operator on the station's X_WT and V_WT);
 - ``packed``: one packed vector output per block (the virtual robot's tool state, the proxy's state, the
-  selector's guide), the least a block-per-system diagram needs.
+  selector's guide, the operator on the station's ``tool_motion``), the least a block-per-system diagram
+  needs, and what the Buzz-Wire diagram connects now.
 
 What a wiring costs per 1 ms step with free math bounds what the real diagram can reach: 5x real time is
 200 us a step for everything. Run as ``python benchmarks/wiring_floor.py``; writes JSON (default
@@ -75,11 +77,15 @@ class Block(LeafSystem):
 def build(wiring: str):
     builder = DiagramBuilder()
     station = builder.AddSystem(make_arm_station(StationConfig()))
-    human = builder.AddSystem(Block({"X_WT": "pose", "V_WT": 6}, {"applied_wrench": 6}))
-    builder.Connect(station.GetOutputPort("X_WT"), human.GetInputPort("X_WT"))
-    builder.Connect(station.GetOutputPort("V_WT"), human.GetInputPort("V_WT"))
+    if wiring == "separate":
+        human = builder.AddSystem(Block({"X_WT": "pose", "V_WT": 6}, {"applied_wrench": 6}))
+        builder.Connect(station.GetOutputPort("X_WT"), human.GetInputPort("X_WT"))
+        builder.Connect(station.GetOutputPort("V_WT"), human.GetInputPort("V_WT"))
+    else:
+        human = builder.AddSystem(Block({"tool_motion": 18}, {"applied_wrench": 6}))
+        builder.Connect(station.GetOutputPort("tool_motion"), human.GetInputPort("tool_motion"))
     builder.Connect(human.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
-    if wiring == "today":
+    if wiring == "separate":
         robot = builder.AddSystem(
             Block(
                 {"measured_wrench": 6, "guide": 1},
@@ -143,7 +149,7 @@ def main() -> None:
     parser.add_argument("--json", default="benchmarks/results/wiring_floor.json")
     args = parser.parse_args()
     use_single_threaded_blas()
-    samples = {"today": [], "packed": []}
+    samples = {"separate": [], "packed": []}
     for _ in range(args.rounds):
         for wiring in samples:
             samples[wiring].append(us_per_step(wiring, args.duration))
@@ -154,7 +160,7 @@ def main() -> None:
     for wiring, value in results.items():
         median = value["median_us"]
         print(
-            f"{wiring:>7} wiring, free math: {median:6.1f} us per step (rounds: "
+            f"{wiring:>8} wiring, free math: {median:6.1f} us per step (rounds: "
             f"{', '.join(f'{v:.1f}' for v in value['us_per_step'])}), at best {1000 / median:.2f}x real time"
         )
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)

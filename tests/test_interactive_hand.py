@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 from pydrake.geometry import StartMeshcat
-from pydrake.math import RigidTransform
 
 from vg_drake.systems.interactive_hand import SLIDERS, InteractiveHand
 
@@ -15,12 +14,12 @@ def test_sliders_set_the_hand_and_the_impedance_pulls_the_ring():
     start = np.array([0.5, -0.2, 0.4])
     hand = InteractiveHand(meshcat, start, stiffness=300.0, damping=15.0)
     context = hand.CreateDefaultContext()
-    hand.GetInputPort("X_WT").FixValue(context, RigidTransform(start))
-    hand.GetInputPort("V_WT").FixValue(context, np.r_[0, 0, 0, 0.0, 0.1, 0.0])
+    at_start = np.r_[start, np.eye(3).ravel(), 0, 0, 0, 0.0, 0.1, 0.0]  # tool_motion: [p | R | V]
+    hand.GetInputPort("tool_motion").FixValue(context, at_start)
     np.testing.assert_allclose(hand.GetOutputPort("applied_wrench").Eval(context), [0, 0, 0, 0, -1.5, 0])
     meshcat.SetSliderValue(SLIDERS[0], 0.05)
     context.SetTime(0.001)  # a new evaluation reads the slider again
-    hand.GetInputPort("V_WT").FixValue(context, np.zeros(6))
+    hand.GetInputPort("tool_motion").FixValue(context, np.r_[start, np.eye(3).ravel(), np.zeros(6)])
     np.testing.assert_allclose(hand.GetOutputPort("applied_wrench").Eval(context), [0, 0, 0, 15.0, 0, 0])
 
 

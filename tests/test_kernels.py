@@ -203,3 +203,83 @@ def test_kernels_are_cached_with_the_whole_package_as_their_stamp():
     assert isinstance(locator, PACKAGE_LOCATORS)
     assert locator.get_source_stamp() == package_fingerprint()
     assert PackageInTreeLocator.from_function(test_pack_command_rejects_too_many_regions, __file__) is None
+
+
+def test_station_tool_motion_is_the_plants_pose_and_velocity():
+    """The station's packed ``tool_motion`` holds the plant's own tool pose and spatial velocity
+    (CalcPoseInWorld, CalcSpatialVelocityInWorld) to 1e-12 at a random moving state, and X_WT and V_WT are
+    exactly its parts."""
+    from vg_drake.diagrams.station import make_arm_station
+    from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_R, MOTION_V
+
+    station = make_arm_station()
+    context = station.CreateDefaultContext()
+    plant = station.GetSubsystemByName("plant")
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    x = np.r_[RNG.uniform(-1, 1, 7), RNG.uniform(-1, 1, 7)]
+    plant.SetPositionsAndVelocities(plant_context, x)
+    motion = station.GetOutputPort("tool_motion").Eval(context)
+    tool = plant.GetFrameByName("tool_center")
+    X = tool.CalcPoseInWorld(plant_context)
+    np.testing.assert_allclose(motion[MOTION_P], X.translation(), atol=1e-12)
+    np.testing.assert_allclose(motion[MOTION_R].reshape(3, 3), X.rotation().matrix(), atol=1e-12)
+    V = tool.CalcSpatialVelocityInWorld(plant_context).get_coeffs()
+    np.testing.assert_allclose(motion[MOTION_V], V, atol=1e-12)
+    X_WT = station.GetOutputPort("X_WT").Eval(context)
+    np.testing.assert_array_equal(X_WT.translation(), motion[MOTION_P])
+    np.testing.assert_array_equal(X_WT.rotation().matrix().ravel(), motion[MOTION_R])
+    np.testing.assert_array_equal(station.GetOutputPort("V_WT").Eval(context), motion[MOTION_V])
+
+
+def test_tool_velocities_of_logged_states_are_the_virtual_tools():
+    """AdmittanceVirtualRobot.tool_velocities (V_WV from a log of desired_state, what the Buzz-Wire run
+    records) equals the V_WV part of the ``virtual_tool`` output at each state, bit for bit, and refuses a
+    log of the wrong width."""
+    from vg_drake.systems.virtual_robot import TOOL_V
+
+    q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
+    robot = AdmittanceVirtualRobot(
+        VirtualRobotConfig(), q0=q0, command=GuideCommand(X_WD=tool_pose("lwr4", q0))
+    )
+    context = robot.CreateDefaultContext()
+    robot.GetInputPort("measured_wrench").FixValue(context, np.zeros(6))
+    states, expected = [], []
+    for _ in range(4):
+        x = np.r_[RNG.uniform(-1.5, 1.5, 7), RNG.uniform(-1, 1, 7)]
+        context.SetDiscreteState(0, x)
+        states.append(x)
+        expected.append(robot.GetOutputPort("virtual_tool").Eval(context)[TOOL_V].copy())
+    np.testing.assert_array_equal(robot.tool_velocities(np.array(states)), np.array(expected))
+    with pytest.raises(ValueError, match="desired_states must be N rows of 14"):
+        robot.tool_velocities(np.zeros((3, 7)))
+
+
+def test_small_kernels_equal_numpy():
+    """The per-tick helpers equal their NumPy forms: the damping's power, the zone rule's distance and
+    along-tangent offset, the finiteness check (NaN and inf anywhere fail), the watchdog's follow check."""
+    from vg_drake.buzzwire.zones import distance_and_along
+    from vg_drake.guides.energy import damping_power
+    from vg_drake.robot.spatial import all_finite
+    from vg_drake.systems.cell_watchdog import arm_follows
+
+    for _ in range(20):
+        V, p, origin = RNG.normal(size=6), RNG.normal(size=3), RNG.normal(size=3)
+        direction = RNG.normal(size=3)
+        direction /= np.linalg.norm(direction)
+        assert damping_power(V, 2.0, 30.0) == pytest.approx(
+            2.0 * V[:3] @ V[:3] + 30.0 * V[3:] @ V[3:], rel=1e-14
+        )
+        distance, along = distance_and_along(p, origin, direction)
+        assert distance == pytest.approx(np.linalg.norm(p - origin), rel=1e-14)
+        assert along == pytest.approx((p - origin) @ direction, rel=1e-12, abs=1e-15)
+        q, q_c, v, bound = RNG.normal(size=7), RNG.normal(size=7), RNG.normal(size=7), RNG.uniform(0.5, 2, 7)
+        expected = bool(np.all(np.abs(q_c - q) <= 1.0) and np.all(np.abs(v) <= bound))
+        assert arm_follows(q_c, q, v, 1.0, bound) == expected
+    assert all_finite(np.arange(6.0))
+    for bad in (np.nan, np.inf, -np.inf):
+        for k in (0, 5):
+            values = np.zeros(7)
+            values[k] = bad
+            assert not all_finite(values)
+            assert not arm_follows(values, np.zeros(7), np.zeros(7), 1.0, np.ones(7))
+            assert not arm_follows(np.zeros(7), np.zeros(7), values, 1.0, np.ones(7))

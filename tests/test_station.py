@@ -49,6 +49,7 @@ def test_ports_and_sizes():
     for name, size in [
         ("measured_state", 14),
         ("V_WT", 6),
+        ("tool_motion", 18),
         ("measured_wrench", 6),
         ("external_torque", 7),
     ]:

@@ -384,13 +384,16 @@ def kyp_certificate(model: LinearModel) -> KypResult:
         for solver in solvers:
             result = solver.Solve(prog, None, options)
             name, status = solver.solver_id().name(), str(result.get_solution_result())
-            if not result.is_success():
-                last = KypResult(None, name, status)
-                continue
             P_s, t_s = result.GetSolution(P), float(result.GetSolution(t)[0])
+            # The verification, not the solver's status, decides: a solver that stalls near the optimum
+            # (Clarabel's InsufficientProgress on a lossless direction) may still hold a P that verifies,
+            # and one that reports success may not (SCS).
             residual = certificate_residual(scaled, P_s)
             if residual <= CERTIFICATE_TOLERANCE:
                 return KypResult(T.T @ P_s @ T, name, status, residual)
+            if not result.is_success():
+                last = KypResult(None, name, status)
+                continue
             verdict = "the LMI's optimum is t = " + f"{t_s:.3g}" + (" > 0" if t_s > 0 else "")
             last = KypResult(None, name, f"{verdict}; the LMI does not hold at its P", residual)
             if t_s > CERTIFICATE_TOLERANCE and name == solvers[0].solver_id().name():

@@ -49,6 +49,7 @@ from vg_drake.guides.packing import (
     pack_command,
     region_offset,
 )
+from vg_drake.jit import kernel
 from vg_drake.paths.rbf_path import POINT_SIZE, RbfPath
 from vg_drake.robot.spatial import norm, rotation_with_axis_along
 
@@ -69,6 +70,18 @@ class ProxyState:
     V_WP: np.ndarray
     A_WP: np.ndarray
     s: float
+
+
+@kernel
+def distance_and_along(p, origin, direction) -> tuple[float, float]:
+    """``|p - origin|`` and ``(p - origin) . direction`` [m] (the zone rule's two measures of the ring's
+    position from the wire's start, ``direction`` its unit tangent there)."""
+    squared, along = 0.0, 0.0
+    for k in range(3):
+        d = p[k] - origin[k]
+        squared += d * d
+        along += d * direction[k]
+    return np.sqrt(squared), along
 
 
 class BuzzWirePolicy:
@@ -179,8 +192,7 @@ class BuzzWirePolicy:
         """The zone after this step, with hysteresis. ``leaving``: the ring is at the wire's start and the
         hand pushes it back off (how it leaves in proxy mode, where the proxy holds it at s >= 0)."""
         r, h = self.scenario.zones.approach_distance_m, self.scenario.zones.hysteresis_m
-        distance = norm(p_WT - self.p_0)
-        along = float((p_WT - self.p_0) @ self.t_0)
+        distance, along = distance_and_along(p_WT, self.p_0, self.t_0)
         if zone == Zone.A and distance < r - h:
             return Zone.B
         if zone == Zone.B:

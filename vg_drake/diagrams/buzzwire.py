@@ -203,9 +203,7 @@ def make_buzzwire(
         )
         progress = human.GetOutputPort("progress")
 
-    builder.Connect(human.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
-    builder.Connect(station.GetOutputPort("X_WT"), human.GetInputPort("X_WT"))
-    builder.Connect(station.GetOutputPort("V_WT"), human.GetInputPort("V_WT"))
+    connect_operator(builder, station, human)
     connect_station(builder, station, controller, sensor_faults, period, command_delay_s)
 
     recorder = builder.AddNamedSystem("recorder", BuzzWireRecorder(setup, proxy_config))
@@ -215,19 +213,18 @@ def make_buzzwire(
     builder.Connect(station.GetOutputPort("V_WT"), recorder.GetInputPort("V_WT"))
     builder.Connect(human.GetOutputPort("applied_wrench"), recorder.GetInputPort("applied_wrench"))
     builder.Connect(progress, recorder.GetInputPort("progress"))
-    # The commanded tool motion at the control rate (a C++ logger: cheap), for the zone-switch metric.
+    # The commanded motion [q_v; v_v] at the control rate, for the zone-switch metric: a C++ logger of a state
+    # output port, so no Python call a step (run_buzzwire turns it into V_WV after the run).
     # The hand port's power, F . V, at the control rate (its energy is summed after the run: the loggers
     # sample the wrench the plant applies and the velocity it applies it at, before the plant's step; an
     # observer system updating after the step would recompute the operator's wrench once more per tick).
-    # V_WV as the slice of virtual_tool that Drake's C++ Demultiplexer picks (no second Python evaluation).
-    tool_parts = builder.AddNamedSystem(
-        "virtual_tool_parts", Demultiplexer([12, 6, controller.GetOutputPort("virtual_tool").size() - 18])
-    )
-    builder.Connect(controller.GetOutputPort("virtual_tool"), tool_parts.get_input_port())
+    # V_WT as the slice of the station's tool_motion that Drake's C++ Demultiplexer picks.
+    tool_parts = builder.AddNamedSystem("tool_motion_parts", Demultiplexer([12, 6]))
+    builder.Connect(station.GetOutputPort("tool_motion"), tool_parts.get_input_port())
     for port, name in (
-        (tool_parts.get_output_port(1), COMMANDED_MOTION_LOG),
+        (controller.GetOutputPort("desired_state"), COMMANDED_MOTION_LOG),
         (human.GetOutputPort("applied_wrench"), HAND_WRENCH_LOG),
-        (station.GetOutputPort("V_WT"), TOOL_VELOCITY_LOG),
+        (tool_parts.get_output_port(1), TOOL_VELOCITY_LOG),
     ):
         LogVectorOutput(port, builder, period if name == COMMANDED_MOTION_LOG else CONTROL_PERIOD_S).set_name(
             name
@@ -240,6 +237,13 @@ def make_buzzwire(
     diagram = builder.Build()
     diagram.set_name("buzzwire")
     return diagram, setup, recorder
+
+
+def connect_operator(builder: DiagramBuilder, station, operator) -> None:
+    """Wires a hand (:class:`HumanOperator` or :class:`InteractiveHand`) to the station: its wrench acts on
+    the tool, it sees the tool's motion."""
+    builder.Connect(operator.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
+    builder.Connect(station.GetOutputPort("tool_motion"), operator.GetInputPort("tool_motion"))
 
 
 def connect_station(
@@ -469,7 +473,8 @@ def run_buzzwire(
         for name in (COMMANDED_MOTION_LOG, HAND_WRENCH_LOG, TOOL_VELOCITY_LOG)
     }
     log = logs[COMMANDED_MOTION_LOG]
-    record["commanded_t"], record["commanded_V_WV"] = log.sample_times().copy(), log.data().T.copy()
+    record["commanded_t"] = log.sample_times().copy()
+    record["commanded_V_WV"] = controller_part(diagram, "virtual_robot").tool_velocities(log.data().T)
     energy = port_energy(logs[HAND_WRENCH_LOG].data().T, logs[TOOL_VELOCITY_LOG].data().T, CONTROL_PERIOD_S)
     # At a record time t the energy holds the samples before t (as an observer's state at t would); the
     # half period keeps a sample at t itself out whatever its rounding.

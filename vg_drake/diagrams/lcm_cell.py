@@ -51,7 +51,7 @@ from pydrake.systems.primitives import (
 )
 
 from vg_drake.buzzwire.scenario import BuzzWireScenario, DriverConfig
-from vg_drake.diagrams.buzzwire import RECORD_PERIOD_S, BuzzWireSetup, buzzwire_setup
+from vg_drake.diagrams.buzzwire import RECORD_PERIOD_S, BuzzWireSetup, buzzwire_setup, connect_operator
 from vg_drake.diagrams.controller import ControllerConfig, check_gains, make_buzzwire_controller
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.diagrams.warm import load_compiled_kernels
@@ -323,9 +323,7 @@ def add_cell_robot_sim(builder: DiagramBuilder, setup: BuzzWireSetup, driver: Dr
     operator = builder.AddNamedSystem(
         "operator", HumanOperator(setup.route, scenario.operator, duration_s=scenario.duration_s)
     )
-    builder.Connect(operator.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
-    builder.Connect(station.GetOutputPort("X_WT"), operator.GetInputPort("X_WT"))
-    builder.Connect(station.GetOutputPort("V_WT"), operator.GetInputPort("V_WT"))
+    connect_operator(builder, station, operator)
     n = len(setup.q0)
     measured = builder.AddNamedSystem("measured_state_parts", Demultiplexer([n, n]))
     builder.Connect(station.GetOutputPort("measured_state"), measured.get_input_port())

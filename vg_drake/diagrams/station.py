@@ -15,6 +15,7 @@ the simulated plant itself (a robot controller that knows its arm and tool load)
     - applied_wrench
     output_ports:
     - measured_state
+    - tool_motion
     - X_WT
     - V_WT
     - measured_wrench
@@ -24,7 +25,8 @@ the simulated plant itself (a robot controller that knows its arm and tool load)
 
 ``desired_state`` is ``[q_d; v_d]`` [rad; rad/s]; ``applied_wrench`` the hand's wrench on the tool,
 F_T_W ``[tau; f]`` [N m; N] at the tool frame T in W; ``measured_state`` ``[q; v]``; ``measured_wrench`` the
-F/T reading F_S_S (see :class:`ForceTorqueSensor`); ``external_torque`` tau_ext [N m].
+F/T reading F_S_S (see :class:`ForceTorqueSensor`); ``tool_motion`` the tool frame's packed pose and
+velocity (:class:`FrameKinematics`); ``external_torque`` tau_ext [N m].
 """
 
 from dataclasses import dataclass, field
@@ -173,6 +175,7 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
     builder.ExportInput(desired_state, "desired_state")
     builder.ExportInput(hand.GetInputPort("applied_wrench"), "applied_wrench")
     builder.ExportOutput(plant.get_state_output_port(), "measured_state")
+    builder.ExportOutput(tool.GetOutputPort("tool_motion"), "tool_motion")
     builder.ExportOutput(tool.GetOutputPort("X_WT"), "X_WT")
     builder.ExportOutput(tool.GetOutputPort("V_WT"), "V_WT")
     builder.ExportOutput(sensor.GetOutputPort("measured_wrench"), "measured_wrench")

@@ -165,6 +165,17 @@ def frame_motion(segments, axes, x, R_WT, p_WT, V_WT) -> None:
 
 
 @kernel
+def frame_velocities(segments, axes, states):
+    """``V_WT = J(q) v`` (as :func:`frame_motion`) of each row ``[q; v]`` of ``states`` (N x 2n, C order):
+    an N x 6 array."""
+    V = np.empty((states.shape[0], 6))
+    R_WT, p_WT = np.empty((3, 3)), np.empty(3)
+    for k in range(states.shape[0]):
+        frame_motion(segments, axes, states[k], R_WT, p_WT, V[k])
+    return V
+
+
+@kernel
 def _cross(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]

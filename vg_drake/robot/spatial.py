@@ -95,6 +95,16 @@ def norm(v: np.ndarray) -> float:
 
 
 @kernel
+def all_finite(values: np.ndarray) -> bool:
+    """Whether every entry of a vector is finite (a kernel: ``np.isfinite(x).all()`` costs ten calls' time
+    at 1 kHz)."""
+    for value in values:
+        if not math.isfinite(value):
+            return False
+    return True
+
+
+@kernel
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a x b`` for 3-vectors (written out: ``np.cross`` costs ten times as much on single vectors)."""
     return np.array((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]))

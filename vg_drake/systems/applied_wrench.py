@@ -11,13 +11,13 @@ The wrench F_T_W ``[tau; f]`` [N m; N] acts on the tool body at the origin of fr
     - spatial_forces
 """
 
-import math
-
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
 from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import LeafSystem
+
+from vg_drake.robot.spatial import all_finite
 
 
 class ToolWrenchApplicator(LeafSystem):
@@ -38,7 +38,7 @@ class ToolWrenchApplicator(LeafSystem):
 
     def _calc(self, context, output) -> None:
         F = self._input.Eval(context)
-        if not math.isfinite(F.sum()):
+        if not all_finite(F):
             raise ValueError(f"applied_wrench must be finite, got {F!r} at t={context.get_time()}")
         self._force.F_Bq_W = SpatialForce(F)
         output.set_value([self._force])

@@ -35,6 +35,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from vg_drake.guides.unified_law import ARM_NOT_FOLLOWING, ARM_STATUS_STALE, LAW_FAULTS, LAW_OK
+from vg_drake.jit import kernel
 from vg_drake.validation import require_positive
 from vg_drake.warming import is_warming_up
 
@@ -62,6 +63,16 @@ class WatchdogConfig:
         require_positive(self, "max_status_age_s", "max_tracking_error_rad", "speed_margin")
 
 
+@kernel
+def arm_follows(q_commanded, q_measured, v_measured, max_error, speed_bound) -> bool:
+    """Whether ``|q_commanded - q_measured| <= max_error`` [rad] and ``|v_measured| <= speed_bound``
+    [rad/s] on every joint (a NaN on either side fails)."""
+    for i in range(q_measured.shape[0]):
+        if not (abs(q_commanded[i] - q_measured[i]) <= max_error and abs(v_measured[i]) <= speed_bound[i]):
+            return False
+    return True
+
+
 class CellWatchdog(LeafSystem):
     """The watchdog of the module doc, at period ``time_step`` for an arm with ``speed_limit`` [rad/s]."""
 
@@ -69,8 +80,9 @@ class CellWatchdog(LeafSystem):
         super().__init__()
         self._config = config = config if config is not None else WatchdogConfig()
         config.validate()
-        self._speed = np.asarray(speed_limit, dtype=float)
-        n = len(self._speed)
+        speed = np.asarray(speed_limit, dtype=float)
+        n = len(speed)
+        self._speed_bound = config.speed_margin * speed
         if not (math.isfinite(time_step) and time_step > 0):
             raise ValueError(f"time_step must be positive, got {time_step!r}")
         self._q = self.DeclareVectorInputPort("position_measured", n)
@@ -84,6 +96,9 @@ class CellWatchdog(LeafSystem):
         self.DeclareStateOutputPort("hold", self._code)
         self.holds: list[tuple[float, float | None, str]] = []
         self._logged = LAW_OK
+        # Loads the kernel now: before the first status the verdict does not reach it, and a cell's first
+        # status must not wait for numba's cache.
+        arm_follows(np.zeros(n), np.zeros(n), np.zeros(n), 1.0, self._speed_bound)
 
     def verdict(self, context, last_status: float, changed_t: float) -> tuple[int, float, float]:
         """The hold code at this context, with the status time seen and when it last changed."""
@@ -96,11 +111,12 @@ class CellWatchdog(LeafSystem):
                 last_status, changed_t = status, t
             if t - changed_t > self._config.max_status_age_s:
                 return ARM_STATUS_STALE, last_status, changed_t
-        error = np.abs(self._q_commanded.Eval(context) - self._q.Eval(context))
-        speed = np.abs(self._v.Eval(context))
-        if not (
-            np.all(error <= self._config.max_tracking_error_rad)
-            and np.all(speed <= self._config.speed_margin * self._speed)
+        if not arm_follows(
+            self._q_commanded.Eval(context),
+            self._q.Eval(context),
+            self._v.Eval(context),
+            self._config.max_tracking_error_rad,
+            self._speed_bound,
         ):
             return ARM_NOT_FOLLOWING, last_status, changed_t
         return LAW_OK, last_status, changed_t

@@ -64,6 +64,7 @@ from pydrake.systems.framework import LeafSystem
 
 from vg_drake.buzzwire.zones import BuzzWirePolicy, Zone
 from vg_drake.guides.deadzone import stiffness_potential_packed
+from vg_drake.guides.energy import damping_power
 from vg_drake.guides.packing import P_WD, R_WD, PackedGuide, guide_part
 from vg_drake.robot.spatial import pose_error_from_parts
 from vg_drake.systems.path_proxy import PROXY_A, PROXY_P, PROXY_R, PROXY_S, PROXY_STATE_SIZE, PROXY_V
@@ -213,7 +214,7 @@ class GuideSelector(LeafSystem):
         if V is None:
             return 0.0
         rotational, translational = self._policy.smallest_damping(zone)
-        return rotational * float(V[:3] @ V[:3]) + translational * float(V[3:] @ V[3:])
+        return damping_power(V, rotational, translational)
 
     def _excess_energy(self, context, R: np.ndarray, p: np.ndarray) -> float:
         """S_new - S_old: the stiffness potential (:func:`stiffness_potential_packed`) of this zone's command

@@ -22,21 +22,22 @@ k_v [1/s]; the intended point waits for a ring that lags (``lead`` [m]). The wre
 
     name: HumanOperator
     input_ports:
-    - X_WT
-    - V_WT
+    - tool_motion
     output_ports:
     - applied_wrench
     - progress
     - phase
+
+``tool_motion`` is the tool frame's packed motion ``[p_WT | R_WT | V_WT]`` (the station's output of that name,
+:class:`vg_drake.systems.tool_kinematics.FrameKinematics`); the operator reads x_T and v_T from it.
 """
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
 from vg_drake.buzzwire.operator import PHASES, Imperfections, TaskRoute, operator_update, operator_wrench
 from vg_drake.buzzwire.scenario import OperatorConfig
+from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_V, TOOL_MOTION_SIZE
 
 
 class HumanOperator(LeafSystem):
@@ -74,8 +75,7 @@ class HumanOperator(LeafSystem):
             ]
         )
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
-        self._pose_port = self.DeclareAbstractInputPort("X_WT", AbstractValue.Make(RigidTransform()))
-        self._velocity_port = self.DeclareVectorInputPort("V_WT", 6)
+        self._motion_port = self.DeclareVectorInputPort("tool_motion", TOOL_MOTION_SIZE)
         self.DeclareVectorOutputPort("applied_wrench", 6, self._calc_wrench)
         self.DeclareVectorOutputPort(
             "progress", 1, lambda c, o: o.SetFromVector([self._state(c)[0]]), {self.xd_ticket()}
@@ -96,14 +96,15 @@ class HumanOperator(LeafSystem):
 
     def _calc_wrench(self, context, output) -> None:
         config = self._config
+        motion = self._motion_port.Eval(context)
         output.SetFromVector(
             operator_wrench(
                 self._state(context),
                 context.get_time(),
                 self._route_arrays,
                 self._imperfection_arrays,
-                self._pose_port.Eval(context).translation(),
-                self._velocity_port.Eval(context)[3:],
+                motion[MOTION_P],
+                motion[MOTION_V][3:],
                 config.hand_stiffness,
                 config.hand_damping,
             )
@@ -113,7 +114,7 @@ class HumanOperator(LeafSystem):
         operator_update(
             self._state(context),
             self._route_arrays,
-            self._pose_port.Eval(context).translation(),
+            self._motion_port.Eval(context)[MOTION_P],
             self._settings,
             self._delay_steps,
             self._next,

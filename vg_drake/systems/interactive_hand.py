@@ -9,16 +9,17 @@ is evaluated.
 
     name: InteractiveHand
     input_ports:
-    - X_WT
-    - V_WT
+    - tool_motion
     output_ports:
     - applied_wrench
+
+``tool_motion`` is the station's packed tool motion (see :class:`HumanOperator`).
 """
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
+
+from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_V, TOOL_MOTION_SIZE
 
 SLIDERS = ("hand x [m]", "hand y [m]", "hand z [m]")
 
@@ -52,8 +53,7 @@ class InteractiveHand(LeafSystem):
     def __init__(self, meshcat, p_start_W: np.ndarray, *, stiffness: float = 300.0, damping: float = 15.0):
         super().__init__()
         self._hand = SliderHand(meshcat, p_start_W, stiffness=stiffness, damping=damping)
-        self._pose = self.DeclareAbstractInputPort("X_WT", AbstractValue.Make(RigidTransform()))
-        self._velocity = self.DeclareVectorInputPort("V_WT", 6)
+        self._motion = self.DeclareVectorInputPort("tool_motion", TOOL_MOTION_SIZE)
         self.DeclareVectorOutputPort("applied_wrench", 6, self._calc)
 
     def target(self) -> np.ndarray:
@@ -61,6 +61,5 @@ class InteractiveHand(LeafSystem):
         return self._hand.target()
 
     def _calc(self, context, output) -> None:
-        output.SetFromVector(
-            self._hand.wrench(self._pose.Eval(context).translation(), self._velocity.Eval(context)[3:])
-        )
+        motion = self._motion.Eval(context)
+        output.SetFromVector(self._hand.wrench(motion[MOTION_P], motion[MOTION_V][3:]))

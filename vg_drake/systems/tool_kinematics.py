@@ -9,46 +9,61 @@ equal to the plant's own kinematics to rounding), computed by one compiled kerne
     input_ports:
     - plant_state
     output_ports:
+    - tool_motion
     - X_WT
     - V_WT
 
-``X_WT`` is a RigidTransform; ``V_WT`` the spatial velocity ``[w; v]`` [rad/s; m/s] of T in W.
+``tool_motion`` is the packed vector ``[p_WT (3) | R_WT row-major (9) | V_WT (6)]`` (slices
+``MOTION_P``, ``MOTION_R``, ``MOTION_V``: the layout of the first 18 numbers of the virtual robot's
+``virtual_tool``), what the 1 kHz path reads: one kernel call per plant state and no Python object made.
+``X_WT`` is a RigidTransform and ``V_WT`` the spatial velocity ``[w; v]`` [rad/s; m/s] of T in W, both
+read from ``tool_motion`` (for the recorder, the visuals and users).
 """
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import LeafSystem
 
+from vg_drake.jit import kernel
 from vg_drake.robot.chain import SerialChain, frame_motion
+
+MOTION_P, MOTION_R, MOTION_V = slice(0, 3), slice(3, 12), slice(12, 18)
+TOOL_MOTION_SIZE = 18
+
+
+@kernel
+def packed_frame_motion(segments, axes, x, out) -> None:
+    """:func:`frame_motion` of the plant state x into ``out``, packed as ``tool_motion`` (module doc)."""
+    frame_motion(segments, axes, x, out[3:12].reshape((3, 3)), out[0:3], out[12:18])
 
 
 class FrameKinematics(LeafSystem):
-    """Reports X_WT and V_WT of ``frame`` of ``plant`` (a serial arm)."""
+    """Reports the motion of ``frame`` of ``plant`` (a serial arm): ``tool_motion``, X_WT and V_WT."""
 
     def __init__(self, plant: MultibodyPlant, frame: Frame):
         super().__init__()
         self._chain = SerialChain.from_plant(plant, frame)
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
-        self._R, self._p, self._V = np.empty((3, 3)), np.empty(3), np.empty(6)
         # Functions of the input alone: without the prerequisite a new time stamp would recompute them.
-        inputs = {self.all_input_ports_ticket()}
-        self.DeclareAbstractOutputPort(
-            "X_WT", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose, inputs
+        self._motion = self.DeclareVectorOutputPort(
+            "tool_motion", TOOL_MOTION_SIZE, self._calc_motion, {self.all_input_ports_ticket()}
         )
-        self.DeclareVectorOutputPort("V_WT", 6, self._calc_velocity, inputs)
+        motion = {self._motion.cache_entry().ticket()}
+        self.DeclareAbstractOutputPort(
+            "X_WT", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose, motion
+        )
+        self.DeclareVectorOutputPort("V_WT", 6, self._calc_velocity, motion)
 
-    def _motion(self, context) -> None:
-        frame_motion(
-            self._chain.segments, self._chain.axes, self._state.Eval(context), self._R, self._p, self._V
+    def _calc_motion(self, context, output) -> None:
+        packed_frame_motion(
+            self._chain.segments, self._chain.axes, self._state.Eval(context), output.get_mutable_value()
         )
 
     def _calc_pose(self, context, output) -> None:
-        self._motion(context)
-        output.set_value(RigidTransform(RotationMatrix(self._R), self._p))
+        motion = self._motion.Eval(context)
+        output.set_value(RigidTransform(RotationMatrix(motion[MOTION_R].reshape(3, 3)), motion[MOTION_P]))
 
     def _calc_velocity(self, context, output) -> None:
-        self._motion(context)
-        output.SetFromVector(self._V)
+        output.SetFromVector(self._motion.Eval(context)[MOTION_V])

@@ -106,7 +106,7 @@ from vg_drake.guides.unified_law import (
     virtual_robot_update,
     virtual_tool_state,
 )
-from vg_drake.robot.chain import SerialChain
+from vg_drake.robot.chain import SerialChain, frame_velocities
 from vg_drake.robot.kinematics import JointLimits
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
 from vg_drake.robot.spatial import sensor_wrench_in_world
@@ -415,6 +415,16 @@ class AdmittanceVirtualRobot(LeafSystem):
     def num_joints(self) -> int:
         return self._n
 
+    def tool_velocities(self, desired_states) -> np.ndarray:
+        """V_WV [rad/s; m/s] of the virtual tool at each row ``[q_v; v_v]`` of ``desired_states`` (a log of
+        ``desired_state``), as the ``virtual_tool`` output computes it: an N x 6 array. (Logging
+        ``desired_state``, a state output port, costs no Python call a step; logging ``virtual_tool`` would
+        evaluate it once more a step, after the update.)"""
+        states = np.ascontiguousarray(desired_states, dtype=float)
+        if states.ndim != 2 or states.shape[1] != 2 * self._n:
+            raise ValueError(f"desired_states must be N rows of {2 * self._n}, got shape {states.shape}")
+        return frame_velocities(self._chain.segments, self._chain.axes, states)
+
     # -- internals ------------------------------------------------------------------------------
 
     def _check_command(self, command: GuideCommand) -> None:
@@ -626,6 +636,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         guide = self._guide(context)
         has_torque = self._needs_torque(guide) and self._torque_port.HasValue(context)
         motion_next, filtered_next = self._motion_next, self._filtered_next
+        F = self._wrench_port.Eval(context)
         status = virtual_robot_update(
             self._settings,
             self._chain.segments,
@@ -639,7 +650,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._config.wrench_frame == "sensor",
             context.get_discrete_state(self._motion_group).value(),
             context.get_discrete_state(self._filter_group).value() if self._f is not None else self._zero_f,
-            self._wrench_port.Eval(context),
+            F,
             self._torque_port.Eval(context) if has_torque else self._no_torque,
             has_torque,
             guide,
@@ -647,7 +658,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             motion_next,
             filtered_next,
         )
-        self._report(context, status, self._wrench_port.Eval(context))
+        self._report(context, status, F)
         discrete_state.set_value(self._motion_group, motion_next)
         if self._f is not None:
             discrete_state.set_value(self._filter_group, filtered_next)
