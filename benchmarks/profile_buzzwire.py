@@ -55,7 +55,7 @@ TIMED = [
     (guide_selector.GuideSelector, ("_update", "_calc_command", "_tool", "_proxy")),
     (policy.BuzzWirePolicy, ("command_into", "next_zone")),
     (path_proxy.PathProxy, ("_discrete_update", "_calc_control", "_calc_point", "_calc_proxy_state")),
-    (human.HumanOperator, ("_calc_wrench", "_update")),
+    (human.HumanOperator, ("_update",)),
     (ft_sensor.ForceTorqueSensor, ("_calc",)),
     (tool_kinematics.FrameKinematics, ("_calc_motion", "_calc_pose", "_calc_velocity")),
     (applied_wrench.ToolWrenchApplicator, ("_calc",)),

@@ -39,3 +39,44 @@ def test_tremor_amplitude_is_bounded_by_the_setting():
     tremor = np.array([imperfections.tremor(t) for t in np.arange(0.0, 2.0, 0.0005)])
     assert np.abs(tremor).max() <= SETTINGS.tremor_amplitude_m + 1e-15
     assert np.abs(tremor).max() > 0.5 * SETTINGS.tremor_amplitude_m
+
+
+def test_the_held_wrench_is_the_hand_law_at_the_plants_current_state():
+    """HumanOperator's ``applied_wrench`` is a state output that each update writes for the next sample
+    time; at a sample time (after the plant's step and the updates, where the plant and the loggers read
+    it) it equals the hand law (operator_wrench) at that time, the operator's state and the tool's motion
+    then, bit for bit: what an output computed on demand gave. Also at the start, from the initialization
+    event. (Between samples it holds the next sample's value, which nothing reads: the plant is discrete.)"""
+    from pydrake.systems.analysis import Simulator
+
+    from vg_drake.buzzwire.operator import operator_wrench
+    from vg_drake.buzzwire.scenario import load_scenario
+    from vg_drake.diagrams.buzzwire import make_buzzwire
+    from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_V
+
+    scenario = load_scenario(duration_s=0.5)
+    diagram, _, _ = make_buzzwire(scenario)
+    simulator = Simulator(diagram)
+    simulator.Initialize()
+    operator = diagram.GetSubsystemByName("operator")
+    config = scenario.operator
+    checked = 0
+    for t in (0.0, 0.001, 0.137, 0.3, 0.499):
+        if t > 0:
+            simulator.AdvanceTo(t)
+        context = operator.GetMyContextFromRoot(simulator.get_context())
+        motion = operator.GetInputPort("tool_motion").Eval(context)
+        expected = operator_wrench(
+            context.get_discrete_state(0).value(),
+            context.get_time(),
+            operator.route.packed(),
+            operator._imperfections.packed(),
+            motion[MOTION_P],
+            motion[MOTION_V][3:],
+            config.hand_stiffness,
+            config.hand_damping,
+        )
+        held = operator.GetOutputPort("applied_wrench").Eval(context)
+        np.testing.assert_array_equal(held, expected, err_msg=f"t = {context.get_time()}")
+        checked += np.abs(held).max() > 0.1
+    assert checked >= 4  # the operator pushes: the comparison is not of zeros

@@ -30,7 +30,13 @@ k_v [1/s]; the intended point waits for a ring that lags (``lead`` [m]). The wre
 
 ``tool_motion`` is the tool frame's packed motion ``[p_WT | R_WT | V_WT]`` (the station's output of that name,
 :class:`vg_drake.systems.tool_kinematics.FrameKinematics`); the operator reads x_T and v_T from it.
+``applied_wrench`` is a state output: each periodic update writes the wrench of the next sample time (from
+the operator's next state and the tool's motion it sees, which is already the stepped plant's), and an
+initialization event the first, so at every sample time it is the law above at that time, as the discrete
+plant reads it (tests/test_operator.py).
 """
+
+import math
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
@@ -74,9 +80,12 @@ class HumanOperator(LeafSystem):
                 self._motor_decay,
             ]
         )
+        # The wrench the plant's next step applies, written by each update (see _update).
+        self._wrench_index = self.DeclareDiscreteState(np.zeros(6))
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self._motion_port = self.DeclareVectorInputPort("tool_motion", TOOL_MOTION_SIZE)
-        self.DeclareVectorOutputPort("applied_wrench", 6, self._calc_wrench)
+        self.DeclareStateOutputPort("applied_wrench", self._wrench_index)
         self.DeclareVectorOutputPort(
             "progress", 1, lambda c, o: o.SetFromVector([self._state(c)[0]]), {self.xd_ticket()}
         )
@@ -94,29 +103,48 @@ class HumanOperator(LeafSystem):
     def _state(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state_index).value()
 
-    def _calc_wrench(self, context, output) -> None:
+    def _wrench(self, state: np.ndarray, t: float, motion: np.ndarray) -> np.ndarray:
         config = self._config
-        motion = self._motion_port.Eval(context)
-        output.SetFromVector(
-            operator_wrench(
-                self._state(context),
-                context.get_time(),
-                self._route_arrays,
-                self._imperfection_arrays,
-                motion[MOTION_P],
-                motion[MOTION_V][3:],
-                config.hand_stiffness,
-                config.hand_damping,
-            )
+        return operator_wrench(
+            state,
+            t,
+            self._route_arrays,
+            self._imperfection_arrays,
+            motion[MOTION_P],
+            motion[MOTION_V][3:],
+            config.hand_stiffness,
+            config.hand_damping,
+        )
+
+    def _initialize(self, context, discrete_state) -> None:
+        discrete_state.set_value(
+            self._wrench_index,
+            self._wrench(self._state(context), context.get_time(), self._motion_port.Eval(context)),
         )
 
     def _update(self, context, discrete_state) -> None:
+        """The operator's step to the next sample time t', and the wrench at t' (a state output: no Python
+        call to read it). The wrench at t' needs the tool's motion at t', which this update already sees:
+        the discrete plant steps by an unrestricted update, which Drake applies before the discrete updates
+        of the same time, so the tool motion read here is the plant's state at t' (tests/test_station.py
+        checks that order)."""
+        motion = self._motion_port.Eval(context)
         operator_update(
             self._state(context),
             self._route_arrays,
-            self._motion_port.Eval(context)[MOTION_P],
+            motion[MOTION_P],
             self._settings,
             self._delay_steps,
             self._next,
         )
         discrete_state.set_value(self._state_index, self._next)
+        t_next = next_sample_time(context.get_time(), self._h)
+        discrete_state.set_value(self._wrench_index, self._wrench(self._next, t_next, motion))
+
+
+def next_sample_time(t: float, period: float) -> float:
+    """The time of a periodic event's next sample after t (offset 0), computed as Drake's LeafSystem does,
+    so that the value is the simulator's next time to the bit."""
+    k = math.floor(t / period)
+    t_next = (k + 1) * period
+    return t_next if t_next > t else (k + 2) * period
