@@ -136,7 +136,8 @@ def brute_force(p):
 
 
 def test_cold_projection_matches_brute_force():
-    """For 100 random points within 5 mm of the curly wire, the projection is the dense search's s."""
+    """For 100 random points within 5 mm of the curly wire, the projection is the dense search's s, with the
+    default 2 mm search grid and a 5 mm one."""
     rng = np.random.default_rng(0)
     for _ in range(100):
         p = CURLY_PATH.positions([rng.uniform(0, CURLY_PATH.length)])[0] + rng.uniform(-5e-3, 5e-3, 3) * [
@@ -147,6 +148,8 @@ def test_cold_projection_matches_brute_force():
         result = CURLY_PATH.project(p)
         assert result.s == pytest.approx(brute_force(p), abs=2e-5)
         assert result.global_search
+        # A search grid of its own (the grids' samples are kept per grid_m): the same point.
+        assert CURLY_PATH.project(p, grid_m=0.005).s == pytest.approx(brute_force(p), abs=2e-5)
 
 
 def test_warm_projection_tracks_a_moving_point():

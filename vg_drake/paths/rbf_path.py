@@ -281,6 +281,7 @@ class RbfPath:
         )
         object.__setattr__(self, "_inverse_widths", 1.0 / self.widths)
         object.__setattr__(self, "_last_point", None)
+        object.__setattr__(self, "_search_grids", {})  # grid_m -> (s samples, p(s)): see _search_grid
 
     def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """What the compiled evaluation takes: the centres, the inverse widths and the stacked weights
@@ -351,10 +352,20 @@ class RbfPath:
             distance = norm(self._derivatives_at(s)[0, :3] - p_W)
             if distance <= lost_distance_m:
                 return Projection(s, distance, False)
-        grid = np.linspace(0.0, self.length, max(2, math.ceil(self.length / grid_m) + 1))
-        distances = np.linalg.norm(self.positions(grid) - p_W, axis=1)
+        grid, positions = self._search_grid(grid_m)
+        distances = np.linalg.norm(positions - p_W, axis=1)
         s = self._newton(p_W, float(grid[int(np.argmin(distances))]), grid[1] - grid[0])
         return Projection(s, norm(self._derivatives_at(s)[0, :3] - p_W), True)
+
+    def _search_grid(self, grid_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """The global search's samples: s on a ``grid_m`` grid over the path and p(s), computed once per grid
+        (a ring off the wire is searched for at every sample: the path's RBF sum over the grid cost most of
+        a projection)."""
+        cached = self._search_grids.get(grid_m)
+        if cached is None:
+            grid = np.linspace(0.0, self.length, max(2, math.ceil(self.length / grid_m) + 1))
+            cached = self._search_grids[grid_m] = (grid, self.positions(grid))
+        return cached
 
     def _newton(self, p_W: np.ndarray, s: float, max_step: float) -> float:
         return closest_point_newton(
