@@ -81,11 +81,6 @@ def build(wiring: str):
         human = builder.AddSystem(Block({"X_WT": "pose", "V_WT": 6}, {"applied_wrench": 6}))
         builder.Connect(station.GetOutputPort("X_WT"), human.GetInputPort("X_WT"))
         builder.Connect(station.GetOutputPort("V_WT"), human.GetInputPort("V_WT"))
-    else:
-        human = builder.AddSystem(Block({"tool_motion": 18}, {"applied_wrench": 6}))
-        builder.Connect(station.GetOutputPort("tool_motion"), human.GetInputPort("tool_motion"))
-    builder.Connect(human.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
-    if wiring == "separate":
         robot = builder.AddSystem(
             Block(
                 {"measured_wrench": 6, "guide": 1},
@@ -120,6 +115,8 @@ def build(wiring: str):
         for name in ("X_WP", "V_WP", "A_WP", "s"):
             builder.Connect(proxy.GetOutputPort(name), selector.GetInputPort(f"proxy_{name}"))
     else:
+        human = builder.AddSystem(Block({"tool_motion": 18}, {"applied_wrench": 6}))
+        builder.Connect(station.GetOutputPort("tool_motion"), human.GetInputPort("tool_motion"))
         robot = builder.AddSystem(Block({"measured_wrench": 6, "guide": 1}, {"tool": 66}, state_output=14))
         selector = builder.AddSystem(Block({"tool": 66, "proxy": 25}, {"guide": 1}))
         proxy = builder.AddSystem(Block({"tool": 66, "guide": 1}, {"proxy": 25}))
@@ -128,6 +125,7 @@ def build(wiring: str):
         builder.Connect(proxy.GetOutputPort("proxy"), selector.GetInputPort("proxy"))
         builder.Connect(selector.GetOutputPort("guide"), robot.GetInputPort("guide"))
         builder.Connect(selector.GetOutputPort("guide"), proxy.GetInputPort("guide"))
+    builder.Connect(human.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
     builder.Connect(station.GetOutputPort("measured_wrench"), robot.GetInputPort("measured_wrench"))
     builder.Connect(robot.GetOutputPort("state"), station.GetInputPort("desired_state"))
     return builder.Build()
