@@ -32,12 +32,13 @@ velocity (:class:`FrameKinematics`); ``external_torque`` tau_ext [N m].
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.geometry import SceneGraph
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, MatrixGain, Multiplexer
 
-from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
+from vg_drake.robot.models import ARM_URLS, ArmModel, add_arm_with_tool
 from vg_drake.systems.applied_wrench import ToolWrenchApplicator
 from vg_drake.systems.ft_sensor import COMPENSATIONS, ForceTorqueSensor
 from vg_drake.systems.tool_kinematics import FrameKinematics
@@ -84,7 +85,28 @@ class StationConfig:
             raise ValueError(f"q0 must be 7 finite joint positions [rad], got {self.q0!r}")
 
 
-def _add_position_controller(builder: DiagramBuilder, plant, config: StationConfig):
+def add_arm_plant(
+    builder: DiagramBuilder, config: StationConfig
+) -> tuple[MultibodyPlant, SceneGraph, ArmModel]:
+    """The station's discrete plant (SAP, period ``config.time_step``) with the arm and its ring tool, at
+    ``config.q0`` by default, and its SceneGraph, added to ``builder``; returns (plant, scene_graph,
+    :class:`ArmModel`)."""
+    config.validate()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(time_step=config.time_step, discrete_contact_approximation="sap"),
+        builder,
+    )
+    model = add_arm_with_tool(plant, config.arm)
+    plant.Finalize()
+    q0 = np.asarray(config.q0, dtype=float)
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    if np.any(q0 < lower) or np.any(q0 > upper):
+        raise ValueError(f"q0 must lie within the joint limits, got {config.q0!r}")
+    plant.SetDefaultPositions(q0)
+    return plant, scene_graph, model
+
+
+def add_position_controller(builder: DiagramBuilder, plant, config: StationConfig):
     """Eq. 6 from Drake's own systems, stateless: the reference acceleration
     ``Kp (q_d - q) + Kd (v_d - v)`` is one MatrixGain on ``[x_d; x]``, and ``InverseDynamics`` turns it
     into ``tau = H(q) a + h(q, v) + g(q)``. (``InverseDynamicsController`` computes the same law but
@@ -139,19 +161,8 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
     config = config if config is not None else StationConfig()
     config.validate()
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=config.time_step, discrete_contact_approximation="sap"),
-        builder,
-    )
-    model = add_arm_with_tool(plant, config.arm)
-    plant.Finalize()
-    q0 = np.asarray(config.q0, dtype=float)
-    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
-    if np.any(q0 < lower) or np.any(q0 > upper):
-        raise ValueError(f"q0 must lie within the joint limits, got {config.q0!r}")
-    plant.SetDefaultPositions(q0)
-
-    torque, desired_state = _add_position_controller(builder, plant, config)
+    plant, scene_graph, model = add_arm_plant(builder, config)
+    torque, desired_state = add_position_controller(builder, plant, config)
     builder.Connect(torque, plant.get_actuation_input_port())
 
     hand = builder.AddNamedSystem("hand_wrench", ToolWrenchApplicator(plant, model.tool_frame))

@@ -1,0 +1,138 @@
+"""Where a `vg-drake push` step goes: the push diagram (station, virtual robot, scripted hand) against
+the same diagram built up part by part, timed in interleaved rounds (``--rounds``, the VM's speed drifts
+by a quarter within minutes), per 1 ms step:
+
+- ``plant_and_controller``: the station's MultibodyPlant and its position controller, Drake's C++
+  systems only, holding the start posture;
+- ``station``: the whole station (its Python hand-wrench applicator runs every step) with the scripted
+  hand and a constant desired state; nothing reads the F/T sensor;
+- ``station_and_ft``: the same with the F/T reading logged every step (Drake's C++ logger), as the
+  virtual robot reads it;
+- ``push_free_math``: the push wiring with a virtual robot that does no math (one periodic update that
+  reads the F/T reading and keeps its state; ``wiring_floor.Block``): the floor of this diagram;
+- ``push``: the push diagram itself (``vg_drake.cli.run_push``'s, with the default push script).
+
+10x real time, the issue's target for the push, is 100 us a step. Run as ``python
+benchmarks/push_floor.py`` (``--rounds N``, ``--duration S`` per round, ``--json FILE``); writes JSON
+(default benchmarks/results/push_floor.json).
+"""
+
+import argparse
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from report import write_report
+from wiring_floor import PERIOD_S, Block
+
+from vg_drake.cli import PUSH_TIMES, PUSH_WRENCHES
+from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
+from vg_drake.diagrams.station import StationConfig, add_arm_plant, add_position_controller, make_arm_station
+from vg_drake.diagrams.warm import load_compiled_kernels
+from vg_drake.guides.command import AxisGains, GuideCommand
+from vg_drake.realtime import use_single_threaded_blas
+from vg_drake.robot.models import tool_pose
+from vg_drake.systems.virtual_robot import VirtualRobotConfig
+
+TARGET_US = 100.0  # 10x real time
+
+
+def _holding(builder: DiagramBuilder, desired_state_input) -> None:
+    config = StationConfig()
+    source = builder.AddSystem(ConstantVectorSource(np.r_[config.q0, np.zeros(7)]))
+    builder.Connect(source.get_output_port(), desired_state_input)
+
+
+def _station(builder: DiagramBuilder):
+    station = builder.AddSystem(make_arm_station(StationConfig()))
+    hand = builder.AddSystem(make_scripted_wrench(PUSH_TIMES, PUSH_WRENCHES))
+    builder.Connect(hand.get_output_port(), station.GetInputPort("applied_wrench"))
+    return station
+
+
+def build(part: str):
+    """The diagram of ``part`` (the module doc's list)."""
+    if part == "push":
+        config = StationConfig()
+        return make_admittance_loop(
+            make_scripted_wrench(PUSH_TIMES, PUSH_WRENCHES),
+            command=GuideCommand(X_WD=tool_pose(config.arm, config.q0), stiffness=AxisGains(0.0, 0.0)),
+            station_config=config,
+            robot_config=VirtualRobotConfig(),
+        )
+    builder = DiagramBuilder()
+    if part == "plant_and_controller":
+        plant, _, _ = add_arm_plant(builder, StationConfig())
+        torque, desired_state = add_position_controller(builder, plant, StationConfig())
+        builder.Connect(torque, plant.get_actuation_input_port())
+        _holding(builder, desired_state)
+    elif part in ("station", "station_and_ft"):
+        station = _station(builder)
+        _holding(builder, station.GetInputPort("desired_state"))
+        if part == "station_and_ft":
+            LogVectorOutput(station.GetOutputPort("measured_wrench"), builder, PERIOD_S)
+    elif part == "push_free_math":
+        station = _station(builder)
+        robot = builder.AddSystem(Block({"measured_wrench": 6}, {}, state_output=14))
+        builder.Connect(station.GetOutputPort("measured_wrench"), robot.GetInputPort("measured_wrench"))
+        builder.Connect(robot.GetOutputPort("state"), station.GetInputPort("desired_state"))
+    else:
+        raise ValueError(f"part must be one of {PARTS}, got {part!r}")
+    return builder.Build()
+
+
+PARTS = ("plant_and_controller", "station", "station_and_ft", "push_free_math", "push")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--rounds", type=int, default=8, help="interleaved rounds")
+    parser.add_argument("--duration", type=float, default=0.5, help="simulated time per round [s]")
+    parser.add_argument("--json", default="benchmarks/results/push_floor.json")
+    args = parser.parse_args()
+    use_single_threaded_blas()
+    simulators = {}
+    for part in PARTS:
+        simulator = Simulator(build(part))
+        simulator.Initialize()
+        load_compiled_kernels(simulator.get_system(), simulator.get_context())
+        simulator.AdvanceTo(0.05)
+        simulators[part] = simulator
+    samples = {part: [] for part in PARTS}
+    # The push script lasts 3.5 s; every part runs its rounds back to back within it.
+    duration_s = min(args.duration, (3.5 - 0.05) / args.rounds)
+    for _ in range(args.rounds):
+        for part, simulator in simulators.items():
+            t = simulator.get_context().get_time()
+            start = time.perf_counter()
+            simulator.AdvanceTo(t + duration_s)
+            samples[part].append(1e6 * (time.perf_counter() - start) / (duration_s / PERIOD_S))
+    results = {
+        part: {
+            "median_us_per_step": float(np.median(values)),
+            "best_us_per_step": float(np.min(values)),
+            "median_realtime_factor": 1e3 / float(np.median(values)),
+        }
+        for part, values in samples.items()
+    }
+    for part, row in results.items():
+        print(
+            f"{part:>22}: {row['median_us_per_step']:6.1f} us a step median, "
+            f"best {row['best_us_per_step']:6.1f} ({row['median_realtime_factor']:.2f}x real time)"
+        )
+    print(f"10x real time is {TARGET_US:.0f} us a step")
+    write_report(
+        args.json,
+        {
+            "rounds": args.rounds,
+            "duration_s_per_round": duration_s,
+            "target_us_per_step": TARGET_US,
+            "parts": results,
+        },
+    )
+
+
+if __name__ == "__main__":
+    main()
