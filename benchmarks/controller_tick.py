@@ -22,11 +22,10 @@ from pydrake.multibody.inverse_kinematics import (
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 
-from vg_drake.cli import PUSH_TIMES, PUSH_WRENCHES
-from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
+from vg_drake.cli import make_push_loop
 from vg_drake.diagrams.station import StationConfig
 from vg_drake.diagrams.warm import load_compiled_kernels
-from vg_drake.guides.command import AxisGains, GuideCommand
+from vg_drake.guides.command import GuideCommand
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.robot.models import add_arm_with_tool, tool_pose
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
@@ -100,13 +99,7 @@ def drake_diff_ik():
 
 def closed_loop_realtime_factor(level: str, duration_s: float) -> float:
     """Station + virtual robot + scripted hand (the `vg-drake push` diagram) for ``duration_s``."""
-    station_config = StationConfig()
-    diagram = make_admittance_loop(
-        make_scripted_wrench(PUSH_TIMES, PUSH_WRENCHES),
-        command=GuideCommand(X_WD=tool_pose("lwr4", station_config.q0), stiffness=AxisGains(0.0, 0.0)),
-        station_config=station_config,
-        robot_config=VirtualRobotConfig(level=level),
-    )
+    diagram = make_push_loop(level=level)
     simulator = Simulator(diagram)
     simulator.Initialize()
     load_compiled_kernels(diagram, simulator.get_context())

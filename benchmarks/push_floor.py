@@ -10,7 +10,7 @@ by a quarter within minutes), per 1 ms step:
   virtual robot reads it;
 - ``push_free_math``: the push wiring with a virtual robot that does no math (one periodic update that
   reads the F/T reading and keeps its state; ``wiring_floor.Block``): the floor of this diagram;
-- ``push``: the push diagram itself (``vg_drake.cli.run_push``'s, with the default push script).
+- ``push``: the push diagram itself (``vg_drake.cli.make_push_loop``, what ``vg-drake push`` runs).
 
 10x real time, the issue's target for the push, is 100 us a step. Run as ``python
 benchmarks/push_floor.py`` (``--rounds N``, ``--duration S`` per round, ``--json FILE``); writes JSON
@@ -27,16 +27,14 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from report import write_report
 from wiring_floor import PERIOD_S, Block
 
-from vg_drake.cli import PUSH_TIMES, PUSH_WRENCHES
-from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
+from vg_drake.cli import PUSH_TIMES, PUSH_WRENCHES, make_push_loop
+from vg_drake.diagrams.admittance_loop import make_scripted_wrench
 from vg_drake.diagrams.station import StationConfig, add_arm_plant, add_position_controller, make_arm_station
 from vg_drake.diagrams.warm import load_compiled_kernels
-from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.realtime import use_single_threaded_blas
-from vg_drake.robot.models import tool_pose
-from vg_drake.systems.virtual_robot import VirtualRobotConfig
 
 TARGET_US = 100.0  # 10x real time
+PARTS = ("plant_and_controller", "station", "station_and_ft", "push_free_math", "push")
 
 
 def _holding(builder: DiagramBuilder, desired_state_input) -> None:
@@ -55,17 +53,12 @@ def _station(builder: DiagramBuilder):
 def build(part: str):
     """The diagram of ``part`` (the module doc's list)."""
     if part == "push":
-        config = StationConfig()
-        return make_admittance_loop(
-            make_scripted_wrench(PUSH_TIMES, PUSH_WRENCHES),
-            command=GuideCommand(X_WD=tool_pose(config.arm, config.q0), stiffness=AxisGains(0.0, 0.0)),
-            station_config=config,
-            robot_config=VirtualRobotConfig(),
-        )
+        return make_push_loop()
     builder = DiagramBuilder()
     if part == "plant_and_controller":
-        plant, _, _ = add_arm_plant(builder, StationConfig())
-        torque, desired_state = add_position_controller(builder, plant, StationConfig())
+        config = StationConfig()
+        plant, _, _ = add_arm_plant(builder, config)
+        torque, desired_state = add_position_controller(builder, plant, config)
         builder.Connect(torque, plant.get_actuation_input_port())
         _holding(builder, desired_state)
     elif part in ("station", "station_and_ft"):
@@ -83,9 +76,6 @@ def build(part: str):
     return builder.Build()
 
 
-PARTS = ("plant_and_controller", "station", "station_and_ft", "push_free_math", "push")
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--rounds", type=int, default=8, help="interleaved rounds")
@@ -101,8 +91,8 @@ def main() -> None:
         simulator.AdvanceTo(0.05)
         simulators[part] = simulator
     samples = {part: [] for part in PARTS}
-    # The push script lasts 3.5 s; every part runs its rounds back to back within it.
-    duration_s = min(args.duration, (3.5 - 0.05) / args.rounds)
+    # Every part runs its rounds back to back within the push script.
+    duration_s = min(args.duration, (PUSH_TIMES[-1] - 0.05) / args.rounds)
     for _ in range(args.rounds):
         for part, simulator in simulators.items():
             t = simulator.get_context().get_time()

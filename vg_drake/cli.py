@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Diagram
 
 from vg_drake import __version__
 from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
@@ -40,16 +41,21 @@ PUSH_WRENCHES = [
 ]
 
 
-def run_push(arm: str, level: str, duration_s: float, force_filter: bool) -> dict:
-    """Fig. 1 without guides: the scripted push moves the arm through the virtual robot; returns metrics."""
+def make_push_loop(arm: str = "lwr4", level: str = "velocity", force_filter: bool = False) -> Diagram:
+    """The diagram of `vg-drake push`: the Fig. 1 loop without guides (no stiffness, the start pose held
+    as the command's pose), pushed by the default hand script (PUSH_TIMES, PUSH_WRENCHES)."""
     station_config = StationConfig(arm=arm)
-    command = GuideCommand(X_WD=tool_pose(arm, station_config.q0), stiffness=AxisGains(0.0, 0.0))
-    diagram = make_admittance_loop(
+    return make_admittance_loop(
         make_scripted_wrench(PUSH_TIMES, PUSH_WRENCHES),
-        command=command,
+        command=GuideCommand(X_WD=tool_pose(arm, station_config.q0), stiffness=AxisGains(0.0, 0.0)),
         station_config=station_config,
         robot_config=VirtualRobotConfig(arm=arm, level=level, force_filter=force_filter),
     )
+
+
+def run_push(arm: str, level: str, duration_s: float, force_filter: bool) -> dict:
+    """Fig. 1 without guides: the scripted push moves the arm through the virtual robot; returns metrics."""
+    diagram = make_push_loop(arm, level, force_filter)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     load_compiled_kernels(diagram, context)

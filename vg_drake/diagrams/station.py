@@ -159,9 +159,8 @@ def make_arm_station(config: StationConfig | None = None) -> Diagram:
     (Drake's C++ systems that estimate tau_ext). It has no continuous state (every part is discrete or
     stateless), so a Simulator only steps its 1 kHz updates."""
     config = config if config is not None else StationConfig()
-    config.validate()
     builder = DiagramBuilder()
-    plant, scene_graph, model = add_arm_plant(builder, config)
+    plant, scene_graph, model = add_arm_plant(builder, config)  # validates config
     torque, desired_state = add_position_controller(builder, plant, config)
     builder.Connect(torque, plant.get_actuation_input_port())
 
