@@ -62,6 +62,37 @@ def test_hovering_at_a_boundary_does_not_chatter():
     assert switches == 1 and zone == Zone.B
 
 
+def ring_at(rule, measure: str, value: float) -> np.ndarray:
+    """The ring at ``value`` [m] of one zone measure: ``"distance"`` from p_0 (above it, along W z) or
+    ``"along"`` t_0 from p_0 (on the line through p_0 and p_A)."""
+    direction = np.array([0.0, 0.0, 1.0]) if measure == "distance" else rule.t_0
+    return rule.p_0 + value * direction
+
+
+@pytest.mark.parametrize(
+    "measure, start, crossed, boundary, before, after",
+    [
+        ("distance", 0.030, 0.014, 0.020, Zone.A, Zone.B),  # A -> B, then hovering about r
+        ("distance", 0.012, 0.026, 0.020, Zone.B, Zone.A),  # B -> A, then hovering about r
+        ("along", -0.006, 0.006, 0.0, Zone.B, Zone.C),  # B -> C, then hovering about p_0
+        ("along", 0.006, -0.006, 0.0, Zone.C, Zone.B),  # C -> B, then hovering about p_0
+    ],
+)
+def test_hovering_about_each_boundary_switches_once(measure, start, crossed, boundary, before, after):
+    """A ring that crosses a zone boundary clearly and then hovers +-2 mm (less than the 3 mm hysteresis)
+    about the boundary itself (r = 20 mm from p_0, or the plane through p_0 across t_0) switches once:
+    without the hysteresis it would switch at every crossing."""
+    rule = policy()
+    crossing = np.linspace(start, crossed, 200)
+    hovering = boundary + 0.002 * np.sin(np.linspace(0, 20 * np.pi, 2000))
+    zone, switches = before, 0
+    for value in np.concatenate([crossing, np.linspace(crossed, boundary, 50), hovering]):
+        next_zone = rule.next_zone(zone, ring_at(rule, measure, value))
+        switches += next_zone != zone
+        zone = next_zone
+    assert (switches, zone) == (1, after)
+
+
 def test_zone_a_keeps_the_tool_above_the_wire_plane():
     """Zone A: no position spring, but a tool 1 cm below the wire's plane is pushed up by the wall, at
     2000 N/m; orientation left to the secondary task (S = positions)."""

@@ -309,6 +309,23 @@ def test_secondary_task_turns_the_tool_but_leaves_its_path_alone(level):
     np.testing.assert_array_equal(with_task.virtual_forces[3:], 0.0)  # no force on the selected axes
 
 
+@pytest.mark.parametrize("level", ["velocity", "acceleration"])
+def test_virtual_force_moves_the_posture_towards_q_opt(level):
+    """Eq. 25-26's sign: with S = positions only and no push, F_n turns the tool the way the q_opt attraction
+    moves the joints, so after 0.6 s the posture is nearer q_opt (0.574 rad) than with F_n scaled to zero
+    (A = 0: the null-space motion alone, 0.621 rad); F_n of the opposite sign ends farther (0.669 rad)."""
+    config = replace(CONTINUOUS, level=level)
+    with_force = simulate_virtual_robot(config, secondary_command(), np.zeros(6), 0.6, q0=Q0, samples=10)
+    no_force = secondary_command(virtual_force_scaling=AxisGains(0.0, 0.0))
+    without = simulate_virtual_robot(config, no_force, np.zeros(6), 0.6, q0=Q0, samples=10)
+
+    def posture_error(result) -> float:
+        return float(np.linalg.norm(result.states[:7, -1] - Q_OPT))
+
+    assert posture_error(with_force) < posture_error(without) - 0.03
+    assert posture_error(without) < np.linalg.norm(Q0 - Q_OPT)
+
+
 def joint_velocity_jump(config, switch_time=0.3):
     """The largest change of the commanded joint velocity over one 1 ms step in the 10 ms after an S
     switch 6 -> 3 DOF, and the largest over the ordinary steps (after the first 50 ms, away from the
