@@ -27,9 +27,9 @@ import numpy as np
 from pydrake.systems.framework import CacheEntry, CacheIndex, InputPort, LeafSystem, OutputPort, ValueProducer
 from report import write_report
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams.buzzwire import CONTROL_PERIOD_S, run_buzzwire
 from vg_drake.realtime import use_single_threaded_blas
+from vg_drake.tasks.buzzwire.diagram import CONTROL_PERIOD_S, run_buzzwire
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 TARGET = 3.0
 CHECK_EVERY = 50  # the values a callback read are compared in the replay on every this-many-th call

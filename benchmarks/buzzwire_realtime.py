@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 from report import write_report
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams.buzzwire import run_buzzwire
 from vg_drake.realtime import use_single_threaded_blas
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 TARGET = 5.0
 

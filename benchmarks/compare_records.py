@@ -1,5 +1,6 @@
 """Checks that a change leaves the Buzz-Wire runs as they were: records every signal of the three guide
-modes (seed 0, ``--duration`` s, default 7: zones A, B and C) and compares them with a saved reference.
+modes for seed 0 and of the two guided modes for ``--seeds`` (default 1 2 3), each ``--duration`` s (default
+25, the default scenario's whole run), and compares them with a saved reference.
 
 Run ``python benchmarks/compare_records.py --save ref.npz`` on the code before the change (a worktree of
 the old commit, with that tree first on PYTHONPATH), then ``python benchmarks/compare_records.py --against
@@ -11,18 +12,23 @@ import argparse
 
 import numpy as np
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams.buzzwire import run_buzzwire
 from vg_drake.realtime import use_single_threaded_blas
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 MODES = ("none", "admittance", "proxy")
 
 
-def records(duration_s: float) -> dict:
+def records(duration_s: float, seeds: list[int]) -> dict:
+    runs = [(mode, 0) for mode in MODES] + [(mode, seed) for mode in MODES[1:] for seed in seeds if seed != 0]
     signals = {}
-    for mode in MODES:
-        _, record, _ = run_buzzwire(load_scenario(duration_s=duration_s, guides=mode))
-        signals.update({f"{mode}/{name}": np.asarray(value, dtype=float) for name, value in record.items()})
+    for mode, seed in runs:
+        scenario = load_scenario(duration_s=duration_s, guides=mode)
+        scenario.operator.seed = seed
+        _, record, _ = run_buzzwire(scenario)
+        signals.update(
+            {f"{mode}/seed{seed}/{name}": np.asarray(value, dtype=float) for name, value in record.items()}
+        )
     return signals
 
 
@@ -31,11 +37,12 @@ def main() -> None:
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--save", metavar="NPZ")
     group.add_argument("--against", metavar="NPZ")
-    parser.add_argument("--duration", type=float, default=7.0)
+    parser.add_argument("--duration", type=float, default=25.0)
+    parser.add_argument("--seeds", type=int, nargs="*", default=[1, 2, 3])
     parser.add_argument("--tolerance", type=float, default=1e-12)
     args = parser.parse_args()
     use_single_threaded_blas()
-    signals = records(args.duration)
+    signals = records(args.duration, args.seeds)
     if args.save:
         np.savez(args.save, **signals)
         print(f"saved {len(signals)} signals to {args.save}")

@@ -15,11 +15,11 @@ from pathlib import Path
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams.buzzwire import run_buzzwire
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.robot.models import add_arm_with_tool
 from vg_drake.systems.sensor_faults import FAULT_KINDS, SensorFault
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 MODES = ("none", "admittance", "proxy")
 

@@ -22,9 +22,6 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 from report import write_report
 
-from vg_drake.buzzwire import zones as policy
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams import buzzwire
 from vg_drake.diagrams.station import DEFAULT_Q0, StationConfig, make_arm_station
 from vg_drake.paths import rbf_path as path
 from vg_drake.realtime import use_single_threaded_blas
@@ -38,6 +35,9 @@ from vg_drake.systems import (
     tool_kinematics,
     virtual_robot,
 )
+from vg_drake.tasks.buzzwire import diagram as buzzwire
+from vg_drake.tasks.buzzwire import zones as policy
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 TIMED = [
     (

@@ -28,11 +28,11 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from report import write_report
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams.buzzwire import make_buzzwire, run_buzzwire
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.robot.tool_load import ToolInertia, tool_load_wrench_S
 from vg_drake.systems import ft_sensor
+from vg_drake.tasks.buzzwire.diagram import make_buzzwire, run_buzzwire
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 
 class _Copy(LeafSystem):

@@ -4,7 +4,7 @@ README's switch table.
 Each run is the default Buzz-Wire scenario with the wire, the on-wire guide, the operator's preferred speed
 and seed changed, until the task is complete (at most ``--duration`` s). Per run: the largest commanded
 linear acceleration of the virtual tool in each of the four zone switches' windows
-(:func:`vg_drake.diagrams.buzzwire.switch_accelerations`), whether the task was completed with the zone
+(:func:`vg_drake.tasks.buzzwire.diagram.switch_accelerations`), whether the task was completed with the zone
 sequence A, B, C, B, A, and the contacts. Runs on ``--workers`` processes. Prints a markdown table (the
 largest peak per wire, mode and speed over the seeds); writes JSON (default
 benchmarks/results/switch_survey.json). Run as ``python benchmarks/switch_survey.py``.
@@ -15,9 +15,9 @@ import json
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams.buzzwire import run_buzzwire, switch_accelerations
 from vg_drake.realtime import use_single_threaded_blas
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire, switch_accelerations
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 WIRES = {"default": None, "s_bend": "package://vg_drake/buzzwire/wire_s_bend.csv"}
 MODES = ("admittance", "proxy")

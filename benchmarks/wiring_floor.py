@@ -6,7 +6,7 @@ Two wirings are timed, interleaved (``--rounds``):
 
 - ``separate``: the ports the Buzz-Wire diagram connected before the compiled core (the virtual robot's
   X_WV, V_WV, wrench_W and J_pinv; the proxy's X_WP, V_WP, A_WP, s and its ``active`` input from the
-  selector's ``on_wire``; the operator on the station's X_WT and V_WT);
+  selector's ``on_path``; the operator on the station's X_WT and V_WT);
 - ``packed``: one packed vector output per block (the virtual robot's tool state, the proxy's state, the
   selector's guide, the operator on the station's ``tool_motion``), the least a block-per-system diagram
   needs, and what the Buzz-Wire diagram connects now.
@@ -100,7 +100,7 @@ def build(wiring: str):
                     "proxy_A_WP": 6,
                     "proxy_s": 1,
                 },
-                {"on_wire": 1, "guide": 1},
+                {"on_path": 1, "guide": 1},
             )
         )
         proxy = builder.AddSystem(
@@ -110,7 +110,7 @@ def build(wiring: str):
             builder.Connect(robot.GetOutputPort(source), selector.GetInputPort(target))
         builder.Connect(robot.GetOutputPort("wrench_W"), proxy.GetInputPort("wrench"))
         builder.Connect(robot.GetOutputPort("J_pinv"), proxy.GetInputPort("J_pinv"))
-        builder.Connect(selector.GetOutputPort("on_wire"), proxy.GetInputPort("active"))
+        builder.Connect(selector.GetOutputPort("on_path"), proxy.GetInputPort("active"))
         builder.Connect(selector.GetOutputPort("guide"), robot.GetInputPort("guide"))
         for name in ("X_WP", "V_WP", "A_WP", "s"):
             builder.Connect(proxy.GetOutputPort(name), selector.GetInputPort(f"proxy_{name}"))

@@ -14,13 +14,7 @@ from pydrake.systems.primitives import LinearSystem
 from vg_drake.analysis.linearize import LinearModel, drake_linearize, linearize
 from vg_drake.analysis.passivity import frequency_test, kyp_certificate, passivity_report
 from vg_drake.analysis.responses import admittance_step, virtual_robot_response
-from vg_drake.analysis.subsystems import (
-    buzzwire_zone_models,
-    closed_loop_model,
-    path_proxy_model,
-    virtual_robot_model,
-)
-from vg_drake.buzzwire.scenario import load_scenario
+from vg_drake.analysis.subsystems import closed_loop_model, path_proxy_model, virtual_robot_model
 from vg_drake.diagrams.station import StationConfig
 from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.paths.rbf_path import RbfPath
@@ -28,6 +22,8 @@ from vg_drake.robot.kinematics import damped_inverse
 from vg_drake.robot.models import add_arm_with_tool, tool_pose
 from vg_drake.systems.path_proxy import PathProxyConfig
 from vg_drake.systems.virtual_robot import VirtualRobotConfig
+from vg_drake.tasks.buzzwire.scenario import load_scenario
+from vg_drake.tasks.buzzwire.zone_models import buzzwire_zone_models
 
 from .conftest import lwr4_jacobian
 

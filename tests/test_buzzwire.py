@@ -12,8 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams.buzzwire import (
+from vg_drake.tasks.buzzwire.diagram import (
     RECORD_PERIOD_S,
     SWITCH_SETTLING_S,
     commanded_accelerations,
@@ -22,6 +21,7 @@ from vg_drake.diagrams.buzzwire import (
     switch_energies,
     switch_windows,
 )
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 DEFAULT_YAML = Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "default.yaml"
 SWITCH_ACCELERATION_BOUND = 8.0  # m/s^2

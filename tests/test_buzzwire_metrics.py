@@ -7,9 +7,7 @@ import functools
 import numpy as np
 import pytest
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.buzzwire.zones import Zone
-from vg_drake.diagrams.buzzwire import (
+from vg_drake.tasks.buzzwire.diagram import (
     ENTRY_TRANSIENT_S,
     RECORD_PERIOD_S,
     START_TRANSIENT_S,
@@ -18,6 +16,8 @@ from vg_drake.diagrams.buzzwire import (
     entry_windows,
     run_buzzwire,
 )
+from vg_drake.tasks.buzzwire.scenario import load_scenario
+from vg_drake.tasks.buzzwire.zones import Zone
 
 
 @functools.cache

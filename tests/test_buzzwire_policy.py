@@ -11,11 +11,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.buzzwire.zones import BuzzWirePolicy, ProxyState, Zone
 from vg_drake.guides.deadzone import stiffness_term
 from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.systems.guide_selector import GuideSelector
+from vg_drake.tasks.buzzwire.scenario import load_scenario
+from vg_drake.tasks.buzzwire.zones import BuzzWirePolicy, ProxyState, Zone
 
 SCENARIO = load_scenario()
 PATH = SCENARIO.wire.make_path()

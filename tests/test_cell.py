@@ -29,9 +29,7 @@ from vg_drake.analysis.coupled import (
     sampled_loop,
     stability_margin,
 )
-from vg_drake.buzzwire.scenario import CELL_SCENARIO, load_scenario
-from vg_drake.diagrams.buzzwire import buzzwire_setup, controller_part, make_buzzwire, run_buzzwire
-from vg_drake.diagrams.controller import ControllerConfig, make_buzzwire_controller
+from vg_drake.diagrams.controller import ControllerConfig, make_controller
 from vg_drake.diagrams.lcm_cell import (
     CellRun,
     NoStatusError,
@@ -53,6 +51,9 @@ from vg_drake.guides.unified_law import (
 from vg_drake.robot.models import add_arm_with_tool
 from vg_drake.systems.cell_watchdog import CellWatchdog
 from vg_drake.systems.ft_sensor import ToolLoadCompensation
+from vg_drake.tasks.buzzwire.cell import buzzwire_cell
+from vg_drake.tasks.buzzwire.diagram import buzzwire_setup, controller_part, make_buzzwire, run_buzzwire
+from vg_drake.tasks.buzzwire.scenario import CELL_SCENARIO, load_scenario
 
 from .conftest import FunctionSource
 
@@ -217,7 +218,7 @@ def test_the_controller_refuses_a_cell_far_from_the_start_and_a_silent_one():
     publisher.start()
     try:
         with pytest.raises(StartPostureError, match="joint 4: "):
-            run_controller(scenario, duration_s=1.0)
+            run_controller(buzzwire_cell(scenario), duration_s=1.0)
     finally:
         stop.set()
         publisher.join()
@@ -225,7 +226,7 @@ def test_the_controller_refuses_a_cell_far_from_the_start_and_a_silent_one():
     assert commands == []
     start = time.monotonic()
     with pytest.raises(NoStatusError, match=r"no IIWA_STATUS status on udpm://.* within 1\.0 s"):
-        run_controller(scenario, duration_s=1.0)
+        run_controller(buzzwire_cell(scenario), duration_s=1.0)
     assert 0.9 < time.monotonic() - start < 5.0
 
 
@@ -287,7 +288,7 @@ def test_the_paper_gains_are_refused_at_5_ms_and_the_cell_gains_pass():
     setup = buzzwire_setup(scenario)
     config = cell_controller_config(scenario.driver, setup.q0)
     with pytest.raises(UnstableLoopError) as refused:
-        make_buzzwire_controller(setup, config)
+        make_controller(setup.control_task(), config)
     message = str(refused.value)
     assert "guide 'far' (K = 2000 N/m, D = 14 N s/m" in message and "sampled at 0.005 s" in message
     smallest = float(message.split("smallest stable damping is ")[1].split(" ")[0])
@@ -298,13 +299,14 @@ def test_the_paper_gains_are_refused_at_5_ms_and_the_cell_gains_pass():
     for damping, stable in ((smallest * 1.01, True), (smallest * 0.95, False)):
         margin = stability_margin(replace(axis, damping=damping, mass=damping / 280.0), hand)
         assert (margin < 0) == stable
-    make_buzzwire_controller(setup, ControllerConfig(control_period_s=0.001))
-    make_buzzwire_controller(setup, replace(config, allow_unstable_gains=True))
+    make_controller(setup.control_task(), ControllerConfig(control_period_s=0.001))
+    make_controller(setup.control_task(), replace(config, allow_unstable_gains=True))
     cell = load_scenario(CELL_SCENARIO)
     cell_setup = buzzwire_setup(cell)
-    make_buzzwire_controller(cell_setup, cell_controller_config(cell.driver, cell_setup.q0))
-    make_buzzwire_controller(
-        cell_setup, replace(cell_controller_config(cell.driver, cell_setup.q0), control_period_s=0.001)
+    make_controller(cell_setup.control_task(), cell_controller_config(cell.driver, cell_setup.q0))
+    make_controller(
+        cell_setup.control_task(),
+        replace(cell_controller_config(cell.driver, cell_setup.q0), control_period_s=0.001),
     )
 
 
@@ -334,7 +336,7 @@ def test_the_simulation_runs_the_controller_diagram():
 
 @pytest.fixture(scope="module")
 def memq_cell() -> CellRun:
-    return run_cell_in_process(load_scenario(CELL_SCENARIO, duration_s=SEGMENT_S), SEGMENT_S)
+    return run_cell_in_process(buzzwire_cell(load_scenario(CELL_SCENARIO, duration_s=SEGMENT_S)), SEGMENT_S)
 
 
 @pytest.fixture(scope="module")
@@ -390,7 +392,7 @@ def test_a_status_that_stops_makes_the_controller_hold():
     ARM_STATUS_STALE from within max_status_age_s plus two ticks, its command comes to rest within the
     acceleration bound (braking, no step) and stays there."""
     scenario = load_scenario(CELL_SCENARIO, duration_s=3.0)
-    run = run_cell_in_process(scenario, 3.0, status_stops_at=2.0)
+    run = run_cell_in_process(buzzwire_cell(scenario), 3.0, status_stops_at=2.0)
     (start, end, cause), *_ = run.holds
     assert cause == LAW_FAULTS[ARM_STATUS_STALE] and end is None
     assert 2.0 < start <= 2.0 + scenario.driver.max_status_age_s + 2 * scenario.driver.status_period_s + 1e-9
@@ -541,7 +543,7 @@ def test_an_enabled_slider_hand_pushes_the_arm():
         meshcat = Meshcat(params)
         hand = SliderHand(meshcat, p_start)
         meshcat.SetSliderValue("hand x [m]", offset)
-        run = run_cell_in_process(scenario, 1.5, slider_hand=hand)
+        run = run_cell_in_process(buzzwire_cell(scenario), 1.5, slider_hand=hand)
         ends[offset] = run.tool_positions()[-1]
     assert ends[0.05][0] - ends[0.0][0] > 0.005
 

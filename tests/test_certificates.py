@@ -22,12 +22,13 @@ from vg_drake.analysis.passivity import (
     passivity_report,
     verify_certificate,
 )
-from vg_drake.analysis.report import ANALYSIS_Q, passivity_rows, standard_models
-from vg_drake.analysis.subsystems import REST_TOLERANCE, buzzwire_zone_models, virtual_robot_model
-from vg_drake.buzzwire.scenario import load_scenario
+from vg_drake.analysis.subsystems import REST_TOLERANCE, virtual_robot_model
 from vg_drake.guides.command import GuideCommand
 from vg_drake.robot.models import tool_pose
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+from vg_drake.tasks.buzzwire.passivity_report import ANALYSIS_Q, passivity_rows, standard_models
+from vg_drake.tasks.buzzwire.scenario import load_scenario
+from vg_drake.tasks.buzzwire.zone_models import buzzwire_zone_models
 
 H = 0.001
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from pydrake.geometry import Meshcat
 
-import vg_drake.diagrams.buzzwire as buzzwire_module
+import vg_drake.tasks.buzzwire.diagram as buzzwire_module
 from vg_drake import __version__, cli
 from vg_drake.systems.interactive_hand import SLIDERS, InteractiveHand
 

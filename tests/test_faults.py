@@ -167,10 +167,10 @@ def test_a_plausible_spike_does_not_throw_the_real_arm():
     limits (measured: 3.9 rad/s)."""
     from pydrake.multibody.plant import MultibodyPlant
 
-    from vg_drake.buzzwire.scenario import load_scenario
-    from vg_drake.diagrams import buzzwire
     from vg_drake.robot.models import add_arm_with_tool
     from vg_drake.systems.sensor_faults import SensorFault
+    from vg_drake.tasks.buzzwire import diagram as buzzwire
+    from vg_drake.tasks.buzzwire.scenario import load_scenario
 
     plant = MultibodyPlant(time_step=0.0)
     add_arm_with_tool(plant, "lwr4")

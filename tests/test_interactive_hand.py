@@ -34,8 +34,8 @@ def test_buzzwire_runs_with_the_interactive_hand():
     the ring stays where it started (0.2 s, within 1 mm) in zone A."""
     from pydrake.systems.analysis import Simulator
 
-    from vg_drake.buzzwire.scenario import load_scenario
-    from vg_drake.diagrams.buzzwire import make_buzzwire
+    from vg_drake.tasks.buzzwire.diagram import make_buzzwire
+    from vg_drake.tasks.buzzwire.scenario import load_scenario
 
     meshcat = StartMeshcat()
     diagram, setup, recorder = make_buzzwire(load_scenario(duration_s=0.2), meshcat, interactive=True)

@@ -7,9 +7,6 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.buzzwire.zones import ProxyState, Zone
-from vg_drake.diagrams.buzzwire import buzzwire_setup
 from vg_drake.guides.command import AxisGains, GuideCommand, NullSpaceTask
 from vg_drake.guides.library import plane_wall
 from vg_drake.guides.packing import (
@@ -26,6 +23,9 @@ from vg_drake.robot.chain import SerialChain, chain_bias_acceleration, chain_kin
 from vg_drake.robot.models import add_arm_with_tool, tool_pose
 from vg_drake.systems.ft_sensor import compensated_reading
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+from vg_drake.tasks.buzzwire.diagram import buzzwire_setup
+from vg_drake.tasks.buzzwire.scenario import load_scenario
+from vg_drake.tasks.buzzwire.zones import ProxyState, Zone
 
 RNG = np.random.default_rng(7)
 
@@ -257,10 +257,10 @@ def test_tool_velocities_of_logged_states_are_the_virtual_tools():
 def test_small_kernels_equal_numpy():
     """The per-tick helpers equal their NumPy forms: the damping's power, the zone rule's distance and
     along-tangent offset, the finiteness check (NaN and inf anywhere fail), the watchdog's follow check."""
-    from vg_drake.buzzwire.zones import distance_and_along
     from vg_drake.guides.energy import damping_power
     from vg_drake.robot.spatial import all_finite
     from vg_drake.systems.cell_watchdog import arm_follows
+    from vg_drake.tasks.buzzwire.zones import distance_and_along
 
     for _ in range(20):
         V, p, origin = RNG.normal(size=6), RNG.normal(size=3), RNG.normal(size=3)

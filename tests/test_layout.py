@@ -5,7 +5,8 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "vg_drake"
 
-# Lowest first. Top-level helpers (validation, realtime) are at the bottom; the command line at the top.
+# Lowest first. Top-level helpers (validation, realtime) are at the bottom; the framework's floors up to
+# analysis; then the tasks; the command line at the top.
 FLOORS = {
     "vg_drake.validation": 0,
     "vg_drake.realtime": 0,
@@ -13,15 +14,19 @@ FLOORS = {
     "vg_drake.jit": 0,
     "vg_drake.warming": 0,
     "vg_drake.robot": 1,
+    "vg_drake.scenarios": 1,
     "vg_drake.guides": 2,
     "vg_drake.paths": 2,
-    "vg_drake.buzzwire": 3,
+    "vg_drake.human": 3,
     "vg_drake.systems": 4,
     "vg_drake.diagrams": 5,
     "vg_drake.analysis": 6,
-    "vg_drake.study": 7,
-    "vg_drake.cli": 8,
-    "vg_drake.warm_up": 9,
+    # The framework ends here: it knows no task. Tasks do not import each other.
+    "vg_drake.tasks": 7,
+    "vg_drake.catalog": 8,
+    "vg_drake.study": 8,
+    "vg_drake.cli": 9,
+    "vg_drake.warm_up": 10,
 }
 
 
@@ -34,14 +39,20 @@ def floor_of(module: str) -> int:
     raise AssertionError(f"{module} is on no floor of FLOORS")
 
 
+def task_of(module: str) -> str | None:
+    """The task package a module belongs to (``vg_drake.tasks.<task>``), or None."""
+    parts = module.split(".")
+    return parts[2] if len(parts) > 2 and parts[1] == "tasks" else None
+
+
 def module_name(path: Path) -> str:
     parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
 def test_no_module_imports_from_a_floor_above_its_own():
-    """Parses every module's imports (also those inside functions): none reaches a higher floor, and
-    guides and paths (one floor) do not import each other."""
+    """Parses every module's imports (also those inside functions): none reaches a higher floor, guides and
+    paths (one floor) do not import each other, and no task imports another."""
     offences = []
     modules = [p for p in PACKAGE.rglob("*.py") if p.name != "__init__.py" or p.parent != PACKAGE]
     assert len(modules) > 40
@@ -59,7 +70,8 @@ def test_no_module_imports_from_a_floor_above_its_own():
                 continue
             above = floor_of(imported) > floor_of(importer)
             sideways = {*importer.split(".")[1:2], *imported.split(".")[1:2]} == {"guides", "paths"}
-            if above or sideways:
+            other_task = task_of(importer) not in (None, task_of(imported)) and task_of(imported) is not None
+            if above or sideways or other_task:
                 offences.append(f"{importer} imports {imported}")
     assert not offences, offences
 

@@ -1,8 +1,8 @@
-"""The simulated operator's seeded imperfections (vg_drake.buzzwire.operator.Imperfections)."""
+"""The simulated operator's seeded imperfections (vg_drake.human.imperfections.Imperfections)."""
 
 import numpy as np
 
-from vg_drake.buzzwire.operator import Imperfections, ImperfectionSettings
+from vg_drake.human.imperfections import Imperfections, ImperfectionSettings
 
 SETTINGS = ImperfectionSettings(tracking_error_m=0.003, tracking_error_time_s=0.5, tremor_amplitude_m=0.0003)
 
@@ -49,10 +49,10 @@ def test_the_held_wrench_is_the_hand_law_at_the_plants_current_state():
     event. (Between samples it holds the next sample's value, which nothing reads: the plant is discrete.)"""
     from pydrake.systems.analysis import Simulator
 
-    from vg_drake.buzzwire.operator import operator_wrench
-    from vg_drake.buzzwire.scenario import load_scenario
-    from vg_drake.diagrams.buzzwire import make_buzzwire
+    from vg_drake.human.law import operator_wrench
     from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_V
+    from vg_drake.tasks.buzzwire.diagram import make_buzzwire
+    from vg_drake.tasks.buzzwire.scenario import load_scenario
 
     scenario = load_scenario(duration_s=0.5)
     diagram, _, _ = make_buzzwire(scenario)

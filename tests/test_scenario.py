@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from vg_drake.buzzwire.scenario import BuzzWireScenario, apply_setting, load_scenario, read_points_csv
+from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario, apply_setting, load_scenario, read_points_csv
 
 
 def test_a_file_with_one_field_overlays_the_default(tmp_path):
@@ -67,7 +67,7 @@ def test_settings_change_nested_fields_with_their_types():
         apply_setting(scenario, "operator.speed=1")
     with pytest.raises(ValueError, match=r"setting 'operator\.seed' must be a int like 0, got 'fast'"):
         apply_setting(scenario, "operator.seed=fast")
-    with pytest.raises(ValueError, match="setting 'operator' must be a OperatorConfig"):
+    with pytest.raises(ValueError, match="setting 'operator' must be a BuzzWireOperatorConfig"):
         apply_setting(scenario, "operator=1")
     with pytest.raises(ValueError, match="a setting must be FIELD=VALUE, got 'seed'"):
         apply_setting(scenario, "seed")

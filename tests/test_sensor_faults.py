@@ -7,10 +7,10 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams.buzzwire import run_buzzwire
 from vg_drake.robot.models import add_arm_with_tool
 from vg_drake.systems.sensor_faults import FAULT_KINDS, SensorFault, SensorFaults
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 
 class Ramp(LeafSystem):

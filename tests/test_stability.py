@@ -5,8 +5,6 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform
 
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams.buzzwire import make_buzzwire
 from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.guides.library import plane_wall
 from vg_drake.guides.stability import (
@@ -17,6 +15,8 @@ from vg_drake.guides.stability import (
 )
 from vg_drake.robot.models import tool_pose
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+from vg_drake.tasks.buzzwire.diagram import make_buzzwire
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 Q0 = np.array([0.1, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0])
 H = 0.001

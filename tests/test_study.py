@@ -15,12 +15,12 @@ import pytest
 import scipy.stats
 
 from vg_drake import cli
-from vg_drake.buzzwire.scenario import load_scenario
-from vg_drake.diagrams.buzzwire import run_buzzwire
 from vg_drake.study import runner as study_runner
 from vg_drake.study.runner import read_results, run_cell, run_study
 from vg_drake.study.spec import load_study, scenario_key
 from vg_drake.study.summary import compare_modes, group_statistics, mode_table, write_summary
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 # The cells below run in worker processes: pickle this module's functions by value.
 cloudpickle.register_pickle_by_value(__import__(__name__))

@@ -15,6 +15,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram
 
 from vg_drake import __version__
+from vg_drake.catalog import TASK_NAMES, task
 from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
 from vg_drake.diagrams.station import StationConfig
 from vg_drake.diagrams.warm import load_compiled_kernels
@@ -195,7 +196,7 @@ def _wait_for_browser(meshcat, timeout_s: float | None) -> None:
 
 
 def _scenario(args):
-    from vg_drake.buzzwire.scenario import apply_setting, load_scenario
+    from vg_drake.tasks.buzzwire.scenario import apply_setting, load_scenario
 
     overrides = {} if args.duration is None else {"duration_s": args.duration}
     scenario = load_scenario(args.scenario, **overrides)
@@ -223,7 +224,7 @@ def _sensor_fault(text: str) -> SensorFault:
 
 def run_buzzwire_command(args) -> int:
     """`vg-drake buzzwire`: one run (or --compare: all three guide modes, same operator and seed)."""
-    from vg_drake.diagrams.buzzwire import run_buzzwire
+    from vg_drake.tasks.buzzwire.diagram import run_buzzwire
 
     if args.interactive and args.compare:
         raise CommandError("--interactive runs one mode: drop --compare")
@@ -273,7 +274,7 @@ def run_buzzwire_command(args) -> int:
                 write_atomically(html, meshcat.StaticHtml())
                 print(f"wrote {html}", file=sys.stderr)
             if plot_dir is not None:
-                from vg_drake.buzzwire.figures import save_buzzwire_figures
+                from vg_drake.tasks.buzzwire.figures import save_buzzwire_figures
 
                 suffix = f"_{mode}" if len(modes) > 1 else ""
                 for path in save_buzzwire_figures(record, setup, plot_dir, suffix=suffix):
@@ -312,8 +313,38 @@ def _print_metrics(results: list[dict]) -> None:
         print(f"{key:<{width}}  " + "  ".join(f"{_shown(r[key]):>12}" for r in results))
 
 
+def run_task_command(args) -> int:
+    """`vg-drake run TASK`: one run of a catalog task."""
+    from vg_drake.scenarios import apply_setting
+
+    entry = task(args.task)
+    json_path = _writable_file("--json", args.json)
+    overrides = {} if args.duration is None else {"duration_s": args.duration}
+    scenario = entry.load_scenario(args.scenario, **overrides)
+    if args.seed is not None:
+        scenario.operator.seed = args.seed
+    for setting in args.set or []:
+        apply_setting(scenario, setting)
+    scenario.validate()
+    until = " (or until the task is done)" if args.until_complete else ""
+    print(
+        f"vg-drake run {args.task}: seed={scenario.operator.seed}, {scenario.duration_s:g} s{until}",
+        file=sys.stderr,
+    )
+    result = run_record(entry.run(scenario, args.until_complete), scenario)
+    _print_metrics([result])
+    if json_path is not None:
+        write_atomically(json_path, json.dumps(result, indent=2))
+    return 0
+
+
 def run_passivity_command(args) -> int:
-    from vg_drake.analysis.report import markdown_table, passivity_rows, plain_table, standard_models
+    from vg_drake.tasks.buzzwire.passivity_report import (
+        markdown_table,
+        passivity_rows,
+        plain_table,
+        standard_models,
+    )
 
     rows = passivity_rows(standard_models(include_arm=not args.no_arm))
     print(markdown_table(rows) if args.markdown else plain_table(rows))
@@ -330,6 +361,7 @@ EXAMPLES = """examples:
   vg-drake buzzwire --scenario my.yaml --html replay.html --plot figures/
   vg-drake buzzwire --meshcat                         watch it live (paced at real time)
   vg-drake buzzwire --interactive                     be the operator: Meshcat's sliders move the hand
+  vg-drake run approach                               the paper's Sec. 3.2 task: three walls, then the path
   vg-drake push --arm iiwa14 --level acceleration
   vg-drake passivity --markdown
   vg-drake robot-sim & vg-drake controller            the controller against a simulated cell over LCM
@@ -424,6 +456,28 @@ def _parser() -> argparse.ArgumentParser:
         help="keep Meshcat up after the run until Ctrl-C (default: yes from a terminal with --meshcat / "
         "--interactive)",
     )
+    run = commands.add_parser(
+        "run",
+        help="run a task of the catalog with its simulated operator; prints its metrics",
+        description="Runs one task of the catalog (vg_drake.catalog) with its simulated operator and "
+        "prints its metrics. The scenario is the task's built-in one, overlaid by --scenario, then "
+        "--seed, --duration and --set.",
+        formatter_class=formatter,
+    )
+    run.add_argument("task", choices=TASK_NAMES, help="the task")
+    run.add_argument("--scenario", metavar="FILE", help="scenario YAML: any subset of the task's fields")
+    run.add_argument("--seed", type=int, help="the operator's seed (default: the scenario's)")
+    run.add_argument("--duration", type=float, metavar="S", help="longest simulated time [s]")
+    run.add_argument(
+        "--set", action="append", metavar="FIELD=VALUE", help="set one scenario field (repeatable)"
+    )
+    run.add_argument(
+        "--until-complete",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="end the run when the task is done (--no-until-complete: run the whole duration)",
+    )
+    run.add_argument("--json", metavar="FILE", help="write the run with its scenario")
     push = commands.add_parser(
         "push",
         help="Fig. 1 without guides: a scripted hand pushes the arm through the admittance virtual robot",
@@ -580,7 +634,7 @@ def _cell_scenario(args):
     """The scenario of `vg-drake controller` / `robot-sim`: models/buzzwire/cell.yaml (the iiwa14, the
     protocol's arm, with gains stable at 5 ms) or --scenario over the default scenario, then --set and
     --lcm."""
-    from vg_drake.buzzwire.scenario import CELL_SCENARIO, apply_setting, load_scenario
+    from vg_drake.tasks.buzzwire.scenario import CELL_SCENARIO, apply_setting, load_scenario
 
     overrides = {} if args.duration is None else {"duration_s": args.duration}
     scenario = load_scenario(args.scenario if args.scenario is not None else CELL_SCENARIO, **overrides)
@@ -609,21 +663,23 @@ def run_cell_command(args) -> int:
         )
     if not slider and getattr(args, "allow_slider_hand", False):
         raise CommandError("--allow-slider-hand enables --interactive's sliders: give --interactive too")
+    from vg_drake.tasks.buzzwire.cell import buzzwire_cell
+
     scenario = _cell_scenario(args)
     print(f"vg-drake {args.command}: LCM {scenario.driver.lcm_url}", file=sys.stderr, flush=True)
+    cell = buzzwire_cell(scenario)
     try:
         if args.command == "controller":
             hand = None
             if slider:
-                from vg_drake.diagrams.buzzwire import buzzwire_setup
                 from vg_drake.systems.interactive_hand import SliderHand
 
                 meshcat = _start_meshcat(True, args.meshcat_host)
                 print(f"  slider hand ENABLED: Meshcat at {meshcat.web_url()}", file=sys.stderr, flush=True)
-                hand = SliderHand(meshcat, buzzwire_setup(scenario).p_start)
-            run = run_controller(scenario, slider_hand=hand)
+                hand = SliderHand(meshcat, cell.control.X_WT0.translation())
+            run = run_controller(cell, slider_hand=hand)
         else:
-            run = run_robot_sim(scenario)
+            run = run_robot_sim(cell)
     except (NoStatusError, StartPostureError) as error:
         raise CommandError(str(error)) from error
     figures = run.figures()
@@ -637,6 +693,7 @@ def run_cell_command(args) -> int:
 
 COMMANDS = {
     "buzzwire": run_buzzwire_command,
+    "run": run_task_command,
     "controller": run_cell_command,
     "robot-sim": run_cell_command,
     "push": run_push_command,

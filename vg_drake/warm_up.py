@@ -9,10 +9,10 @@ run only loads the cache).
 
 import time
 
-from vg_drake.buzzwire.scenario import load_scenario
 from vg_drake.cli import run_push
-from vg_drake.diagrams.buzzwire import run_buzzwire
 from vg_drake.realtime import use_single_threaded_blas
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 BUZZWIRE_S = 4.0
 PUSH_S = 0.05

@@ -1,4 +1,4 @@
-# The Buzz-Wire scenario of the paper (Sec. 4). Units: SI; see vg_drake/buzzwire/scenario.py for every field.
+# The Buzz-Wire scenario of the paper (Sec. 4). Units: SI; see vg_drake/tasks/buzzwire/scenario.py for every field.
 guides: proxy
 duration_s: 25.0
 arm: lwr4

@@ -7,7 +7,7 @@ that ``F . V`` is the power the hand puts in.
   filter, continuous or sampled, with a fixed :class:`GuideCommand`, about configuration q (at rest);
   F is F_T_W (``wrench_frame="world"``), V is V_WV.
 - :func:`path_proxy_model`: the path proxy at path parameter s (at rest); F is the wrench, V is V_WP.
-- :func:`buzzwire_zone_models`: the virtual robot with each Buzz-Wire zone's command.
+- :func:`zone_models`: the virtual robot with each zone's command of a task's guide policy.
 - :func:`closed_loop_model`: the sampled implementation: virtual robot and the stiff position-controlled
   arm (MultibodyPlant, F/T sensor, 1 kHz), from the hand wrench on the tool to the real tool velocity
   V_WT; it includes the sensor's and the position loop's lag.
@@ -28,12 +28,10 @@ from pydrake.math import RigidTransform
 from pydrake.systems.primitives import PassThrough
 
 from vg_drake.analysis.linearize import LinearModel, linearize, rest_point
-from vg_drake.buzzwire.scenario import BuzzWireScenario
-from vg_drake.buzzwire.zones import ProxyState, Zone
 from vg_drake.diagrams.admittance_loop import make_admittance_loop
-from vg_drake.diagrams.buzzwire import buzzwire_setup
 from vg_drake.diagrams.station import StationConfig
 from vg_drake.guides.command import GuideCommand
+from vg_drake.guides.policy import GuidePolicy, ProxyState
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
@@ -95,25 +93,22 @@ def closed_loop_model(
     return _at_rest(loop, context, ["hand_u"], ["V_WT"])
 
 
-def buzzwire_zone_models(scenario: BuzzWireScenario, time_step: float = 0.0) -> dict[str, LinearModel]:
-    """The virtual robot (velocity level with the force filter, as Buzz-Wire runs it; continuous or sampled
-    at ``time_step``) linearised with each zone's command of ``scenario``'s policy, at a pose in that zone:
-    "A" at the operator's start, "B" halfway from p_A to p_0, "C" at the wire's middle (the on-wire guide
-    of the scenario's mode; in proxy mode the proxy held there: its own dynamics are
-    :func:`path_proxy_model`'s). Each pose is reached by inverse kinematics from the scenario's start."""
-    setup = buzzwire_setup(scenario)
-    policy, path = setup.policy, setup.path
-    middle = path.point(path.length / 2)
-    poses = {
-        Zone.A: RigidTransform(policy.R_0, setup.p_start),
-        Zone.B: RigidTransform(policy.R_0, 0.5 * (policy.p_A + policy.p_0)),
-        Zone.C: middle.X_WP,
-    }
-    proxy = ProxyState(middle.X_WP, np.zeros(6), np.zeros(6), path.length / 2)
-    config = VirtualRobotConfig(arm=scenario.arm, level="velocity", time_step=time_step, force_filter=True)
+def zone_models(
+    policy: GuidePolicy,
+    arm: str,
+    poses: dict[int, RigidTransform],
+    q_nominal: np.ndarray,
+    time_step: float = 0.0,
+    s: float = 0.0,
+    proxy: ProxyState | None = None,
+) -> dict[str, LinearModel]:
+    """The virtual robot (velocity level with the force filter; continuous or sampled at ``time_step``)
+    linearised with each zone's command of a task's ``policy``, at that zone's pose in ``poses`` (reached by
+    inverse kinematics from ``q_nominal``), the command evaluated with the path position ``s`` and the proxy
+    state ``proxy``; keyed by the policy's zone names."""
+    config = VirtualRobotConfig(arm=arm, level="velocity", time_step=time_step, force_filter=True)
     models = {}
     for zone, X_WT in poses.items():
-        q = tool_pose_configuration(scenario.arm, X_WT, q_nominal=setup.q0)
-        command = policy.command(zone, X_WT, path.length / 2, proxy)
-        models[zone.name] = virtual_robot_model(config, q, command)
+        q = tool_pose_configuration(arm, X_WT, q_nominal=q_nominal)
+        models[policy.zone_names[zone]] = virtual_robot_model(config, q, policy.command(zone, X_WT, s, proxy))
     return models

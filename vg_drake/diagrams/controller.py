@@ -1,14 +1,17 @@
-"""The Buzz-Wire controller as its own Diagram: what runs on the robot's side, whether the arm is simulated
-in-process (:func:`vg_drake.diagrams.buzzwire.make_buzzwire` wires it to the station and the operator) or
-real, behind LCM (:mod:`vg_drake.diagrams.lcm_cell`). There is one controller; both use this factory.
+"""The guided controller as its own Diagram, for any task: what runs on the robot's side, whether the arm is
+simulated in-process (a task's diagram wires it to the station and the operator, as
+:func:`vg_drake.tasks.buzzwire.diagram.make_buzzwire` does) or real, behind LCM
+(:mod:`vg_drake.diagrams.lcm_cell`). There is one controller; both use this factory.
 
-Inside: the admittance virtual robot, the guide selector with its zone policy, the path proxy (the paper's
-Fig. 1 blocks), the arm watchdog (:class:`vg_drake.systems.cell_watchdog.CellWatchdog`) and, for a raw F/T
-reading, the tool-load compensation.
+A task gives it a :class:`ControlTask`: the arm, its guide policy (:class:`vg_drake.guides.policy.
+GuidePolicy`) and path, the start posture and the admittance settings. Inside: the admittance virtual
+robot, the guide selector with the task's policy, the path proxy (the paper's Fig. 1 blocks), the arm
+watchdog (:class:`vg_drake.systems.cell_watchdog.CellWatchdog`) and, for a raw F/T reading, the tool-load
+compensation.
 
 .. pydrake_system::
 
-    name: buzzwire_controller
+    name: controller
     input_ports:
     - position_measured
     - velocity_estimated
@@ -23,8 +26,10 @@ reading, the tool-load compensation.
     - virtual_tool
     - J_pinv
     - zone
+    - on_path
     - blend_weight
     - switch_energy
+    - proxy_s
     - s_dot
     - s_dot_max
 
@@ -34,19 +39,24 @@ load, or raw with ``ft_compensation="gravity"``), its sequence number or time st
 the virtual robot holds when it stands still for ``max_stale_steps`` steps) and the arm status's time stamp
 (``status_time`` [s]: the watchdog holds when it stands still for ``max_status_age_s``). Outputs: the joint
 position command q_v, zero feed-forward torque (the virtual robot commands motion only), ``desired_state``
-``[q_v; v_v]`` for a station that tracks a state, and what the Buzz-Wire recorder samples.
+``[q_v; v_v]`` for a station that tracks a state, and what a task's recorder samples.
 """
 
+import math
 from dataclasses import dataclass, field
 
+import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer
 
-from vg_drake.buzzwire.zones import Zone
 from vg_drake.guides.coupled_loop import CoupledAxis, HandImpedance, check_coupled_stability
+from vg_drake.guides.policy import GuidePolicy
 from vg_drake.guides.stability import check_sampled_stability
+from vg_drake.human.config import OperatorConfig
+from vg_drake.paths.rbf_path import RbfPath
+from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.robot.models import add_arm_with_tool
 from vg_drake.systems.cell_watchdog import CellWatchdog, WatchdogConfig
 from vg_drake.systems.ft_sensor import ToolLoadCompensation
@@ -55,6 +65,93 @@ from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
 FT_COMPENSATIONS = ("none", "gravity")
+
+
+@dataclass
+class AdmittanceSettings:
+    """The virtual robot's dynamics and the speed bounds (paper Sec. 4 and Fig. 9: the paper's values are the
+    defaults).
+
+    Attributes:
+        damping: D along positions [N s/m] (paper: 20). stiffness: K across the wire [N/m] (paper: 2000).
+        filter_cutoff_per_s: D/M of the force filter [1/s] (paper: 400).
+        rotational_damping [N m s/rad], rotational_stiffness [N m/rad]: the same for orientations.
+        path_speed_max_m_per_s: the path-speed bound of Eq. 37 (paper: 0.25 m/s).
+        joint_speed_max_rad_per_s: the joint bound of Eq. 39 (paper: 1 rad/s).
+        enforce_joint_speed: also cap the virtual robot's whole joint velocity at the joint bound (the
+            default; false is the paper's behaviour: Eq. 41 bounds only the task part, so null-space motion
+            can exceed it).
+        joint_acceleration_max_rad_per_s2: the bound on the virtual robot's commanded joint acceleration
+            (ours, not the paper's: a safety limit; ``.inf`` for none).
+    """
+
+    damping: float = 20.0
+    stiffness: float = 2000.0
+    filter_cutoff_per_s: float = 400.0
+    rotational_damping: float = 2.0
+    rotational_stiffness: float = 50.0
+    path_speed_max_m_per_s: float = 0.25
+    joint_speed_max_rad_per_s: float = 1.0
+    enforce_joint_speed: bool = True
+    joint_acceleration_max_rad_per_s2: float = 30.0
+
+    def validate(self) -> None:
+        for name in (
+            "damping",
+            "stiffness",
+            "filter_cutoff_per_s",
+            "rotational_damping",
+            "rotational_stiffness",
+            "path_speed_max_m_per_s",
+            "joint_speed_max_rad_per_s",
+        ):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"admittance.{name} must be a positive number, got {value!r}")
+        value = self.joint_acceleration_max_rad_per_s2
+        if not value > 0:  # (+inf allowed: no bound)
+            raise ValueError(f"admittance.joint_acceleration_max_rad_per_s2 must be positive, got {value!r}")
+
+
+@dataclass
+class ControlTask:
+    """What the controller needs of a task.
+
+    Attributes:
+        arm: "lwr4" or "iiwa14".
+        path: the path the proxy runs on.
+        policy: the guide selector's policy.
+        q0: the start posture [rad] (the virtual robot's, unless the config gives another).
+        X_WT0: the tool's pose at q0 (where the policy's first command is evaluated).
+        admittance: the virtual robot's dynamics and speed bounds.
+        hand: the operator's hand at the grip (mass 0: the controller adds the tool's where the reading is
+            raw), for the coupled-loop check.
+    """
+
+    arm: str
+    path: RbfPath
+    policy: GuidePolicy
+    q0: np.ndarray
+    X_WT0: RigidTransform
+    admittance: AdmittanceSettings
+    hand: HandImpedance
+
+    @staticmethod
+    def starting_at(
+        X_WT0: RigidTransform,
+        *,
+        arm: str,
+        path: RbfPath,
+        policy: GuidePolicy,
+        admittance: AdmittanceSettings,
+        operator: OperatorConfig,
+        q_nominal: np.ndarray | None = None,
+    ) -> "ControlTask":
+        """The task whose start posture puts the tool at X_WT0 (inverse kinematics nearest ``q_nominal``),
+        checked against the hand of ``operator``."""
+        q0 = tool_pose_configuration(arm, X_WT0, **({} if q_nominal is None else {"q_nominal": q_nominal}))
+        hand = HandImpedance(mass=0.0, damping=operator.hand_damping, stiffness=operator.hand_stiffness)
+        return ControlTask(arm, path, policy, q0, X_WT0, admittance, hand)
 
 
 @dataclass
@@ -98,11 +195,13 @@ class ControllerConfig:
         self.watchdog.validate()
 
 
-def controller_systems(setup, config: ControllerConfig) -> tuple[VirtualRobotConfig, PathProxyConfig]:
-    """The virtual robot's and the path proxy's settings for a Buzz-Wire setup at the config's rate."""
-    admittance = setup.scenario.admittance
+def controller_systems(
+    task: ControlTask, config: ControllerConfig
+) -> tuple[VirtualRobotConfig, PathProxyConfig]:
+    """The virtual robot's and the path proxy's settings for a task at the config's rate."""
+    admittance = task.admittance
     robot_config = VirtualRobotConfig(
-        arm=setup.scenario.arm,
+        arm=task.arm,
         level="velocity",
         time_step=config.control_period_s,
         force_filter=True,
@@ -114,7 +213,7 @@ def controller_systems(setup, config: ControllerConfig) -> tuple[VirtualRobotCon
         allow_unstable_gains=config.allow_unstable_gains,
     )
     proxy_config = PathProxyConfig(
-        arm=setup.scenario.arm,
+        arm=task.arm,
         damping=admittance.damping,
         linear_speed_max=admittance.path_speed_max_m_per_s,
         joint_speed_limit=[admittance.joint_speed_max_rad_per_s] * 7,
@@ -123,26 +222,25 @@ def controller_systems(setup, config: ControllerConfig) -> tuple[VirtualRobotCon
     return robot_config, proxy_config
 
 
-def check_gains(setup, config: ControllerConfig) -> None:
-    """Refuses the zone guides the controller could not run stably at ``config``'s period (unless it allows
-    unstable gains): first a guide whose sampled admittance is unstable
+def check_gains(task: ControlTask, config: ControllerConfig) -> None:
+    """Refuses the policy's zone guides (its ``templates()``) the controller could not run stably at
+    ``config``'s period (unless it allows unstable gains): first a guide whose sampled admittance is unstable
     (:func:`vg_drake.guides.stability.check_sampled_stability`, UnstableGuideError: what the virtual robot
-    checks of a command), then one whose loop with the scenario's operator hand and the arm is
+    checks of a command), then one whose loop with the task's operator hand and the arm is
     (:func:`vg_drake.guides.coupled_loop.check_coupled_stability`, UnstableLoopError). With
     ``ft_compensation="gravity"`` the tool's inertia is not removed from the reading: the hand is modelled
     carrying the tool's mass. Needs no diagram, so a cell's controller checks before it connects."""
     if config.allow_unstable_gains:
         return
-    templates = setup.policy.templates()
+    templates = task.policy.templates()
     for template in templates.values():
         check_sampled_stability(template, "velocity", config.control_period_s)
     plant = MultibodyPlant(time_step=0.0)
-    tool_mass_kg = add_arm_with_tool(plant, setup.scenario.arm).sensor.body().default_mass()
-    operator = setup.scenario.operator
+    tool_mass_kg = add_arm_with_tool(plant, task.arm).sensor.body().default_mass()
     hand = HandImpedance(
-        mass=tool_mass_kg if config.ft_compensation == "gravity" else 0.0,
-        damping=operator.hand_damping,
-        stiffness=operator.hand_stiffness,
+        mass=task.hand.mass + (tool_mass_kg if config.ft_compensation == "gravity" else 0.0),
+        damping=task.hand.damping,
+        stiffness=task.hand.stiffness,
     )
     axis = CoupledAxis(
         level="velocity",
@@ -155,28 +253,28 @@ def check_gains(setup, config: ControllerConfig) -> None:
     check_coupled_stability(templates, axis, hand)
 
 
-def make_buzzwire_controller(setup, config: ControllerConfig | None = None) -> Diagram:
-    """The controller Diagram (named "buzzwire_controller"; subsystems "virtual_robot", "guide_selector",
+def make_controller(task: ControlTask, config: ControllerConfig | None = None) -> Diagram:
+    """The controller Diagram (named "controller"; subsystems "virtual_robot", "guide_selector",
     "path_proxy", "watchdog" and, with ``ft_compensation="gravity"``, "tool_load_compensation") for a
-    :class:`vg_drake.diagrams.buzzwire.BuzzWireSetup`. The zone guides are checked first
-    (:func:`check_gains`)."""
+    task. The policy's guides are checked first (:func:`check_gains`)."""
     config = config if config is not None else ControllerConfig()
     config.validate()
-    check_gains(setup, config)  # the selector's guides reach the robot packed: checked here
+    check_gains(task, config)  # the selector's guides reach the robot packed: checked here
     plant = MultibodyPlant(time_step=0.0)
-    model = add_arm_with_tool(plant, setup.scenario.arm)
+    model = add_arm_with_tool(plant, task.arm)
     plant.Finalize()
-    robot_config, proxy_config = controller_systems(setup, config)
+    robot_config, proxy_config = controller_systems(task, config)
     period = config.control_period_s
     builder = DiagramBuilder()
-    q0 = list(config.q0) if len(config.q0) else list(setup.q0)
-    initial_command = setup.policy.command(Zone.A, RigidTransform(setup.policy.R_0, setup.p_start), 0.0)
+    q0 = list(config.q0) if len(config.q0) else list(task.q0)
+    policy = task.policy
+    initial_command = policy.command(policy.initial_zone, task.X_WT0, 0.0)
     robot = builder.AddNamedSystem(
         "virtual_robot", AdmittanceVirtualRobot(robot_config, q0=q0, command=initial_command)
     )
-    selector = builder.AddNamedSystem("guide_selector", GuideSelector(setup.policy, time_step=period))
-    proxy = builder.AddNamedSystem("path_proxy", PathProxy(setup.path, proxy_config))
     n = len(q0)
+    selector = builder.AddNamedSystem("guide_selector", GuideSelector(policy, num_joints=n, time_step=period))
+    proxy = builder.AddNamedSystem("path_proxy", PathProxy(task.path, proxy_config))
     watchdog = builder.AddNamedSystem(
         "watchdog", CellWatchdog(plant.GetVelocityUpperLimits(), period, config.watchdog)
     )
@@ -184,9 +282,9 @@ def make_buzzwire_controller(setup, config: ControllerConfig | None = None) -> D
     builder.Connect(robot.GetOutputPort("virtual_tool"), selector.GetInputPort("virtual_tool"))
     builder.Connect(selector.GetOutputPort("guide_command"), robot.GetInputPort("guide_command"))
     builder.Connect(robot.GetOutputPort("virtual_tool"), proxy.GetInputPort("virtual_tool"))
-    builder.Connect(selector.GetOutputPort("on_wire"), proxy.GetInputPort("active"))
-    if setup.scenario.guides == "proxy":
-        builder.Connect(proxy.GetOutputPort("proxy_state"), selector.GetInputPort("proxy_state"))
+    builder.Connect(selector.GetOutputPort("on_path"), proxy.GetInputPort("active"))
+    # (read only in the zones where the policy says it reads the proxy)
+    builder.Connect(proxy.GetOutputPort("proxy_state"), selector.GetInputPort("proxy_state"))
     builder.Connect(watchdog.GetOutputPort("hold"), robot.GetInputPort("hold"))
     command = builder.AddNamedSystem("command_parts", Demultiplexer([n, n]))
     builder.Connect(robot.GetOutputPort("desired_state"), command.get_input_port())
@@ -213,10 +311,11 @@ def make_buzzwire_controller(setup, config: ControllerConfig | None = None) -> D
     builder.ExportOutput(robot.GetOutputPort("desired_state"), "desired_state")
     builder.ExportOutput(robot.GetOutputPort("virtual_tool"), "virtual_tool")
     builder.ExportOutput(robot.GetOutputPort("J_pinv"), "J_pinv")
-    for name in ("zone", "blend_weight", "switch_energy"):
+    for name in ("zone", "on_path", "blend_weight", "switch_energy"):
         builder.ExportOutput(selector.GetOutputPort(name), name)
+    builder.ExportOutput(proxy.GetOutputPort("s"), "proxy_s")
     for name in ("s_dot", "s_dot_max"):
         builder.ExportOutput(proxy.GetOutputPort(name), name)
     diagram = builder.Build()
-    diagram.set_name("buzzwire_controller")
+    diagram.set_name("controller")
     return diagram

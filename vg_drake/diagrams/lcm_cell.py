@@ -1,13 +1,15 @@
-"""The Buzz-Wire controller on an iiwa cell over LCM, and a simulated cell behind the same protocol.
+"""A task's controller on an iiwa cell over LCM, and a simulated cell behind the same protocol.
 
 The protocol is drake-iiwa-driver's: the arm publishes ``lcmt_iiwa_status`` on ``IIWA_STATUS`` at its status
 period (5 ms by default) and takes ``lcmt_iiwa_command`` (joint positions) on ``IIWA_COMMAND``; an F/T
 sensor's driver publishes ``lcmt_force_torque`` (raw, in the sensor frame S) on ``FT_SENSOR``. Channel
-names, rates and the URL are the scenario's ``driver`` section
-(:class:`vg_drake.buzzwire.scenario.DriverConfig`).
+names, rates and the URL are a :class:`DriverConfig` (a scenario's ``driver`` section). A task gives the
+cell a :class:`CellTask`: its controller's :class:`~vg_drake.diagrams.controller.ControlTask`, the driver's
+settings, the run's length and its simulated operator (Buzz-Wire: :func:`vg_drake.tasks.buzzwire.cell.
+buzzwire_cell`).
 
-- :class:`CellController` runs the controller (:func:`vg_drake.diagrams.controller.
-  make_buzzwire_controller`, the same Diagram the in-process simulation runs) in its own Simulator, one
+- :class:`CellController` runs the controller (:func:`vg_drake.diagrams.controller.make_controller`, the
+  same Diagram the in-process simulation runs) in its own Simulator, one
   tick per arriving status (or per period without one), its inputs from the latest status and F/T
   messages, and publishes the position command after each tick, stamped with the status's utime. It
   removes the tool's weight from the raw reading at the measured posture and holds (its watchdogs) on a
@@ -22,14 +24,16 @@ names, rates and the URL are the scenario's ``driver`` section
 
 Start-up, either order: the simulated cell publishes its status at rest until the first command arrives
 and only then starts its clock (and the operator); the controller waits for the first status
-(``start_timeout_s``), refuses a measured posture farther than ``start_tolerance_rad`` from the scenario's
+(``start_timeout_s``), refuses a measured posture farther than ``start_tolerance_rad`` from the task's
 start on any joint (:class:`StartPostureError`), and starts its virtual robot at the measured posture, so
 its first command is where the arm is.
 """
 
 import logging
+import math
 import signal
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,7 +45,7 @@ from pydrake.manipulation import (
     IiwaStatusSender,
 )
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import (
     ConstantVectorSource,
@@ -50,14 +54,12 @@ from pydrake.systems.primitives import (
     StateInterpolatorWithDiscreteDerivative,
 )
 
-from vg_drake.buzzwire.scenario import BuzzWireScenario, DriverConfig
-from vg_drake.diagrams.buzzwire import RECORD_PERIOD_S, BuzzWireSetup, buzzwire_setup, connect_operator
-from vg_drake.diagrams.controller import ControllerConfig, check_gains, make_buzzwire_controller
+from vg_drake.diagrams.controller import ControllerConfig, ControlTask, check_gains, make_controller
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.diagrams.warm import load_compiled_kernels
+from vg_drake.diagrams.wiring import connect_operator
 from vg_drake.robot.models import tool_poses
 from vg_drake.systems.cell_watchdog import WatchdogConfig
-from vg_drake.systems.human import HumanOperator
 from vg_drake.systems.interactive_hand import SliderHand
 from vg_drake.systems.lcm_wrench import ForceTorqueSender
 from vg_drake.systems.virtual_robot import TOOL_P, TOOL_R, TOOL_V
@@ -67,6 +69,83 @@ CELL_ARM = "iiwa14"
 CELL_STATE_LOG = "cell_state"
 SILENT_TICK_PERIODS = 1.5  # without a status, the controller ticks after this many periods
 RECEIVED_LOG = "position_received"
+CELL_LOG_PERIOD_S = 0.01  # the simulated cell logs its measured state and the commands it received this often
+
+
+DEFAULT_LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
+
+
+@dataclass
+class DriverConfig:
+    """The LCM side of a cell (``vg-drake controller`` and ``vg-drake robot-sim``; docs/real_cell.md).
+
+    Attributes:
+        lcm_url: the LCM URL both ends use. The default is Drake's, with ttl=0: the traffic stays on this
+            host. A lab network needs ttl=1 (it then reaches every host of the subnet).
+        status_channel, command_channel: drake-iiwa-driver's channels (lcmt_iiwa_status, lcmt_iiwa_command).
+        ft_channel: the F/T sensor's channel (lcmt_force_torque, [N] and [N m] in the sensor frame S, raw:
+            the tool's weight is removed by the controller).
+        status_period_s: the period of the arm's status [s] (5 ms: drake-iiwa-driver's default; 1 ms where
+            FRI runs at 1 ms); the controller runs at it.
+        ft_period_s: how often the simulated cell publishes the F/T reading [s].
+        max_status_age_s: the controller holds when no new status arrived for this long [s].
+        max_wrench_age_s: the controller holds when no new F/T reading arrived for this long [s].
+        start_tolerance_rad: the controller starts only when every joint is within this of the scenario's
+            start posture [rad].
+        start_timeout_s: how long the controller waits for the first status before it gives up [s].
+    """
+
+    lcm_url: str = DEFAULT_LCM_URL
+    status_channel: str = "IIWA_STATUS"
+    command_channel: str = "IIWA_COMMAND"
+    ft_channel: str = "FT_SENSOR"
+    status_period_s: float = 0.005
+    ft_period_s: float = 0.005
+    max_status_age_s: float = 0.05
+    max_wrench_age_s: float = 0.05
+    start_tolerance_rad: float = 0.1
+    start_timeout_s: float = 10.0
+
+    def validate(self) -> None:
+        for name in (
+            "status_period_s",
+            "ft_period_s",
+            "max_status_age_s",
+            "max_wrench_age_s",
+            "start_tolerance_rad",
+            "start_timeout_s",
+        ):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"driver.{name} must be a positive number, got {value!r}")
+        for name in ("status_channel", "command_channel", "ft_channel"):
+            if not getattr(self, name):
+                raise ValueError(f"driver.{name} must be a channel name, got {getattr(self, name)!r}")
+        if not self.lcm_url.startswith(("udpm://", "memq://")):
+            raise ValueError(f"driver.lcm_url must be a udpm:// or memq:// URL, got {self.lcm_url!r}")
+        if self.max_status_age_s < self.status_period_s:
+            raise ValueError(
+                f"driver.max_status_age_s must be at least the status period {self.status_period_s!r} s, "
+                f"got {self.max_status_age_s!r}"
+            )
+
+
+@dataclass
+class CellTask:
+    """What a cell needs of a task.
+
+    Attributes:
+        control: the controller's task (its start posture ``q0`` is the cell's).
+        driver: the LCM side.
+        duration_s: how long a run lasts [s] (unless the caller says otherwise).
+        make_operator: builds the simulated operator of ``vg-drake robot-sim`` (a hand system with a
+            ``tool_motion`` input and an ``applied_wrench`` output).
+    """
+
+    control: ControlTask
+    driver: DriverConfig
+    duration_s: float
+    make_operator: Callable[[], LeafSystem]
 
 
 class StartPostureError(RuntimeError):
@@ -77,11 +156,10 @@ class NoStatusError(RuntimeError):
     """No arm status arrived within the driver's start timeout."""
 
 
-def require_cell_arm(scenario: BuzzWireScenario) -> None:
-    if scenario.arm != CELL_ARM:
+def require_cell_arm(arm: str) -> None:
+    if arm != CELL_ARM:
         raise ValueError(
-            f"the iiwa LCM protocol drives an {CELL_ARM}: scenario arm must be {CELL_ARM!r}, "
-            f"got {scenario.arm!r}"
+            f"the iiwa LCM protocol drives an {CELL_ARM}: scenario arm must be {CELL_ARM!r}, got {arm!r}"
         )
 
 
@@ -98,7 +176,7 @@ def cell_controller_config(driver: DriverConfig, q0) -> ControllerConfig:
 
 
 class CellController:
-    """The controller's end of the link: the controller Diagram (:func:`make_buzzwire_controller`, the one the
+    """The controller's end of the link: the controller Diagram (:func:`make_controller`, the one the
     in-process simulation runs) ticked once per control period by its own Simulator, its inputs taken from
     the latest status and F/T messages, its position command published after each tick.
 
@@ -107,12 +185,12 @@ class CellController:
     holds), so the command answers the status it was computed from: its ``utime`` echoes the status's."""
 
     def __init__(
-        self, setup: BuzzWireSetup, driver: DriverConfig, lcm, q0, slider_hand: SliderHand | None = None
+        self, task: ControlTask, driver: DriverConfig, lcm, q0, slider_hand: SliderHand | None = None
     ):
         self.driver, self._lcm = driver, lcm
         self._slider_hand = slider_hand
         self.period = driver.status_period_s
-        self.diagram = make_buzzwire_controller(setup, cell_controller_config(driver, q0))
+        self.diagram = make_controller(task, cell_controller_config(driver, q0))
         self.simulator = Simulator(self.diagram)
         context = self.simulator.get_mutable_context()
         n = len(q0)
@@ -311,20 +389,18 @@ class RobotSim:
     monitor: LinkMonitor
 
 
-def add_cell_robot_sim(builder: DiagramBuilder, setup: BuzzWireSetup, driver: DriverConfig, lcm) -> RobotSim:
+def add_cell_robot_sim(builder: DiagramBuilder, cell: CellTask, lcm) -> RobotSim:
     """The simulated iiwa14 cell behind the LCM protocol, into ``builder``: the station (raw F/T reading),
-    the simulated operator, the command subscriber and receiver, the status and F/T publishers, and a log of
-    the measured state ("cell_state", every RECORD_PERIOD_S)."""
-    scenario = setup.scenario
+    the task's simulated operator, the command subscriber and receiver, the status and F/T publishers, and a
+    log of the measured state ("cell_state", every CELL_LOG_PERIOD_S)."""
+    task, driver = cell.control, cell.driver
     station = builder.AddNamedSystem(
         "station",
-        make_arm_station(StationConfig(arm=scenario.arm, q0=list(setup.q0), ft_compensation="none")),
+        make_arm_station(StationConfig(arm=task.arm, q0=list(task.q0), ft_compensation="none")),
     )
-    operator = builder.AddNamedSystem(
-        "operator", HumanOperator(setup.route, scenario.operator, duration_s=scenario.duration_s)
-    )
+    operator = builder.AddNamedSystem("operator", cell.make_operator())
     connect_operator(builder, station, operator)
-    n = len(setup.q0)
+    n = len(task.q0)
     measured = builder.AddNamedSystem("measured_state_parts", Demultiplexer([n, n]))
     builder.Connect(station.GetOutputPort("measured_state"), measured.get_input_port())
 
@@ -369,10 +445,10 @@ def add_cell_robot_sim(builder: DiagramBuilder, setup: BuzzWireSetup, driver: Dr
         LcmPublisherSystem.Make(driver.ft_channel, lcmt_force_torque, lcm, publish_period=driver.ft_period_s),
     )
     builder.Connect(ft.GetOutputPort("lcmt_force_torque"), ft_publisher.get_input_port())
-    LogVectorOutput(station.GetOutputPort("measured_state"), builder, RECORD_PERIOD_S).set_name(
+    LogVectorOutput(station.GetOutputPort("measured_state"), builder, CELL_LOG_PERIOD_S).set_name(
         CELL_STATE_LOG
     )
-    LogVectorOutput(command.GetOutputPort("position"), builder, RECORD_PERIOD_S).set_name(RECEIVED_LOG)
+    LogVectorOutput(command.GetOutputPort("position"), builder, CELL_LOG_PERIOD_S).set_name(RECEIVED_LOG)
     return RobotSim(station, interpolator, LinkMonitor(lcm, driver))
 
 
@@ -415,7 +491,7 @@ class CellRun:
 
 
 def run_cell_in_process(
-    scenario: BuzzWireScenario,
+    cell: CellTask,
     duration_s: float,
     lcm_url: str = "memq://",
     *,
@@ -427,11 +503,10 @@ def run_cell_in_process(
     each status it publishes (:meth:`CellController.serve` without the wall clock). ``status_stops_at``
     [s]: from then on the cell's statuses are dropped (a driver gone silent), the controller ticks once per
     period on the last one. ``slider_hand``: see :func:`run_controller`."""
-    setup, lcm = buzzwire_setup(scenario), DrakeLcm(lcm_url)
-    driver = scenario.driver
-    diagram, simulator, robot = _robot_sim_simulator(setup, lcm)
+    lcm, driver, task = DrakeLcm(lcm_url), cell.driver, cell.control
+    diagram, simulator, robot = _robot_sim_simulator(cell, lcm)
     simulator.Initialize()
-    controller = CellController(setup, driver, lcm, setup.q0, slider_hand)
+    controller = CellController(task, driver, lcm, task.q0, slider_hand)
     step = robot.station.GetSubsystemByName("plant").time_step()
     steps_per_tick = round(driver.status_period_s / step)
     for k in range(1, round(duration_s / step) + 1):
@@ -447,17 +522,18 @@ def run_cell_in_process(
     return _cell_run(diagram, simulator, controller, robot)
 
 
-def _robot_sim_simulator(setup: BuzzWireSetup, lcm) -> tuple[Diagram, Simulator, RobotSim]:
+def _robot_sim_simulator(cell: CellTask, lcm) -> tuple[Diagram, Simulator, RobotSim]:
     """The simulated cell (:func:`add_cell_robot_sim`) with its LCM interface, in a Simulator whose command
     interpolator starts at the start posture and whose kernels are loaded (not yet initialized)."""
-    require_cell_arm(setup.scenario)
+    require_cell_arm(cell.control.arm)
     builder = DiagramBuilder()
     builder.AddNamedSystem("lcm", LcmInterfaceSystem(lcm))
-    robot = add_cell_robot_sim(builder, setup, setup.scenario.driver, lcm)
+    robot = add_cell_robot_sim(builder, cell, lcm)
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
-    robot.interpolator.set_initial_position(robot.interpolator.GetMyMutableContextFromRoot(context), setup.q0)
+    interpolator_context = robot.interpolator.GetMyMutableContextFromRoot(context)
+    robot.interpolator.set_initial_position(interpolator_context, cell.control.q0)
     load_compiled_kernels(diagram, simulator.get_context())
     return diagram, simulator, robot
 
@@ -533,7 +609,7 @@ def check_start_posture(q_measured, q_start, tolerance_rad: float) -> None:
             f"joint {i + 1}: {q_measured[i]:+.3f} rad, start {q_start[i]:+.3f} rad" for i in far
         )
         raise StartPostureError(
-            f"the arm is not at the scenario's start posture (tolerance {tolerance_rad} rad per joint): "
+            f"the arm is not at the task's start posture (tolerance {tolerance_rad} rad per joint): "
             f"{joints}. "
             "Move it there (e.g. with the teach pendant) before starting the controller."
         )
@@ -561,25 +637,24 @@ class ControllerRun:
 
 
 def run_controller(
-    scenario: BuzzWireScenario, duration_s: float | None = None, slider_hand: SliderHand | None = None
+    cell: CellTask, duration_s: float | None = None, slider_hand: SliderHand | None = None
 ) -> ControllerRun:
     """The controller against a cell (or ``vg-drake robot-sim``) at the status's pace, until ``duration_s``
-    (default the scenario's) of control time or Ctrl-C. ``slider_hand`` (a :class:`SliderHand`, only when a
+    (default the task's) of control time or Ctrl-C. ``slider_hand`` (a :class:`SliderHand`, only when a
     person explicitly enables it): its wrench on the virtual tool is added to every F/T reading, so Meshcat's
     sliders push the real arm."""
-    require_cell_arm(scenario)
-    setup = buzzwire_setup(scenario)
-    driver = scenario.driver
-    check_gains(setup, cell_controller_config(driver, setup.q0))  # refused before anything connects
+    task, driver = cell.control, cell.driver
+    require_cell_arm(task.arm)
+    check_gains(task, cell_controller_config(driver, task.q0))  # refused before anything connects
     lcm = DrakeLcm(driver.lcm_url)
     stop = _Stop()
     try:
         status = wait_for_status(lcm, driver, stop)
         q_measured = np.asarray(status.joint_position_measured, dtype=float)
-        check_start_posture(q_measured, setup.q0, driver.start_tolerance_rad)
-        controller = CellController(setup, driver, lcm, q_measured, slider_hand)
+        check_start_posture(q_measured, task.q0, driver.start_tolerance_rad)
+        controller = CellController(task, driver, lcm, q_measured, slider_hand)
         _LOG.info("controller: started at the measured posture, %.1f ms period", 1e3 * driver.status_period_s)
-        controller.serve(duration_s if duration_s is not None else scenario.duration_s, stop)
+        controller.serve(duration_s if duration_s is not None else cell.duration_s, stop)
         return ControllerRun(
             np.array(controller.command_t),
             np.array(controller.command_q),
@@ -591,22 +666,21 @@ def run_controller(
         stop.restore()
 
 
-def run_robot_sim(scenario: BuzzWireScenario, duration_s: float | None = None) -> CellRun:
+def run_robot_sim(cell: CellTask, duration_s: float | None = None) -> CellRun:
     """The simulated cell at real time: publishes its status at rest until the first command arrives, then
-    simulates until ``duration_s`` (default the scenario's) or Ctrl-C."""
-    setup = buzzwire_setup(scenario)
-    driver = scenario.driver
+    simulates until ``duration_s`` (default the task's) or Ctrl-C."""
+    driver = cell.driver
     lcm = DrakeLcm(driver.lcm_url)
     stop = _Stop()
     try:
-        diagram, simulator, robot = _robot_sim_simulator(setup, lcm)
-        if not _publish_at_rest_until_commanded(lcm, driver, setup.q0, stop):
+        diagram, simulator, robot = _robot_sim_simulator(cell, lcm)
+        if not _publish_at_rest_until_commanded(lcm, driver, cell.control.q0, stop):
             return _cell_run(diagram, simulator, None, robot)
         simulator.Initialize()  # the first status and F/T reading of the simulation go out now
         robot.monitor.commands.clear()  # the link's figures are the run's, not the wait's
         robot.monitor.status_wall.clear()
         _LOG.info("robot-sim: first command received; simulating at real time")
-        _advance(simulator, duration_s if duration_s is not None else scenario.duration_s, stop)
+        _advance(simulator, duration_s if duration_s is not None else cell.duration_s, stop)
         return _cell_run(diagram, simulator, None, robot)
     finally:
         stop.restore()

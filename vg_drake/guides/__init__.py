@@ -11,11 +11,14 @@ from vg_drake.guides.command import (
     GuideCommand,
     NullSpaceTask,
 )
+from vg_drake.guides.coupled_loop import HandImpedance
 from vg_drake.guides.deadzone import dead_zone, stiffness_potential, stiffness_term
 from vg_drake.guides.energy import port_energy
 from vg_drake.guides.library import (
     NO_STIFFNESS,
+    approach_guide,
     box_region,
+    follow_proxy,
     free_motion,
     line_guide,
     orientation_cone,
@@ -23,7 +26,10 @@ from vg_drake.guides.library import (
     plane_wall,
     point_attractor,
     slab_region,
+    towards_target,
 )
+from vg_drake.guides.packing import PackedGuide, pack_command
+from vg_drake.guides.policy import GuidePolicy, PackedProxy, ProxyState, ZonePolicy
 
 __all__ = [
     "ALL_AXES",
@@ -34,12 +40,21 @@ __all__ = [
     "AxisSelection",
     "DeadZoneRegion",
     "GuideCommand",
+    "GuidePolicy",
+    "HandImpedance",
     "NullSpaceTask",
+    "PackedGuide",
+    "PackedProxy",
+    "ProxyState",
+    "ZonePolicy",
+    "approach_guide",
     "box_region",
     "dead_zone",
+    "follow_proxy",
     "free_motion",
     "line_guide",
     "orientation_cone",
+    "pack_command",
     "path_tangent_guide",
     "plane_wall",
     "point_attractor",
@@ -47,4 +62,5 @@ __all__ = [
     "slab_region",
     "stiffness_potential",
     "stiffness_term",
+    "towards_target",
 ]

@@ -1,7 +1,9 @@
 """Ready-made virtual guides of the paper (Sections 3.1-3.2.2): each is one choice of GuideCommand values.
 
 Guides (a :class:`GuideCommand`): point attractor, free motion with damping, line guide (motion along one
-line only), path-tangent guide. Regions (a :class:`DeadZoneRegion`, added to a command's ``regions``): plane
+line only), path-tangent guide, the approach guide of Sec. 3.2.2 (:func:`approach_guide`, turned towards its
+target at every tick by :func:`towards_target`), and any guide made to follow the path proxy
+(:func:`follow_proxy`). Regions (a :class:`DeadZoneRegion`, added to a command's ``regions``): plane
 wall, slab, box, orientation cone. Positions in W [m], stiffness [N/m] / [N m/rad], damping [N s/m] /
 [N m s/rad].
 """
@@ -10,17 +12,21 @@ from dataclasses import replace
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
 from vg_drake.guides.command import (
     PAPER_DAMPING,
     PAPER_MASS,
     PAPER_STIFFNESS,
+    POSITIONS_ONLY,
     AxisBounds,
     AxisGains,
     DeadZoneRegion,
     GuideCommand,
+    NullSpaceTask,
 )
-from vg_drake.robot.spatial import rotation_with_axis_along
+from vg_drake.guides.policy import ProxyState
+from vg_drake.robot.spatial import norm, rotation_with_axis_along
 
 NO_STIFFNESS = AxisGains(0.0, 0.0)
 
@@ -176,9 +182,69 @@ def orientation_cone(
     return region
 
 
+def approach_guide(
+    X_WD: RigidTransform,
+    *,
+    damping_towards: float,
+    damping_across: float,
+    damping_away: float,
+    rotational_damping: float,
+    mass: AxisGains,
+    orientation_stiffness: float,
+    orientation_gain_rad_per_m: float,
+    q_opt: np.ndarray,
+    posture_gain: float = 0.5,
+    regions: tuple[DeadZoneRegion, ...] = (),
+) -> GuideCommand:
+    """Approaching the position of X_WD (Sec. 3.2.2): no position spring; along the task frame's z axis,
+    which :func:`towards_target` turns towards X_WD's position, the damping is ``damping_towards`` (b1)
+    moving towards it and ``damping_away`` (b2) away, ``damping_across`` (b0) across (Eq. 50: the preferred
+    directions of Fig. 4); the positions selected and the orientation left to the posture task towards
+    ``q_opt`` [rad] (S of Eq. 51, Eq. 54); the orientation free within ``orientation_gain_rad_per_m`` times
+    the distance to X_WD's position [rad/m], beyond it a spring of ``orientation_stiffness`` [N m/rad]
+    (Eq. 52), so the tool arrives in X_WD's orientation. ``regions`` (walls: Eq. 53) come first."""
+    return GuideCommand(
+        X_WD=X_WD,
+        stiffness=NO_STIFFNESS,
+        damping=AxisGains([damping_across, damping_across, damping_towards], rotational_damping),
+        damping_negative=AxisGains([damping_across, damping_across, damping_away], rotational_damping),
+        mass=mass,
+        regions=(
+            *regions,
+            orientation_cone(stiffness=orientation_stiffness, distance_gain=orientation_gain_rad_per_m),
+        ),
+        selection=POSITIONS_ONLY,
+        null_space=NullSpaceTask(q_opt=np.asarray(q_opt, dtype=float), posture_gain=posture_gain),
+    )
+
+
+def towards_target(command: GuideCommand, p_WT: np.ndarray) -> GuideCommand:
+    """``command`` with its translational task frame's z axis pointing from the tool at ``p_WT`` [m] to the
+    command's desired position (R_p of Eq. 50; the identity within 1 um of it)."""
+    towards = command.desired_position() - p_WT
+    R_p = rotation_with_axis_along(towards, 2) if norm(towards) > 1e-6 else RotationMatrix()
+    return command.moved(command.X_WD, R_WK_translation=R_p)
+
+
+def follow_proxy(
+    command: GuideCommand, proxy: ProxyState, regions: tuple[DeadZoneRegion, ...] | None = None
+) -> GuideCommand:
+    """``command`` tracking the path proxy (Sec. 3.2.1, Eq. 49): its desired pose, velocity and acceleration
+    the proxy's, its rotational task frame the proxy's orientation, with ``regions`` where given."""
+    return command.moved(
+        proxy.X_WP,
+        SpatialVelocity(proxy.V_WP),
+        SpatialAcceleration(proxy.A_WP),
+        R_WK_rotation=proxy.X_WP.rotation(),
+        regions=regions,
+    )
+
+
 __all__ = [
     "NO_STIFFNESS",
+    "approach_guide",
     "box_region",
+    "follow_proxy",
     "free_motion",
     "line_guide",
     "orientation_cone",
@@ -186,4 +252,5 @@ __all__ = [
     "plane_wall",
     "point_attractor",
     "slab_region",
+    "towards_target",
 ]

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
+from scipy.interpolate import CubicSpline
 
 from vg_drake.jit import kernel
 from vg_drake.robot.spatial import norm
@@ -229,6 +230,23 @@ class RbfPath:
             quaternion_weights=_fit(s_samples, phi_tau @ w_q, centers, widths),
             length=length,
         )
+
+    @staticmethod
+    def through_waypoints(
+        waypoints, normal_W, *, samples: int = 200, num_kernels: int = 20, width_factor: float = 1.0
+    ) -> "RbfPath":
+        """A smooth path through ``waypoints`` (three or more [x, y, z] rows [m]): a cubic spline in their
+        chord length, sampled ``samples`` times and fitted (:meth:`fit`), its orientation the tangent frame
+        whose z axis is ``normal_W`` made orthogonal to the tangent (:func:`tangent_frame_quaternions`)."""
+        points = np.asarray(waypoints, dtype=float)
+        if points.ndim != 2 or points.shape[1] != 3 or len(points) < 3 or not np.all(np.isfinite(points)):
+            raise ValueError(f"waypoints must be three or more rows of [x, y, z], got {waypoints!r}")
+        chord = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+        if np.any(np.diff(chord) <= 0):
+            raise ValueError(f"waypoints must not repeat a point, got {waypoints!r}")
+        positions = CubicSpline(chord, points, bc_type="natural")(np.linspace(0.0, chord[-1], samples))
+        quaternions = tangent_frame_quaternions(positions, normal_W)
+        return RbfPath.fit(positions, quaternions, num_kernels=num_kernels, width_factor=width_factor)
 
     @staticmethod
     def from_csv(file, *, num_kernels: int = 40, width_factor: float = 1.0, plane_normal_W=None) -> "RbfPath":

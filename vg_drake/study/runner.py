@@ -23,9 +23,9 @@ from pathlib import Path
 import pandas as pd
 
 from vg_drake import __version__
-from vg_drake.buzzwire.scenario import BuzzWireScenario
 from vg_drake.files import replaced_atomically
 from vg_drake.study.spec import Study, StudyRun, scenario_json
+from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
 
 # The environment of every worker process: one BLAS thread (a 6x7 product is slower with two).
 WORKER_ENVIRONMENT = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -36,8 +36,8 @@ def run_cell(scenario_yaml: str, until_complete: bool) -> dict:
     This is what a worker executes; it uses one BLAS thread."""
     from pydrake.common.yaml import yaml_load_typed
 
-    from vg_drake.diagrams.buzzwire import run_buzzwire
     from vg_drake.realtime import use_single_threaded_blas
+    from vg_drake.tasks.buzzwire.diagram import run_buzzwire
 
     use_single_threaded_blas()
     started = time.perf_counter()

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import yaml
 
-from vg_drake.buzzwire.scenario import BuzzWireScenario, apply_setting, load_scenario
+from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario, apply_setting, load_scenario
 
 STUDY_FIELDS = ("base", "base_file", "grid", "runs", "repetitions", "seed_stride", "until_complete", "name")
 

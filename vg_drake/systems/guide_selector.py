@@ -1,21 +1,23 @@
-"""The guide selector of Fig. 1: evaluates a guide policy on the virtual tool's pose (and the path proxy's
-state) and outputs the GuideCommand for the virtual robot and the current zone.
+"""The guide selector of Fig. 1: evaluates a task's guide policy (:class:`vg_drake.guides.policy.GuidePolicy`)
+on the virtual tool's pose (and the path proxy's state) and outputs the GuideCommand for the virtual robot
+and the current zone.
 
-Per tick (period ``time_step``): the zone advances by the policy's hysteretic rule, the ring's projection on
-the wire is tracked by a warm-started search, and after a zone change the old zone's command (evaluated at
-the current state) fades into the new one, so the tool is not jerked.
+Per tick (period ``time_step``): the zone advances by the policy's rule (:meth:`GuidePolicy.next_zone`),
+the tool's projection on the policy's path is tracked by a warm-started search (where the policy uses it),
+and after a zone change the old zone's command (evaluated at the current state) fades into the new one, so
+the tool is not jerked.
 
 The blend draws on an energy tank (after Ferraguti et al. 2013, "A tank-based approach to impedance control
 with variable stiffness"). Its weight w rises from 0 to 1 at ``1 / blend_time`` per second at most; while
 it rises, the new zone's stiffness potential S_new at the virtual tool's pose may exceed the old one's
 S_old (the new guide's springs start stretched), and a tick's advance dw then puts ``(S_new - S_old) dw``
 into the springs. That energy is taken from the tank, and the advance is cut to what the tank holds:
-``dw = min(h / blend_time, tank / (S_new - S_old))``. The tank starts full at ``switch_energy_max_J`` and
-is refilled, up to that level, by what the virtual robot's damping dissipates (``D_min |v|^2`` per
-second, with D_min the command's smallest damping, at the virtual tool's velocity ``V_WV``). So the
-switches never put into the guide more than the damping has taken out plus ``switch_energy_max_J``:
-switching keeps the guide passive but for that much. A zone switch waits until the previous blend is
-complete, so blends never nest.
+``dw = min(h / blend_time, tank / (S_new - S_old))``. The tank starts full at the policy's
+``switch_energy_max_J`` and is refilled, up to that level, by what the virtual robot's damping dissipates
+(``D_min |v|^2`` per second, with D_min the command's smallest damping, at the virtual tool's velocity
+``V_WV``). So the switches never put into the guide more than the damping has taken out plus
+``switch_energy_max_J``: switching keeps the guide passive but for that much. A zone switch waits until the
+previous blend is complete, so blends never nest.
 
 .. pydrake_system::
 
@@ -33,28 +35,28 @@ complete, so blends never nest.
     output_ports:
     - guide_command
     - zone
-    - on_wire
+    - on_path
     - s_projection
     - blend_weight
     - switch_energy
 
 ``guide_command`` is a :class:`vg_drake.guides.packing.PackedGuide` (the zone commands of
-:meth:`BuzzWirePolicy.command_into`, blended), written in place at every tick; ``X_WV`` is the virtual tool
-pose, ``wrench`` the hand wrench F_T_W [N m; N] (read only to let the ring
-leave the wire in proxy mode), the ``proxy_*`` inputs the :class:`PathProxy` outputs of the same name.
-``zone`` is 0, 1, 2 for A, B, C; ``on_wire`` 1 in zone C, else 0 (the proxy's ``active``);
-``s_projection`` the ring's projection on the wire [m] (not tracked in proxy mode, where no command needs
-it). ``V_WV`` (optional) is the virtual tool's velocity, for the tank's refill. ``blend_weight`` is w (1
-when not blending). ``switch_energy`` [J] is three numbers: the energy all zone switches have put into the
-guide springs so far (the sum of ``(S_new - S_old) dw`` where positive), the tank's level, and the energy
-the damping has credited to the tank (a passivity account of the switching itself; for the hand's port
-energy see :mod:`vg_drake.guides.energy`).
+:meth:`GuidePolicy.command_into`, blended), written in place at every tick; ``X_WV`` is the virtual tool
+pose, ``wrench`` the hand wrench F_T_W [N m; N] (passed to the policy's zone rule), the ``proxy_*`` inputs
+the :class:`PathProxy` outputs of the same name. ``zone`` is the zone's number (the policy's
+``zone_names`` name it); ``on_path`` 1 where the policy runs the path proxy (:meth:`GuidePolicy.on_path`),
+else 0 (the proxy's ``active``); ``s_projection`` the tool's projection on the policy's path [m] (where the
+policy uses it; else it stays 0). ``V_WV`` (optional) is the virtual tool's velocity, for the tank's refill.
+``blend_weight`` is w (1 when not blending). ``switch_energy`` [J] is three numbers: the energy all zone
+switches have put into the guide springs so far (the sum of ``(S_new - S_old) dw`` where positive), the
+tank's level, and the energy the damping has credited to the tank (a passivity account of the switching
+itself; for the hand's port energy see :mod:`vg_drake.guides.energy`).
 
 ``virtual_tool`` (the virtual robot's output of that name) can replace ``X_WV``, ``wrench`` and ``V_WV``,
 and ``proxy_state`` (the proxy's) the four ``proxy_*`` inputs: one port each, evaluated once per step (what
-the Buzz-Wire diagram connects). One of ``X_WV`` or ``virtual_tool`` must be connected. ``on_wire`` is a
-state output port (a copy of the zone test that the update writes), so the proxy reads it without a
-Python call.
+the controller connects). One of ``X_WV`` or ``virtual_tool`` must be connected. ``on_path`` is a state
+output port (a copy of the policy's answer that the update writes), so the proxy reads it without a Python
+call.
 """
 
 import numpy as np
@@ -62,33 +64,39 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from vg_drake.buzzwire.zones import BuzzWirePolicy, Zone
 from vg_drake.guides.deadzone import stiffness_potential_packed
 from vg_drake.guides.energy import damping_power
 from vg_drake.guides.packing import P_WD, R_WD, PackedGuide, guide_part
+from vg_drake.guides.policy import GuidePolicy
 from vg_drake.robot.spatial import pose_error_from_parts
 from vg_drake.systems.path_proxy import PROXY_A, PROXY_P, PROXY_R, PROXY_S, PROXY_STATE_SIZE, PROXY_V
 from vg_drake.systems.virtual_robot import TOOL_F, TOOL_P, TOOL_R, TOOL_V, virtual_tool_size
 
-# A backward push above this [N] at the wire's start takes the ring off the wire in proxy mode.
-LEAVING_FORCE_N = 1.0
-
 
 class GuideSelector(LeafSystem):
-    """Zone tracking, command selection and blending for a :class:`BuzzWirePolicy`."""
+    """Zone tracking, command selection and blending for a task's :class:`GuidePolicy`; the law and ports
+    are in the module doc."""
 
-    def __init__(self, policy: BuzzWirePolicy, *, time_step: float = 0.001, initial_zone: Zone = Zone.A):
+    def __init__(self, policy: GuidePolicy, *, num_joints: int = 7, time_step: float = 0.001):
         super().__init__()
         if not (np.isfinite(time_step) and time_step > 0):
             raise ValueError(f"time_step must be positive, got {time_step!r}")
+        if not 0 <= policy.initial_zone < len(policy.zone_names):
+            raise ValueError(
+                f"policy.initial_zone must name one of its {len(policy.zone_names)} zones, "
+                f"got {policy.initial_zone!r}"
+            )
+        for name in ("blend_time_s", "switch_energy_max_J"):
+            value = getattr(policy, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"policy.{name} must be positive, got {value!r}")
         self._policy = policy
         self._time_step = time_step
         # [zone, previous zone, blend weight, projection s, energy injected by the switches, tank, energy
         # credited to the tank by the damping]
-        tank = policy.scenario.zones.switch_energy_max_J
-        initial = [float(initial_zone), float(initial_zone), 1.0, 0.0, 0.0, tank, 0.0]
-        self._state_index = self.DeclareDiscreteState(initial)
-        self._on_wire_index = self.DeclareDiscreteState([float(initial_zone == Zone.C)])
+        zone, tank = float(policy.initial_zone), policy.switch_energy_max_J
+        self._state_index = self.DeclareDiscreteState([zone, zone, 1.0, 0.0, 0.0, tank, 0.0])
+        self._on_path_index = self.DeclareDiscreteState([float(policy.on_path(policy.initial_zone))])
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self._pose_port = self.DeclareAbstractInputPort("X_WV", AbstractValue.Make(RigidTransform()))
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
@@ -99,9 +107,7 @@ class GuideSelector(LeafSystem):
         self._proxy_velocity_port = self.DeclareVectorInputPort("proxy_V_WP", 6)
         self._proxy_acceleration_port = self.DeclareVectorInputPort("proxy_A_WP", 6)
         self._proxy_s_port = self.DeclareVectorInputPort("proxy_s", 1)
-        self._tool_port = self.DeclareVectorInputPort(
-            "virtual_tool", virtual_tool_size(len(policy.null_space.q_opt))
-        )
+        self._tool_port = self.DeclareVectorInputPort("virtual_tool", virtual_tool_size(num_joints))
         self._proxy_state_port = self.DeclareVectorInputPort("proxy_state", PROXY_STATE_SIZE)
         self._command_port = self.DeclareAbstractOutputPort(
             "guide_command", lambda: AbstractValue.Make(PackedGuide()), self._calc_command
@@ -112,7 +118,7 @@ class GuideSelector(LeafSystem):
             lambda context, output: output.SetFromVector([self._state(context)[0]]),
             {self.xd_ticket()},
         )
-        self.DeclareStateOutputPort("on_wire", self._on_wire_index)
+        self.DeclareStateOutputPort("on_path", self._on_path_index)
         self.DeclareVectorOutputPort(
             "s_projection",
             1,
@@ -133,7 +139,7 @@ class GuideSelector(LeafSystem):
         )
 
     @property
-    def policy(self) -> BuzzWirePolicy:
+    def policy(self) -> GuidePolicy:
         return self._policy
 
     def _state(self, context) -> np.ndarray:
@@ -171,16 +177,11 @@ class GuideSelector(LeafSystem):
             float(self._proxy_s_port.Eval(context)[0]),
         )
 
-    def _leaving(self, context, F: np.ndarray | None) -> bool:
-        proxy = self._proxy(context)
-        if proxy is None or F is None or proxy[4] > self._policy.scenario.zones.hysteresis_m:
-            return False
-        return float(F[3:] @ self._policy.t_0) < -LEAVING_FORCE_N
-
     def _update(self, context, discrete_state) -> None:
         zone, previous, weight, s, injected, tank, credited = self._state(context)
-        current = Zone(int(zone))  # (compared as a Zone: an enum against a NumPy float is slow)
-        capacity = self._policy.scenario.zones.switch_energy_max_J
+        current = int(zone)  # (a policy compares zones as ints: against a NumPy float that is slow)
+        policy = self._policy
+        capacity = policy.switch_energy_max_J
         h = self._time_step
         p, R, V, F = self._tool(context)
         dissipated = h * self._dissipation(current, V)
@@ -188,26 +189,26 @@ class GuideSelector(LeafSystem):
         tank, credited = tank + refill, credited + refill
         if weight < 1.0:
             excess = self._excess_energy(context, R, p)
-            step = h / self._policy.scenario.zones.blend_time_s
+            step = h / policy.blend_time_s
             if excess > 0.0:
                 step = min(step, tank / excess)
                 injected += excess * step
                 tank = max(0.0, tank - excess * step)
             weight = min(1.0, weight + step)
-        s_next = self._policy.path.project(p, s).s if self._policy.uses_projection() else s
+        s_next = policy.path.project(p, s).s if policy.uses_projection() else s
         zone_next = current
         if weight >= 1.0:  # a switch waits until the previous blend is complete
-            # Only zone C's rule reads "leaving"; elsewhere the proxy's ports need not be evaluated.
-            leaving = current == Zone.C and self._leaving(context, F)
-            zone_next = self._policy.next_zone(current, p, leaving)
+            # Only the zones whose rule reads the proxy evaluate its ports.
+            proxy = self._proxy(context) if policy.reads_proxy(current) else None
+            zone_next = int(policy.next_zone(current, p, s_next, proxy, F))
         if zone_next != current:
             previous, weight = zone, 0.0
         discrete_state.set_value(
             self._state_index, [float(zone_next), previous, weight, s_next, injected, tank, credited]
         )
-        discrete_state.set_value(self._on_wire_index, [float(zone_next == Zone.C)])
+        discrete_state.set_value(self._on_path_index, [float(policy.on_path(zone_next))])
 
-    def _dissipation(self, zone: Zone, V: np.ndarray | None) -> float:
+    def _dissipation(self, zone: int, V: np.ndarray | None) -> float:
         """A lower bound of the power the virtual robot's damping dissipates [W]: ``D_min |v|^2 +
         D_rot,min |w|^2`` with the current zone's smallest gains (Eq. 50's both sides) at V_WV; 0
         unconnected."""
@@ -234,13 +235,15 @@ class GuideSelector(LeafSystem):
 
     def _calc_command(self, context, output) -> None:
         zone, previous, weight, s, *_ = self._state(context)
-        current, before = Zone(int(zone)), Zone(int(previous))
+        current, before = int(zone), int(previous)
         p = self._tool(context)[0]
         blending = before != current and weight < 1.0
-        # Only zone C's command reads the proxy: elsewhere its ports need not be evaluated.
-        proxy = self._proxy(context) if Zone.C in ((current, before) if blending else (current,)) else None
+        policy = self._policy
+        # Only the zones whose command reads the proxy evaluate its ports.
+        reads = policy.reads_proxy(current) or (blending and policy.reads_proxy(before))
+        proxy = self._proxy(context) if reads else None
         guide = output.get_mutable_value().array
-        self._policy.command_into(current, p, s, proxy, guide_part(guide, 0))
+        policy.command_into(current, p, s, proxy, guide_part(guide, 0))
         guide[0] = max(0.0, weight) if blending else 1.0
         if blending:
-            self._policy.command_into(before, p, s, proxy, guide_part(guide, 1))
+            policy.command_into(before, p, s, proxy, guide_part(guide, 1))

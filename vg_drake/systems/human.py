@@ -8,15 +8,15 @@ Law (translation only: the operator steers the ring's position, the robot its or
     tau_m v_hand' = r'(sigma) sigma_dot - v_hand,   tau_m t_hand' = r'(sigma) - t_hand  (then normalized)
     c_dot  = k_v lateral(r(sigma(t - tau)) - x_T(t - tau)),  |c| <= c_max
 
-Symbols: r(sigma) the task route (:class:`TaskRoute`) at route length sigma [m], x_T and v_T the tool frame's
-position and velocity [m, m/s], K_h [N/m] and B_h [N s/m] the hand impedance, v_hand the hand's intended
-velocity and t_hand the direction the operator means to move in, which follow the route's through the
-motor lag tau_m (so they turn smoothly at the route's corners and at the wire's end, where r' turns at
-once: a hand is no step source), e(t) the seeded lateral
-tracking error and tremor(t) the tremor (:class:`Imperfections`), lateral() the part across the route, c the
-operator's visual correction of the ring's lateral error, seen with the delay tau [s] and corrected at
-k_v [1/s]; the intended point waits for a ring that lags (``lead`` [m]). The wrench on the tool is
-``[0; F]`` at T in W. The law runs in the compiled kernels of :mod:`vg_drake.buzzwire.operator`.
+Symbols: r(sigma) the task's route (:class:`vg_drake.human.route.Route`) at route length sigma [m], x_T and
+v_T the tool frame's position and velocity [m, m/s], K_h [N/m] and B_h [N s/m] the hand impedance, v_hand the
+hand's intended velocity and t_hand the direction the operator means to move in, which follow the route's
+through the motor lag tau_m (so they turn smoothly at the route's corners and at the wire's end, where r'
+turns at once: a hand is no step source), e(t) the seeded lateral tracking error and tremor(t) the tremor
+(:class:`Imperfections`), lateral() the part across the route, c the operator's visual correction of the
+ring's lateral error, seen with the delay tau [s] and corrected at k_v [1/s]; the intended point waits for a
+ring that lags (``lead`` [m]). The wrench on the tool is ``[0; F]`` at T in W. The law runs in the compiled
+kernels of :mod:`vg_drake.human.law`.
 
 .. pydrake_system::
 
@@ -33,7 +33,8 @@ k_v [1/s]; the intended point waits for a ring that lags (``lead`` [m]). The wre
 ``applied_wrench`` is a state output: each periodic update writes the wrench of the next sample time (from
 the operator's next state and the tool's motion it sees, which is already the stepped plant's), and an
 initialization event the first, so at every sample time it is the law above at that time, as the discrete
-plant reads it (tests/test_operator.py).
+plant reads it (tests/test_operator.py). ``progress`` is sigma [m], ``phase`` the index of the route's leg
+that holds it.
 """
 
 import math
@@ -41,17 +42,17 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from vg_drake.buzzwire.operator import PHASES, Imperfections, TaskRoute, operator_update, operator_wrench
-from vg_drake.buzzwire.scenario import OperatorConfig
+from vg_drake.human.config import OperatorConfig
+from vg_drake.human.imperfections import Imperfections
+from vg_drake.human.law import operator_update, operator_wrench
+from vg_drake.human.route import Route
 from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_V, TOOL_MOTION_SIZE
 
 
 class HumanOperator(LeafSystem):
-    """The seeded operator doing the Buzz-Wire task; the law and ports are in the module doc."""
+    """The seeded operator following a task's route; the law and ports are in the module doc."""
 
-    def __init__(
-        self, route: TaskRoute, config: OperatorConfig, *, duration_s: float, time_step: float = 0.001
-    ):
+    def __init__(self, route: Route, config: OperatorConfig, *, duration_s: float, time_step: float = 0.001):
         super().__init__()
         config.validate()
         self._route, self._config, self._h = route, config, time_step
@@ -92,12 +93,12 @@ class HumanOperator(LeafSystem):
         self.DeclareVectorOutputPort(
             "phase",
             1,
-            lambda c, o: o.SetFromVector([PHASES.index(self._route.phase(self._state(c)[0]))]),
+            lambda c, o: o.SetFromVector([self._route.leg_index(self._state(c)[0])]),
             {self.xd_ticket()},
         )
 
     @property
-    def route(self) -> TaskRoute:
+    def route(self) -> Route:
         return self._route
 
     def _state(self, context) -> np.ndarray:

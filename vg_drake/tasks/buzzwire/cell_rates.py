@@ -11,8 +11,8 @@ model, carries the tool's mass). :func:`margin_rows` evaluates the coupled loop 
 translational port) at each rate and filter cutoff; :func:`cell_stability_maps` the stability maps over the
 hand's stiffness and damping at 5 ms.
 
-``python -m vg_drake.analysis.cell_rates [--markdown] [--figure FILE]`` prints both tables (docs/real_cell.md
-shows them) and draws the maps.
+``python -m vg_drake.tasks.buzzwire.cell_rates [--markdown] [--figure FILE]`` prints both tables
+(docs/real_cell.md shows them) and draws the maps.
 """
 
 import argparse
@@ -23,13 +23,13 @@ import numpy as np
 from vg_drake.analysis.coupled import CoupledAxis, HandImpedance, hand_grid, stability_map, stability_margin
 from vg_drake.analysis.figures import StabilityPanel, stability_maps_figure
 from vg_drake.analysis.passivity import passivity_report
-from vg_drake.analysis.report import ANALYSIS_Q, PORTS
 from vg_drake.analysis.subsystems import virtual_robot_model
-from vg_drake.buzzwire.scenario import CELL_SCENARIO, BuzzWireScenario, load_scenario
 from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.guides.stability import worst_cases
 from vg_drake.robot.models import tool_pose
 from vg_drake.systems.virtual_robot import VirtualRobotConfig
+from vg_drake.tasks.buzzwire.passivity_report import ANALYSIS_Q, PORTS
+from vg_drake.tasks.buzzwire.scenario import CELL_SCENARIO, BuzzWireScenario, load_scenario
 
 # (period [s], link delay [ticks]): in-process at 1 ms; a cell at 1 ms and at 5 ms, one tick late.
 RATES = ((0.001, 0), (0.001, 1), (0.005, 1))
@@ -54,7 +54,7 @@ class MarginRow:
 
 def margin_rows(scenarios: dict[str, BuzzWireScenario]) -> list[MarginRow]:
     """Every zone guide of every scenario at every rate of RATES (the buzzwire policy's templates)."""
-    from vg_drake.diagrams.buzzwire import buzzwire_setup
+    from vg_drake.tasks.buzzwire.diagram import buzzwire_setup
 
     rows = []
     for label, scenario in scenarios.items():

@@ -17,24 +17,26 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     Demultiplexer,
-    DiscreteTimeDelay,
     LogVectorOutput,
 )
 
-from vg_drake.buzzwire.operator import TaskRoute
-from vg_drake.buzzwire.scenario import BuzzWireScenario
-from vg_drake.buzzwire.zones import BuzzWirePolicy, Zone
-from vg_drake.diagrams.controller import ControllerConfig, controller_systems, make_buzzwire_controller
+from vg_drake.diagrams.controller import ControllerConfig, ControlTask, controller_systems, make_controller
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.diagrams.warm import load_compiled_kernels
+from vg_drake.diagrams.wiring import connect_operator, connect_station
+from vg_drake.guides.coupled_loop import HandImpedance
 from vg_drake.guides.energy import port_energy
+from vg_drake.human.route import Route
 from vg_drake.paths.bounds import path_speed_bound
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.systems.human import HumanOperator
 from vg_drake.systems.interactive_hand import InteractiveHand
 from vg_drake.systems.path_proxy import PathProxyConfig
-from vg_drake.systems.sensor_faults import SensorFault, SensorFaults
+from vg_drake.systems.sensor_faults import SensorFault
+from vg_drake.tasks.buzzwire.route import buzzwire_route
+from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
+from vg_drake.tasks.buzzwire.zones import BuzzWirePolicy, Zone
 
 CONTROL_PERIOD_S = 0.001
 RECORD_PERIOD_S = 0.01
@@ -49,9 +51,22 @@ class BuzzWireSetup:
     scenario: BuzzWireScenario
     path: RbfPath
     policy: BuzzWirePolicy
-    route: TaskRoute
+    route: Route
     q0: np.ndarray
     p_start: np.ndarray
+
+    def control_task(self) -> ControlTask:
+        """What the controller needs of this setup."""
+        operator = self.scenario.operator
+        return ControlTask(
+            arm=self.scenario.arm,
+            path=self.path,
+            policy=self.policy,
+            q0=self.q0,
+            X_WT0=RigidTransform(self.policy.R_0, self.p_start),
+            admittance=self.scenario.admittance,
+            hand=HandImpedance(mass=0.0, damping=operator.hand_damping, stiffness=operator.hand_stiffness),
+        )
 
 
 @dataclass
@@ -159,7 +174,7 @@ def buzzwire_setup(scenario: BuzzWireScenario) -> BuzzWireSetup:
     base = -np.array([policy.p_A[0], policy.p_A[1], 0.0]) / np.linalg.norm(policy.p_A[:2])
     p_start = policy.p_A + up * robot_side + towards_base * base
     q0 = tool_pose_configuration(scenario.arm, RigidTransform(policy.R_0, p_start), q_nominal=q_opt)
-    return BuzzWireSetup(scenario, path, policy, TaskRoute(path, p_start, policy.p_A), q0, p_start)
+    return BuzzWireSetup(scenario, path, policy, buzzwire_route(path, p_start, policy.p_A), q0, p_start)
 
 
 def make_buzzwire(
@@ -171,13 +186,13 @@ def make_buzzwire(
     command_delay_s: float = 0.0,
 ) -> tuple[Diagram, BuzzWireSetup, BuzzWireRecorder]:
     """The Buzz-Wire Diagram, what it was built from, and its recorder: the controller
-    (:func:`make_buzzwire_controller`, subsystem "controller", with ``controller_config``: by default at
-    CONTROL_PERIOD_S) wired to the simulated station ("station") and operator ("operator"). With ``meshcat``
-    the scene is drawn there (see :mod:`vg_drake.diagrams.visualization`); with ``interactive`` a person's
-    :class:`InteractiveHand` (Meshcat sliders) replaces the simulated operator; with ``sensor_faults`` a
-    :class:`SensorFaults` system (named "sensor_faults") sits between the F/T sensor and the controller,
-    whose virtual robot's watchdog reads its sequence number. ``command_delay_s`` delays the desired state
-    on its way to the station (in the station's steps: a model of a link's delay). With a
+    (:func:`vg_drake.diagrams.controller.make_controller`, subsystem "controller", with ``controller_config``:
+    by default at CONTROL_PERIOD_S) wired to the simulated station ("station") and operator ("operator"). With
+    ``meshcat`` the scene is drawn there (see :mod:`vg_drake.diagrams.visualization`); with ``interactive`` a
+    person's :class:`InteractiveHand` (Meshcat sliders) replaces the simulated operator; with
+    ``sensor_faults`` a :class:`SensorFaults` system (named "sensor_faults") sits between the F/T sensor and
+    the controller, whose virtual robot's watchdog reads its sequence number. ``command_delay_s`` delays the
+    desired state on its way to the station (in the station's steps: a model of a link's delay). With a
     ``controller_config`` of ``ft_compensation="gravity"`` the station's sensor reads raw, as a cell's
     does."""
     if interactive and meshcat is None:
@@ -191,8 +206,9 @@ def make_buzzwire(
     if controller_config.ft_compensation == "gravity":  # the controller removes the load: a raw sensor
         station_config.ft_compensation = "none"
     station = builder.AddNamedSystem("station", make_arm_station(station_config))
-    controller = builder.AddNamedSystem("controller", make_buzzwire_controller(setup, controller_config))
-    _, proxy_config = controller_systems(setup, controller_config)
+    task = setup.control_task()
+    controller = builder.AddNamedSystem("controller", make_controller(task, controller_config))
+    _, proxy_config = controller_systems(task, controller_config)
     period = controller_config.control_period_s
     if interactive:
         human = builder.AddNamedSystem("operator", InteractiveHand(meshcat, setup.p_start))
@@ -231,54 +247,12 @@ def make_buzzwire(
         )
 
     if meshcat is not None:
-        from vg_drake.diagrams.visualization import add_buzzwire_visuals
+        from vg_drake.tasks.buzzwire.visuals import add_buzzwire_visuals
 
         add_buzzwire_visuals(builder, station, human, setup, meshcat)
     diagram = builder.Build()
     diagram.set_name("buzzwire")
     return diagram, setup, recorder
-
-
-def connect_operator(builder: DiagramBuilder, station, operator) -> None:
-    """Wires a hand (:class:`HumanOperator` or :class:`InteractiveHand`) to the station: its wrench acts on
-    the tool, it sees the tool's motion."""
-    builder.Connect(operator.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
-    builder.Connect(station.GetOutputPort("tool_motion"), operator.GetInputPort("tool_motion"))
-
-
-def connect_station(
-    builder: DiagramBuilder,
-    station,
-    controller,
-    sensor_faults=None,
-    period: float = CONTROL_PERIOD_S,
-    command_delay_s: float = 0.0,
-) -> None:
-    """Wires a controller (:func:`make_buzzwire_controller`) to a simulated station (:func:`make_arm_station`)
-    as a cell's driver would: the measured state, tau_ext and the F/T reading in, the desired state out. With
-    ``sensor_faults`` a :class:`SensorFaults` system (named "sensor_faults") sits between the F/T sensor and
-    the controller, whose watchdog reads its sequence number."""
-    n = station.GetOutputPort("external_torque").size()
-    measured = builder.AddNamedSystem("measured_state_parts", Demultiplexer([n, n]))
-    builder.Connect(station.GetOutputPort("measured_state"), measured.get_input_port())
-    builder.Connect(measured.get_output_port(0), controller.GetInputPort("position_measured"))
-    builder.Connect(measured.get_output_port(1), controller.GetInputPort("velocity_estimated"))
-    if sensor_faults:
-        faults = builder.AddNamedSystem("sensor_faults", SensorFaults(sensor_faults, time_step=period))
-        builder.Connect(station.GetOutputPort("measured_wrench"), faults.GetInputPort("wrench_in"))
-        builder.Connect(faults.GetOutputPort("wrench_out"), controller.GetInputPort("wrench"))
-        builder.Connect(faults.GetOutputPort("sequence"), controller.GetInputPort("wrench_sequence"))
-    else:
-        builder.Connect(station.GetOutputPort("measured_wrench"), controller.GetInputPort("wrench"))
-    builder.Connect(station.GetOutputPort("external_torque"), controller.GetInputPort("torque_external"))
-    desired = controller.GetOutputPort("desired_state")
-    step = station.GetSubsystemByName("plant").time_step()
-    delay_steps = round(command_delay_s / step)
-    if delay_steps > 0:
-        delay = builder.AddNamedSystem("command_delay", DiscreteTimeDelay(step, delay_steps, 2 * n))
-        builder.Connect(desired, delay.get_input_port())
-        desired = delay.get_output_port()
-    builder.Connect(desired, station.GetInputPort("desired_state"))
 
 
 def controller_part(diagram: Diagram, name: str):

@@ -15,7 +15,9 @@ import yaml
 from pydrake.common.yaml import yaml_load, yaml_load_typed
 from pydrake.math import RigidTransform, RotationMatrix
 
-from vg_drake.buzzwire.operator import ImperfectionSettings
+from vg_drake.diagrams.controller import AdmittanceSettings
+from vg_drake.diagrams.lcm_cell import DriverConfig
+from vg_drake.human.config import OperatorConfig
 from vg_drake.paths.rbf_path import END_KERNELS, RbfPath, tangent_frame_quaternions
 from vg_drake.robot.models import models_dir
 
@@ -190,158 +192,21 @@ class ZoneConfig:
 
 
 @dataclass
-class AdmittanceSettings:
-    """The virtual robot's dynamics and the speed bounds (paper Sec. 4 and Fig. 9).
+class BuzzWireOperatorConfig(OperatorConfig):
+    """The simulated operator (:class:`vg_drake.human.config.OperatorConfig`) and where it starts.
 
     Attributes:
-        damping: D along positions [N s/m] (paper: 20). stiffness: K across the wire [N/m] (paper: 2000).
-        filter_cutoff_per_s: D/M of the force filter [1/s] (paper: 400).
-        rotational_damping [N m s/rad], rotational_stiffness [N m/rad]: the same for orientations.
-        path_speed_max_m_per_s: the path-speed bound of Eq. 37 (paper: 0.25 m/s).
-        joint_speed_max_rad_per_s: the joint bound of Eq. 39 (paper: 1 rad/s).
-        enforce_joint_speed: also cap the virtual robot's whole joint velocity at the joint bound (the
-            default; false is the paper's behaviour: Eq. 41 bounds only the task part, so null-space motion
-            can exceed it).
-        joint_acceleration_max_rad_per_s2: the bound on the virtual robot's commanded joint acceleration
-            (ours, not the paper's: a safety limit; ``.inf`` for none).
-    """
-
-    damping: float = 20.0
-    stiffness: float = 2000.0
-    filter_cutoff_per_s: float = 400.0
-    rotational_damping: float = 2.0
-    rotational_stiffness: float = 50.0
-    path_speed_max_m_per_s: float = 0.25
-    joint_speed_max_rad_per_s: float = 1.0
-    enforce_joint_speed: bool = True
-    joint_acceleration_max_rad_per_s2: float = 30.0
-
-    def validate(self) -> None:
-        for name in (
-            "damping",
-            "stiffness",
-            "filter_cutoff_per_s",
-            "rotational_damping",
-            "rotational_stiffness",
-            "path_speed_max_m_per_s",
-            "joint_speed_max_rad_per_s",
-        ):
-            _positive("admittance", name, getattr(self, name))
-        value = self.joint_acceleration_max_rad_per_s2
-        if not value > 0:  # (+inf allowed: no bound)
-            raise ValueError(f"admittance.joint_acceleration_max_rad_per_s2 must be positive, got {value!r}")
-
-
-@dataclass
-class OperatorConfig:
-    """The simulated operator (see :class:`vg_drake.systems.human.HumanOperator`).
-
-    Attributes:
-        seed: seeds the imperfections.
-        preferred_speed_m_per_s: the speed the operator means to move the ring at [m/s].
-        hand_stiffness: K_h of the hand impedance [N/m] (relaxed grasp: 200-800 N/m, Tsumugiwa et al. 2002).
-        hand_damping: B_h [N s/m] (5-30 N s/m, Rahman et al. 2002).
-        motor_time_constant_s: the hand's intended velocity follows the route's with this first-order lag
-            [s], so it turns smoothly where the route turns (a hand is no step source; muscle activation
-            and deactivation take some 10-50 ms, Winters & Stark 1985).
-        lead_m: the intended point slows down as it leads the ring by up to this much [m].
-        visual_delay_s: delay of the visual correction [s] (about 150 ms of visuomotor latency).
-        correction_gain_per_s: gain of the visual correction of the ring's lateral error [1/s].
-        correction_limit_m: largest correction [m].
         start_offset_m: where the operator starts the ring, from p_A, along the plane normal (towards the
             arm) and towards the arm's base [m].
-        imperfections: lateral tracking error and tremor.
     """
 
-    seed: int = 0
-    preferred_speed_m_per_s: float = 0.08
-    hand_stiffness: float = 300.0
-    hand_damping: float = 15.0
-    motor_time_constant_s: float = 0.04
-    lead_m: float = 0.02
-    visual_delay_s: float = 0.15
-    correction_gain_per_s: float = 2.0
-    correction_limit_m: float = 0.01
     start_offset_m: list[float] = field(default_factory=lambda: [0.06, 0.05])
-    imperfections: ImperfectionSettings = field(default_factory=ImperfectionSettings)
 
-    def validate(self) -> None:
-        if not isinstance(self.seed, int):
-            raise ValueError(f"operator.seed must be an integer, got {self.seed!r}")
-        for name in (
-            "preferred_speed_m_per_s",
-            "hand_stiffness",
-            "hand_damping",
-            "motor_time_constant_s",
-            "lead_m",
-            "visual_delay_s",
-            "correction_gain_per_s",
-            "correction_limit_m",
-        ):
-            _positive("operator", name, getattr(self, name))
+    def validate(self, owner: str = "operator") -> None:
+        super().validate(owner)
         if len(self.start_offset_m) != 2 or not np.all(np.isfinite(self.start_offset_m)):
             raise ValueError(
-                f"operator.start_offset_m must be two finite numbers, got {self.start_offset_m!r}"
-            )
-        for name in ("tracking_error_m", "tracking_error_time_s", "tremor_amplitude_m"):
-            value = getattr(self.imperfections, name)
-            if not (math.isfinite(value) and value >= 0) or (name == "tracking_error_time_s" and value == 0):
-                raise ValueError(f"operator.imperfections.{name} must be non-negative, got {value!r}")
-
-
-DEFAULT_LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
-
-
-@dataclass
-class DriverConfig:
-    """The LCM side of a cell (``vg-drake controller`` and ``vg-drake robot-sim``; docs/real_cell.md).
-
-    Attributes:
-        lcm_url: the LCM URL both ends use. The default is Drake's, with ttl=0: the traffic stays on this
-            host. A lab network needs ttl=1 (it then reaches every host of the subnet).
-        status_channel, command_channel: drake-iiwa-driver's channels (lcmt_iiwa_status, lcmt_iiwa_command).
-        ft_channel: the F/T sensor's channel (lcmt_force_torque, [N] and [N m] in the sensor frame S, raw:
-            the tool's weight is removed by the controller).
-        status_period_s: the period of the arm's status [s] (5 ms: drake-iiwa-driver's default; 1 ms where
-            FRI runs at 1 ms); the controller runs at it.
-        ft_period_s: how often the simulated cell publishes the F/T reading [s].
-        max_status_age_s: the controller holds when no new status arrived for this long [s].
-        max_wrench_age_s: the controller holds when no new F/T reading arrived for this long [s].
-        start_tolerance_rad: the controller starts only when every joint is within this of the scenario's
-            start posture [rad].
-        start_timeout_s: how long the controller waits for the first status before it gives up [s].
-    """
-
-    lcm_url: str = DEFAULT_LCM_URL
-    status_channel: str = "IIWA_STATUS"
-    command_channel: str = "IIWA_COMMAND"
-    ft_channel: str = "FT_SENSOR"
-    status_period_s: float = 0.005
-    ft_period_s: float = 0.005
-    max_status_age_s: float = 0.05
-    max_wrench_age_s: float = 0.05
-    start_tolerance_rad: float = 0.1
-    start_timeout_s: float = 10.0
-
-    def validate(self) -> None:
-        for name in (
-            "status_period_s",
-            "ft_period_s",
-            "max_status_age_s",
-            "max_wrench_age_s",
-            "start_tolerance_rad",
-            "start_timeout_s",
-        ):
-            _positive("driver", name, getattr(self, name))
-        for name in ("status_channel", "command_channel", "ft_channel"):
-            if not getattr(self, name):
-                raise ValueError(f"driver.{name} must be a channel name, got {getattr(self, name)!r}")
-        if not self.lcm_url.startswith(("udpm://", "memq://")):
-            raise ValueError(f"driver.lcm_url must be a udpm:// or memq:// URL, got {self.lcm_url!r}")
-        if self.max_status_age_s < self.status_period_s:
-            raise ValueError(
-                f"driver.max_status_age_s must be at least the status period {self.status_period_s!r} s, "
-                f"got {self.max_status_age_s!r}"
+                f"{owner}.start_offset_m must be two finite numbers, got {self.start_offset_m!r}"
             )
 
 
@@ -363,7 +228,7 @@ class BuzzWireScenario:
     wire: WireConfig = field(default_factory=WireConfig)
     zones: ZoneConfig = field(default_factory=ZoneConfig)
     admittance: AdmittanceSettings = field(default_factory=AdmittanceSettings)
-    operator: OperatorConfig = field(default_factory=OperatorConfig)
+    operator: BuzzWireOperatorConfig = field(default_factory=BuzzWireOperatorConfig)
     driver: DriverConfig = field(default_factory=DriverConfig)
 
     def validate(self) -> None:

@@ -7,7 +7,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from vg_drake.buzzwire.zones import Zone
+from vg_drake.tasks.buzzwire.zones import Zone
 
 
 def save_buzzwire_figures(record: dict, setup, directory, suffix: str = "") -> list[Path]:

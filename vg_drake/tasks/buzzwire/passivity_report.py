@@ -10,12 +10,13 @@ import numpy as np
 
 from vg_drake.analysis.linearize import LinearModel
 from vg_drake.analysis.passivity import PassivityReport, passivity_report
-from vg_drake.analysis.subsystems import buzzwire_zone_models, closed_loop_model, virtual_robot_model
-from vg_drake.buzzwire.scenario import load_scenario
+from vg_drake.analysis.subsystems import closed_loop_model, virtual_robot_model
 from vg_drake.diagrams.station import StationConfig
 from vg_drake.guides.command import GuideCommand
 from vg_drake.robot.models import tool_pose
 from vg_drake.systems.virtual_robot import VirtualRobotConfig
+from vg_drake.tasks.buzzwire.scenario import load_scenario
+from vg_drake.tasks.buzzwire.zone_models import buzzwire_zone_models
 
 # A posture of the LWR 4+ away from singularities and joint limits (the tests' too).
 ANALYSIS_Q = np.array([0.1, 0.6, 0.2, -1.4, 0.3, -0.6, 0.1])

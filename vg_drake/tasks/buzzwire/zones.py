@@ -19,23 +19,19 @@ at h before it), so a ring hovering at a boundary does not chatter. ``guides="no
 every zone with the ring's orientation kept along the wire (the zones are still tracked, for the metrics).
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from enum import IntEnum
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
-from vg_drake.buzzwire.scenario import BuzzWireScenario
 from vg_drake.guides.command import (
-    POSITIONS_ONLY,
     AxisBounds,
     AxisGains,
     DeadZoneRegion,
     GuideCommand,
-    NullSpaceTask,
 )
-from vg_drake.guides.library import NO_STIFFNESS, orientation_cone, plane_wall
+from vg_drake.guides.library import approach_guide, follow_proxy, plane_wall, towards_target
 from vg_drake.guides.packing import (
     A_WD,
     P_WD,
@@ -49,27 +45,21 @@ from vg_drake.guides.packing import (
     pack_command,
     region_offset,
 )
+from vg_drake.guides.policy import PackedProxy, ProxyState
 from vg_drake.jit import kernel
 from vg_drake.paths.rbf_path import POINT_SIZE, RbfPath
 from vg_drake.robot.spatial import norm, rotation_with_axis_along
+from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
 
 _INF = float("inf")
+# A backward push above this [N] at the wire's start takes the ring off the wire in proxy mode.
+LEAVING_FORCE_N = 1.0
 
 
 class Zone(IntEnum):
     A = 0
     B = 1
     C = 2
-
-
-@dataclass(frozen=True)
-class ProxyState:
-    """The path proxy's outputs the on-wire proxy guide needs."""
-
-    X_WP: RigidTransform
-    V_WP: np.ndarray
-    A_WP: np.ndarray
-    s: float
 
 
 @kernel
@@ -85,11 +75,17 @@ def distance_and_along(p, origin, direction) -> tuple[float, float]:
 
 
 class BuzzWirePolicy:
-    """Zone logic and zone commands for one scenario and wire; pure (no Drake system)."""
+    """Zone logic and zone commands for one scenario and wire: the guide selector's
+    :class:`~vg_drake.guides.policy.GuidePolicy`; pure (no Drake system)."""
+
+    zone_names = tuple(zone.name for zone in Zone)
+    initial_zone = Zone.A
 
     def __init__(self, scenario: BuzzWireScenario, path: RbfPath, q_opt: np.ndarray):
         self.scenario = scenario
         self.path = path
+        self.blend_time_s = scenario.zones.blend_time_s
+        self.switch_energy_max_J = scenario.zones.switch_energy_max_J
         start = path.point(0.0)
         self.p_0 = start.X_WP.translation()
         self.t_0 = start.J_s[3:] / np.linalg.norm(start.J_s[3:])
@@ -105,10 +101,6 @@ class BuzzWirePolicy:
         D, R_D = admittance.damping, admittance.rotational_damping
         self.damping = AxisGains(D, R_D)
         self.mass = AxisGains(D / admittance.filter_cutoff_per_s, R_D / admittance.filter_cutoff_per_s)
-        self.orientation_zone = orientation_cone(
-            stiffness=admittance.rotational_stiffness, distance_gain=zones.orientation_gain_rad_per_m
-        )
-        self.null_space = NullSpaceTask(q_opt=np.asarray(q_opt, dtype=float), posture_gain=0.5)
         # The parts that do not change from step to step, built once.
         K, K_rot = admittance.stiffness, admittance.rotational_stiffness
         # Templates of the commands that move with the ring or the path: built and checked once, then
@@ -119,15 +111,17 @@ class BuzzWirePolicy:
             damping=self.damping,
             mass=self.mass,
         )
-        self._far_command = GuideCommand(
-            X_WD=RigidTransform(self.R_0, self.p_A),
-            stiffness=NO_STIFFNESS,
-            damping=AxisGains([D, D, zones.approach_damping_towards], R_D),
-            damping_negative=AxisGains([D, D, zones.approach_damping_away], R_D),
+        self._far_command = approach_guide(
+            RigidTransform(self.R_0, self.p_A),
+            damping_towards=zones.approach_damping_towards,
+            damping_across=D,
+            damping_away=zones.approach_damping_away,
+            rotational_damping=R_D,
             mass=self.mass,
-            regions=(self.wall, self.orientation_zone),
-            selection=POSITIONS_ONLY,
-            null_space=self.null_space,
+            orientation_stiffness=admittance.rotational_stiffness,
+            orientation_gain_rad_per_m=zones.orientation_gain_rad_per_m,
+            q_opt=q_opt,
+            regions=(self.wall,),
         )
         roll_stiffness = AxisGains(0.0, [K_rot, 0.0, 0.0])
         self._roll_region = DeadZoneRegion(stiffness_upper=roll_stiffness, stiffness_lower=roll_stiffness)
@@ -186,13 +180,37 @@ class BuzzWirePolicy:
         """Whether the commands need the ring's projection on the wire (the proxy guide uses its own s)."""
         return self.scenario.guides != "proxy"
 
+    def reads_proxy(self, zone: int) -> bool:
+        """In proxy mode zone C tracks the proxy, and its rule reads the proxy's s."""
+        return zone == Zone.C and self.scenario.guides == "proxy"
+
+    def on_path(self, zone: int) -> bool:
+        """The path proxy runs on the wire (zone C)."""
+        return zone == Zone.C
+
     # -- zones ---------------------------------------------------------------------------------------
 
-    def next_zone(self, zone: Zone, p_WT: np.ndarray, leaving: bool = False) -> Zone:
-        """The zone after this step, with hysteresis. ``leaving``: the ring is at the wire's start and the
-        hand pushes it back off (how it leaves in proxy mode, where the proxy holds it at s >= 0)."""
+    def next_zone(
+        self,
+        zone: int,
+        p_WT: np.ndarray,
+        s: float = 0.0,
+        proxy: PackedProxy | None = None,
+        wrench: np.ndarray | None = None,
+    ) -> int:
+        """The zone after this step, with hysteresis. In zone C the ring also leaves when the proxy is at
+        the wire's start (``proxy``'s s within the hysteresis) and the hand's ``wrench`` F_T_W pushes it back
+        along t_0 by more than LEAVING_FORCE_N (how it leaves in proxy mode, where the proxy holds it at
+        s >= 0)."""
         r, h = self.scenario.zones.approach_distance_m, self.scenario.zones.hysteresis_m
         distance, along = distance_and_along(p_WT, self.p_0, self.t_0)
+        leaving = (
+            zone == Zone.C
+            and proxy is not None
+            and wrench is not None
+            and proxy[4] <= h
+            and float(wrench[3:] @ self.t_0) < -LEAVING_FORCE_N
+        )
         if zone == Zone.A and distance < r - h:
             return Zone.B
         if zone == Zone.B:
@@ -227,9 +245,7 @@ class BuzzWirePolicy:
         return self._free_command.moved(RigidTransform(point.X_WP.rotation(), self.p_0))
 
     def _far(self, p_WT: np.ndarray) -> GuideCommand:
-        towards = self.p_A - p_WT
-        R_p = rotation_with_axis_along(towards, 2) if norm(towards) > 1e-6 else RotationMatrix()
-        return self._far_command.moved(self._far_command.X_WD, R_WK_translation=R_p)
+        return towards_target(self._far_command, p_WT)
 
     def _approach(self) -> GuideCommand:
         return self._approach_command
@@ -251,13 +267,8 @@ class BuzzWirePolicy:
         )
 
     def _on_proxy(self, proxy: ProxyState) -> GuideCommand:
-        R_WP = proxy.X_WP.rotation()
-        return self._proxy_command.moved(
-            proxy.X_WP,
-            SpatialVelocity(proxy.V_WP),
-            SpatialAcceleration(proxy.A_WP),
-            R_WK_rotation=R_WP,
-            regions=(self._roll_zone(R_WP, proxy.s),),
+        return follow_proxy(
+            self._proxy_command, proxy, regions=(self._roll_zone(proxy.X_WP.rotation(), proxy.s),)
         )
 
     def smallest_damping(self, zone: Zone | int) -> tuple[float, float]:
@@ -269,7 +280,7 @@ class BuzzWirePolicy:
         zone: Zone,
         p_WT: np.ndarray,
         s_projection: float,
-        proxy: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float] | None,
+        proxy: PackedProxy | None,
         out: np.ndarray,
     ) -> None:
         """:meth:`command` packed (:func:`vg_drake.guides.packing.pack_command`) into ``out``, for the ring at

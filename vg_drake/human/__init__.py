@@ -1,0 +1,10 @@
+"""The simulated operator's models, task-free: the route a hand means to take (:class:`Route`, legs over lines
+and an :class:`~vg_drake.paths.RbfPath`), its seeded imperfections (:class:`Imperfections`), its settings
+(:class:`OperatorConfig`) and the compiled kernels of its law (:mod:`vg_drake.human.law`), which
+:class:`vg_drake.systems.human.HumanOperator` runs."""
+
+from vg_drake.human.config import OperatorConfig
+from vg_drake.human.imperfections import Imperfections, ImperfectionSettings
+from vg_drake.human.route import Leg, Route
+
+__all__ = ["ImperfectionSettings", "Imperfections", "Leg", "OperatorConfig", "Route"]

@@ -1,0 +1,77 @@
+"""Seeded human imperfection on a 1 ms grid, reproducible per seed: a lateral tracking error (an
+Ornstein-Uhlenbeck process of standard deviation ``tracking_error_m`` and correlation time
+``tracking_error_time_s``, stepped exactly), and physiological tremor (three sinusoids between 8 and 12 Hz of
+random phase, ``tremor_amplitude_m`` in all)."""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from vg_drake.jit import kernel
+
+
+@dataclass
+class ImperfectionSettings:
+    """Seeded human imperfection (see the module doc). Units: m, s, Hz."""
+
+    tracking_error_m: float = 0.003
+    tracking_error_time_s: float = 0.5
+    tremor_amplitude_m: float = 0.0003
+
+
+class Imperfections:
+    """The lateral error e(t) (3-vector, m) and tremor (3-vector, m) of one seeded operator."""
+
+    def __init__(self, settings: ImperfectionSettings, seed: int, duration_s: float, step_s: float = 0.001):
+        # Independent streams, so that a longer duration extends the same operator instead of drawing
+        # another one (the noise is drawn last and in order: its prefix does not depend on its length).
+        start_rng, tremor_rng, noise_rng = (
+            np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3)
+        )
+        count = int(np.ceil(duration_s / step_s)) + 2
+        a = np.exp(-step_s / settings.tracking_error_time_s)
+        noise = noise_rng.normal(size=(count, 3)) * settings.tracking_error_m * np.sqrt(1 - a * a)
+        error = np.empty((count, 3))
+        error[0] = start_rng.normal(size=3) * settings.tracking_error_m  # the stationary distribution
+        for k in range(1, count):
+            error[k] = a * error[k - 1] + noise[k]
+        self._error = error
+        self._step = step_s
+        self._tremor_frequencies = tremor_rng.uniform(8.0, 12.0, size=3)
+        self._tremor_phases = tremor_rng.uniform(0.0, 2 * np.pi, size=(3, 3))
+        self._tremor_amplitude = settings.tremor_amplitude_m / 3.0
+
+    def packed(self) -> tuple:
+        """What the kernels take: (error grid, step [s], tremor frequencies [Hz], phases [rad], amplitude)."""
+        return (
+            self._error,
+            self._step,
+            self._tremor_frequencies,
+            self._tremor_phases,
+            self._tremor_amplitude,
+        )
+
+    def lateral_error(self, t: float) -> np.ndarray:
+        return lateral_error_at(self._error, self._step, float(t))
+
+    def tremor(self, t: float) -> np.ndarray:
+        return tremor_at(self._tremor_frequencies, self._tremor_phases, self._tremor_amplitude, float(t))
+
+
+@kernel
+def lateral_error_at(error, step, t):
+    """e(t): the sample of the 1 ms grid at or before t (clamped to the grid)."""
+    k = min(max(int(t / step), 0), len(error) - 1)
+    return error[k]
+
+
+@kernel
+def tremor_at(frequencies, phases, amplitude, t):
+    """``amplitude * sum_i sin(2 pi f_i t + phase_i)`` per axis (three sinusoids)."""
+    tremor = np.zeros(3)
+    for axis in range(3):
+        for i in range(3):
+            tremor[axis] += math.sin(2 * np.pi * frequencies[i] * t + phases[i, axis])
+        tremor[axis] *= amplitude
+    return tremor

@@ -1,0 +1,135 @@
+"""The route a simulated hand means to take: legs end to end, each a straight line or a stretch of a path,
+parametrized by the route's length sigma [m].
+
+A task builds its route from :class:`Leg`\\ s (Buzz-Wire: reach p_A, insert, forward along the wire, back,
+remove, retreat); the operator's law (:mod:`vg_drake.human.law`) follows it through the compiled
+:func:`route_at`.
+"""
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from vg_drake.jit import kernel
+from vg_drake.paths.rbf_path import RbfPath, position_and_tangent_into
+
+LINE, PATH = 0, 1
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One leg of a route: ``kind`` LINE from point ``start`` to point ``end`` [m, in W], or PATH along the
+    route's path from s = ``start`` to s = ``end`` [m] (either way). Build with :meth:`line` or
+    :meth:`along_path`."""
+
+    name: str
+    kind: int
+    start: np.ndarray
+    end: np.ndarray
+
+    @staticmethod
+    def line(name: str, start, end) -> "Leg":
+        start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+        for label, point in (("start", start), ("end", end)):
+            if point.shape != (3,) or not np.all(np.isfinite(point)):
+                raise ValueError(f"leg {name!r}: {label} must be three finite numbers [m], got {point!r}")
+        return Leg(name, LINE, start, end)
+
+    @staticmethod
+    def along_path(name: str, s_start: float, s_end: float) -> "Leg":
+        for label, s in (("s_start", s_start), ("s_end", s_end)):
+            if not math.isfinite(s):
+                raise ValueError(f"leg {name!r}: {label} must be finite, got {s!r}")
+        return Leg(name, PATH, np.full(3, float(s_start)), np.full(3, float(s_end)))
+
+    def length(self) -> float:
+        return float(
+            np.linalg.norm(self.end - self.start) if self.kind == LINE else abs(self.end[0] - self.start[0])
+        )
+
+
+class Route:
+    """Legs end to end (``legs``, at least one), over one ``path`` for the PATH legs (None if there are none).
+
+    Packed for the kernels (:meth:`packed`): ``kinds`` (LINE or PATH per leg), ``starts`` (legs + 1 route
+    lengths [m]), ``ends`` legs x 6: a line's start and end points [m], a path leg's start and end s in the
+    first entry of each half; then the path's packed RBF (:meth:`RbfPath.packed`) and its length."""
+
+    def __init__(self, legs: Sequence[Leg], path: RbfPath | None = None):
+        legs = list(legs)
+        if not legs:
+            raise ValueError("a route needs at least one leg, got none")
+        for leg in legs:
+            if leg.kind == PATH:
+                if path is None:
+                    raise ValueError(f"leg {leg.name!r} runs along a path, but the route has no path")
+                for s in (leg.start[0], leg.end[0]):
+                    if not 0.0 <= s <= path.length:
+                        raise ValueError(f"leg {leg.name!r}: s = {s!r} is off the path [0, {path.length!r}]")
+        self.path = path
+        self.legs = tuple(legs)
+        self.names = tuple(leg.name for leg in legs)
+        self._kinds = np.array([leg.kind for leg in legs], dtype=np.int64)
+        self._ends = np.array([np.r_[leg.start, leg.end] for leg in legs])
+        self._starts = np.array([0.0, *np.cumsum([leg.length() for leg in legs]).tolist()])
+        self.length = float(self._starts[-1])
+        # A route without a path packs a stand-in of the same types (the kernels never read it).
+        self._path_arrays = (
+            (*path.packed(), path.length)
+            if path is not None
+            else (np.zeros(1), np.ones(1), np.zeros((1, 7)), 0.0)
+        )
+
+    def packed(self) -> tuple:
+        """What :func:`route_at` takes after sigma: (kinds, starts, ends, centres, inverse widths, weights,
+        path length)."""
+        return (self._kinds, self._starts, self._ends, *self._path_arrays)
+
+    def leg_index(self, sigma: float) -> int:
+        """The index of the leg holding sigma (clamped to the legs)."""
+        return route_leg(self._starts, float(sigma))
+
+    def phase(self, sigma: float) -> str:
+        """The name of the leg holding sigma."""
+        return self.names[self.leg_index(sigma)]
+
+    def at(self, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+        """The route point and its unit tangent at sigma (clamped to the route)."""
+        point, tangent = np.empty(3), np.empty(3)
+        route_at(float(sigma), *self.packed(), point, tangent)
+        return point, tangent
+
+
+@kernel
+def route_leg(starts, sigma) -> int:
+    """The leg holding sigma: the last whose start is <= sigma, clamped to the legs."""
+    leg = 0
+    for i in range(1, len(starts) - 1):
+        if starts[i] <= sigma:
+            leg = i
+    return leg
+
+
+@kernel
+def route_at(sigma, kinds, starts, ends, centers, inverse_widths, weights, length, point, tangent) -> None:
+    """The route point and unit tangent at sigma (clamped to the route) into ``point`` and ``tangent``: on a
+    line ``a + (sigma - start) (b - a) / |b - a|``, on the path its p(s) and p'(s) / |p'(s)| at
+    ``s = a +- (sigma - start)`` (the sign of the leg's direction)."""
+    sigma = min(max(sigma, 0.0), starts[-1])
+    leg = route_leg(starts, sigma)
+    local = sigma - starts[leg]
+    if kinds[leg] == LINE:
+        d = ends[leg, 3:] - ends[leg, :3]
+        scale = max(math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), 1e-12)
+        for i in range(3):
+            tangent[i] = d[i] / scale
+            point[i] = ends[leg, i] + local * tangent[i]
+        return
+    a, b = ends[leg, 0], ends[leg, 3]
+    sign = 1.0 if b >= a else -1.0
+    s = min(max(a + sign * local, 0.0), length)
+    position_and_tangent_into(centers, inverse_widths, weights, s, point, tangent)
+    for i in range(3):
+        tangent[i] *= sign

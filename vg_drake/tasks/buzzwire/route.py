@@ -1,0 +1,28 @@
+"""The Buzz-Wire operator's route (:func:`buzzwire_route`): from the start to p_A, along the line to p_0,
+along the wire to its end and back, back to p_A, home; the operator's law and imperfections are the
+framework's (:mod:`vg_drake.human`)."""
+
+import numpy as np
+
+from vg_drake.human.route import Leg, Route
+from vg_drake.paths.rbf_path import RbfPath
+
+PHASES = ("reach", "insert", "forward", "back", "remove", "retreat")
+
+
+def buzzwire_route(path: RbfPath, p_start: np.ndarray, p_A: np.ndarray) -> Route:
+    """The ring centre's intended route over the wire ``path``, from ``p_start`` through ``p_A`` [m] (the
+    legs are named as :data:`PHASES`)."""
+    p_0 = path.point(0.0).X_WP.translation()
+    reach, insert, forward, back, remove, retreat = PHASES
+    return Route(
+        [
+            Leg.line(reach, p_start, p_A),
+            Leg.line(insert, p_A, p_0),
+            Leg.along_path(forward, 0.0, path.length),
+            Leg.along_path(back, path.length, 0.0),
+            Leg.line(remove, p_0, p_A),
+            Leg.line(retreat, p_A, p_start),
+        ],
+        path,
+    )
