@@ -28,6 +28,7 @@ FRAMEWORK_API = {
     "vg_drake.paths",
     "vg_drake.robot",
     "vg_drake.scenarios",
+    "vg_drake.validation",
     "vg_drake.systems",
 }
 

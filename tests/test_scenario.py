@@ -5,7 +5,8 @@ import math
 
 import pytest
 
-from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario, apply_setting, load_scenario, read_points_csv
+from vg_drake.scenarios import apply_setting
+from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario, load_scenario, read_points_csv
 
 
 def test_a_file_with_one_field_overlays_the_default(tmp_path):

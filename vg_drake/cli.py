@@ -196,7 +196,8 @@ def _wait_for_browser(meshcat, timeout_s: float | None) -> None:
 
 
 def _scenario(args):
-    from vg_drake.tasks.buzzwire.scenario import apply_setting, load_scenario
+    from vg_drake.scenarios import apply_setting
+    from vg_drake.tasks.buzzwire.scenario import load_scenario
 
     overrides = {} if args.duration is None else {"duration_s": args.duration}
     scenario = load_scenario(args.scenario, **overrides)
@@ -634,7 +635,8 @@ def _cell_scenario(args):
     """The scenario of `vg-drake controller` / `robot-sim`: models/buzzwire/cell.yaml (the iiwa14, the
     protocol's arm, with gains stable at 5 ms) or --scenario over the default scenario, then --set and
     --lcm."""
-    from vg_drake.tasks.buzzwire.scenario import CELL_SCENARIO, apply_setting, load_scenario
+    from vg_drake.scenarios import apply_setting
+    from vg_drake.tasks.buzzwire.scenario import CELL_SCENARIO, load_scenario
 
     overrides = {} if args.duration is None else {"duration_s": args.duration}
     scenario = load_scenario(args.scenario if args.scenario is not None else CELL_SCENARIO, **overrides)

@@ -29,11 +29,17 @@ def load_overlay(schema: type, default_file: str, file: str | None = None, **ove
     scenario = read_overlay(schema, default_file, schema())
     if file is not None and resolve(file) != resolve(default_file):
         scenario = read_overlay(schema, file, scenario)
+    apply_overrides(scenario, overrides)
+    return scenario
+
+
+def apply_overrides(scenario, overrides: dict) -> None:
+    """Sets top-level fields of a scenario dataclass (``guides="none"``); an unknown one is an error naming
+    it."""
     for name, value in overrides.items():
-        if name not in schema.__dataclass_fields__:
+        if name not in type(scenario).__dataclass_fields__:
             raise ValueError(f"unknown scenario field {name!r}")
         setattr(scenario, name, value)
-    return scenario
 
 
 def read_overlay(schema: type, file: str, defaults=None):

@@ -42,7 +42,6 @@ position command q_v, zero feed-forward torque (the virtual robot commands motio
 ``[q_v; v_v]`` for a station that tracks a state, and what a task's recorder samples.
 """
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -63,6 +62,7 @@ from vg_drake.systems.ft_sensor import ToolLoadCompensation
 from vg_drake.systems.guide_selector import GuideSelector
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+from vg_drake.validation import require_positive_numbers
 
 FT_COMPENSATIONS = ("none", "gravity")
 
@@ -96,7 +96,9 @@ class AdmittanceSettings:
     joint_acceleration_max_rad_per_s2: float = 30.0
 
     def validate(self) -> None:
-        for name in (
+        require_positive_numbers(
+            self,
+            "admittance",
             "damping",
             "stiffness",
             "filter_cutoff_per_s",
@@ -104,10 +106,7 @@ class AdmittanceSettings:
             "rotational_stiffness",
             "path_speed_max_m_per_s",
             "joint_speed_max_rad_per_s",
-        ):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"admittance.{name} must be a positive number, got {value!r}")
+        )
         value = self.joint_acceleration_max_rad_per_s2
         if not value > 0:  # (+inf allowed: no bound)
             raise ValueError(f"admittance.joint_acceleration_max_rad_per_s2 must be positive, got {value!r}")

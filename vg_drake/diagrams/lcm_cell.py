@@ -30,7 +30,6 @@ its first command is where the arm is.
 """
 
 import logging
-import math
 import signal
 import time
 from collections.abc import Callable
@@ -63,6 +62,7 @@ from vg_drake.systems.cell_watchdog import WatchdogConfig
 from vg_drake.systems.interactive_hand import SliderHand
 from vg_drake.systems.lcm_wrench import ForceTorqueSender
 from vg_drake.systems.virtual_robot import TOOL_P, TOOL_R, TOOL_V
+from vg_drake.validation import require_positive_numbers
 
 _LOG = logging.getLogger(__name__)
 CELL_ARM = "iiwa14"
@@ -107,17 +107,16 @@ class DriverConfig:
     start_timeout_s: float = 10.0
 
     def validate(self) -> None:
-        for name in (
+        require_positive_numbers(
+            self,
+            "driver",
             "status_period_s",
             "ft_period_s",
             "max_status_age_s",
             "max_wrench_age_s",
             "start_tolerance_rad",
             "start_timeout_s",
-        ):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"driver.{name} must be a positive number, got {value!r}")
+        )
         for name in ("status_channel", "command_channel", "ft_channel"):
             if not getattr(self, name):
                 raise ValueError(f"driver.{name} must be a channel name, got {getattr(self, name)!r}")

@@ -4,6 +4,7 @@ import math
 from dataclasses import dataclass, field
 
 from vg_drake.human.imperfections import ImperfectionSettings
+from vg_drake.validation import require_positive_numbers
 
 _POSITIVE = (
     "preferred_speed_m_per_s",
@@ -51,10 +52,7 @@ class OperatorConfig:
         """Raises ValueError naming the first bad field (as ``<owner>.<field>``) and its value."""
         if not isinstance(self.seed, int) or isinstance(self.seed, bool):
             raise ValueError(f"{owner}.seed must be an integer, got {self.seed!r}")
-        for name in _POSITIVE:
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{owner}.{name} must be a positive number, got {value!r}")
+        require_positive_numbers(self, owner, *_POSITIVE)
         for name in ("tracking_error_m", "tracking_error_time_s", "tremor_amplitude_m"):
             value = getattr(self.imperfections, name)
             if not (math.isfinite(value) and value >= 0) or (name == "tracking_error_time_s" and value == 0):

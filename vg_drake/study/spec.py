@@ -27,7 +27,8 @@ from pathlib import Path
 
 import yaml
 
-from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario, apply_setting, load_scenario
+from vg_drake.scenarios import apply_setting
+from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario, load_scenario
 
 STUDY_FIELDS = ("base", "base_file", "grid", "runs", "repetitions", "seed_stride", "until_complete", "name")
 

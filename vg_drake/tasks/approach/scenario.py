@@ -2,7 +2,6 @@
 gains, and the framework's own configs (admittance, operator); read from YAML as an overlay on
 ``models/approach/default.yaml``."""
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -10,6 +9,7 @@ import numpy as np
 from vg_drake.diagrams import AdmittanceSettings
 from vg_drake.human import OperatorConfig
 from vg_drake.scenarios import load_overlay
+from vg_drake.validation import require_positive_numbers
 
 DEFAULT_SCENARIO = "package://vg_drake/approach/default.yaml"
 
@@ -73,8 +73,7 @@ class ApproachScenario:
 
     def validate(self) -> None:
         """Raises ValueError naming the first bad field and its value."""
-        if not (math.isfinite(self.duration_s) and self.duration_s > 0):
-            raise ValueError(f"duration_s must be a positive number, got {self.duration_s!r}")
+        require_positive_numbers(self, "scenario", "duration_s")
         points = np.asarray(self.path_points_W, dtype=float)
         if points.ndim != 2 or points.shape[1] != 3 or len(points) < 3 or not np.isfinite(points).all():
             raise ValueError(

@@ -10,7 +10,6 @@ from vg_drake.tasks.buzzwire.scenario import (
     BuzzWireScenario,
     WireConfig,
     ZoneConfig,
-    apply_setting,
     load_scenario,
 )
 from vg_drake.tasks.buzzwire.zones import BuzzWirePolicy, Zone
@@ -25,7 +24,6 @@ __all__ = [
     "WireConfig",
     "Zone",
     "ZoneConfig",
-    "apply_setting",
     "buzzwire_route",
     "load_scenario",
 ]

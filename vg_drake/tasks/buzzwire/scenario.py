@@ -11,31 +11,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
-from pydrake.common.yaml import yaml_load, yaml_load_typed
 from pydrake.math import RigidTransform, RotationMatrix
 
 from vg_drake.diagrams.controller import AdmittanceSettings
 from vg_drake.diagrams.lcm_cell import DriverConfig
 from vg_drake.human.config import OperatorConfig
 from vg_drake.paths.rbf_path import END_KERNELS, RbfPath, tangent_frame_quaternions
-from vg_drake.robot.models import models_dir
+from vg_drake.scenarios import apply_overrides, read_overlay, resolve
+from vg_drake.validation import require_positive_numbers
 
 GUIDE_MODES = ("none", "admittance", "proxy")
 DEFAULT_SCENARIO = "package://vg_drake/buzzwire/default.yaml"
 # The default for a cell (vg-drake controller / robot-sim): default.yaml with gains stable at 5 ms.
 CELL_SCENARIO = "package://vg_drake/buzzwire/cell.yaml"
-
-
-def resolve(url: str) -> Path:
-    """A ``package://vg_drake/...`` URL or a file path, as a path."""
-    prefix = "package://vg_drake/"
-    return models_dir() / url[len(prefix) :] if url.startswith(prefix) else Path(url)
-
-
-def _positive(owner: str, name: str, value) -> None:
-    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{owner}.{name} must be a positive number, got {value!r}")
 
 
 def _vector3(owner: str, name: str, value) -> np.ndarray:
@@ -102,8 +90,7 @@ class WireConfig:
             raise ValueError(f"wire.normal_W must not be zero, got {self.normal_W!r}")
         if not math.isfinite(self.yaw_rad):
             raise ValueError(f"wire.yaw_rad must be finite, got {self.yaw_rad!r}")
-        _positive("wire", "wire_radius_m", self.wire_radius_m)
-        _positive("wire", "ring_inner_radius_m", self.ring_inner_radius_m)
+        require_positive_numbers(self, "wire", "wire_radius_m", "ring_inner_radius_m")
         if self.clearance_m() <= 0:
             raise ValueError(
                 f"wire clearance must be positive: ring_inner_radius_m={self.ring_inner_radius_m!r} "
@@ -173,7 +160,9 @@ class ZoneConfig:
     approach_damping_away: float = 30.0
 
     def validate(self) -> None:
-        for name in (
+        require_positive_numbers(
+            self,
+            "zones",
             "approach_distance_m",
             "blend_time_s",
             "switch_energy_max_J",
@@ -183,8 +172,7 @@ class ZoneConfig:
             "wall_stiffness",
             "approach_damping_towards",
             "approach_damping_away",
-        ):
-            _positive("zones", name, getattr(self, name))
+        )
         if not (0 <= self.hysteresis_m < self.approach_distance_m):
             raise ValueError(
                 f"zones.hysteresis_m must be in [0, approach_distance_m), got {self.hysteresis_m!r}"
@@ -235,16 +223,12 @@ class BuzzWireScenario:
         """Raises ValueError naming the first bad field and its value."""
         if self.guides not in GUIDE_MODES:
             raise ValueError(f"guides must be one of {GUIDE_MODES}, got {self.guides!r}")
-        _positive("scenario", "duration_s", self.duration_s)
+        require_positive_numbers(self, "scenario", "duration_s")
         self.wire.validate()
         self.zones.validate()
         self.admittance.validate()
         self.operator.validate()
         self.driver.validate()
-
-
-def _first_line(error: Exception) -> str:
-    return str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
 
 
 def load_scenario(file: str | None = None, **overrides) -> BuzzWireScenario:
@@ -253,72 +237,15 @@ def load_scenario(file: str | None = None, **overrides) -> BuzzWireScenario:
     ``file`` (default: the built-in ``models/buzzwire/default.yaml``, the paper's values) may give any
     subset of the fields; the rest keep the default's values. An unknown key is an error naming it. A
     relative ``wire.csv`` in the file is taken from the file's folder. ``overrides`` replace top-level
-    fields (``guides="none"``); :func:`apply_setting` changes nested ones.
+    fields (``guides="none"``); :func:`vg_drake.scenarios.apply_setting` changes nested ones.
     """
-    default_path = resolve(DEFAULT_SCENARIO)
-    scenario = _load_yaml(default_path, DEFAULT_SCENARIO, None)
-    if file is not None and resolve(file) != default_path:
-        path = resolve(file)
-        if not path.is_file():
-            raise ValueError(f"scenario file {file!r} does not exist")
+    scenario = read_overlay(BuzzWireScenario, DEFAULT_SCENARIO)
+    if file is not None and resolve(file) != resolve(DEFAULT_SCENARIO):
         default_csv = scenario.wire.csv
-        scenario = _load_yaml(path, file, scenario)
+        scenario = read_overlay(BuzzWireScenario, file, scenario)
         csv = scenario.wire.csv
         if csv != default_csv and not csv.startswith("package://") and not Path(csv).is_absolute():
-            scenario.wire.csv = str((path.parent / csv).resolve())
-    for name, value in overrides.items():
-        if name not in BuzzWireScenario.__dataclass_fields__:
-            raise ValueError(f"unknown scenario field {name!r}")
-        setattr(scenario, name, value)
+            scenario.wire.csv = str((resolve(file).parent / csv).resolve())
+    apply_overrides(scenario, overrides)
     scenario.validate()
     return scenario
-
-
-def _load_yaml(path: Path, name: str, defaults: BuzzWireScenario | None) -> BuzzWireScenario:
-    try:
-        return yaml_load_typed(
-            schema=BuzzWireScenario,
-            filename=str(path),
-            defaults=defaults,
-            allow_schema_with_no_yaml=defaults is not None,
-            allow_yaml_with_no_schema=False,
-        )
-    except (RuntimeError, ValueError, TypeError, yaml.YAMLError) as error:
-        raise ValueError(f"scenario file {name!r}: {_first_line(error)}") from error
-
-
-def apply_setting(scenario: BuzzWireScenario, setting: str) -> None:
-    """Applies one ``path.to.field=value`` setting (``operator.preferred_speed_m_per_s=0.3``): the value
-    is read as YAML (a number, a list ``[0.5, -0.2, 0.35]``, a string) and must have the field's type; an
-    unknown field is an error naming it. The scenario is not validated here (call ``validate``)."""
-    if "=" not in setting:
-        raise ValueError(f"a setting must be FIELD=VALUE, got {setting!r}")
-    dotted, text = setting.split("=", 1)
-    names = dotted.strip().split(".")
-    owner = scenario
-    for depth, name in enumerate(names):
-        fields = getattr(type(owner), "__dataclass_fields__", {})
-        if name not in fields:
-            known = ", ".join(sorted(fields))
-            where = ".".join(names[:depth]) or "the scenario"
-            raise ValueError(f"unknown scenario field {dotted.strip()!r}: {where} has {known}")
-        if depth < len(names) - 1:
-            owner = getattr(owner, name)
-    current = getattr(owner, names[-1])
-    try:
-        value = yaml_load(data=f"value: {text}")["value"]
-    except (RuntimeError, yaml.YAMLError) as error:
-        raise ValueError(f"setting {dotted.strip()!r}: cannot read {text!r}: {_first_line(error)}") from error
-    if isinstance(current, float) and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    if isinstance(current, float) and isinstance(value, str):
-        try:  # YAML 1.1 reads 2e9 as a string: a number in Python's notation is a number
-            value = float(value)
-        except ValueError:
-            pass
-    expected = list if isinstance(current, list) else type(current)
-    if hasattr(type(current), "__dataclass_fields__") or not isinstance(value, expected):
-        raise ValueError(
-            f"setting {dotted.strip()!r} must be a {type(current).__name__} like {current!r}, got {text!r}"
-        )
-    setattr(owner, names[-1], value)
