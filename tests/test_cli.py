@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from pydrake.geometry import Meshcat
 
+import vg_drake.tasks.approach as approach_module
 import vg_drake.tasks.buzzwire.diagram as buzzwire_module
 from vg_drake import __version__, cli
 from vg_drake.systems.interactive_hand import SLIDERS, InteractiveHand
@@ -51,6 +52,7 @@ def no_simulation(monkeypatch):
         raise AssertionError("simulated although the input was bad")
 
     monkeypatch.setattr(buzzwire_module, "run_buzzwire", refuse)
+    monkeypatch.setattr(approach_module, "run_approach", refuse)
     monkeypatch.setattr(cli, "run_push", refuse)
 
 
@@ -67,6 +69,17 @@ def no_simulation(monkeypatch):
         (["buzzwire", "--wire", "{csv}"], "row 3: expected three numbers"),
         (["buzzwire", "--interactive", "--compare"], "--interactive runs one mode"),
         (["push", "--level", "acceleration", "--force-filter"], "--force-filter is Eq. 18 of the velocity"),
+        (["run", "nosuch"], "unknown task 'nosuch': the tasks are buzzwire, approach"),
+        (["run", "approach", "--set", "walls=[]"], "walls must be the three planes of Fig. 5, got 0"),
+        (
+            ["run", "approach", "--set", "guides.damping_away=5"],
+            "Eq. 50 needs damping_towards < damping_across",
+        ),
+        (["run", "approach", "--scenario", "nowhere.yaml"], "scenario file 'nowhere.yaml' does not exist"),
+        (
+            ["run", "approach", "--json", "/no/such/folder/x.json"],
+            "--json '/no/such/folder/x.json': the folder",
+        ),
     ],
 )
 def test_bad_inputs_are_one_line_errors_before_any_run(argv, message, tmp_path, capsys, no_simulation):
@@ -129,6 +142,33 @@ def test_ctrl_c_keeps_the_runs_that_finished_and_exits_130(tmp_path, monkeypatch
     assert run["guides"] == "none"
     assert [p.name for p in tmp_path.iterdir()] == ["runs.json"]
     assert "interrupted; 1 of 3 runs finished" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_run_approach_takes_its_options_and_writes_its_json(tmp_path, capsys):
+    """`vg-drake run approach`: --seed and --set reach the scenario the run used (its JSON says so), the run
+    ends when the proxy reaches the path's end; --no-until-complete with --duration 2 runs 2 s, captured."""
+    out = tmp_path / "a.json"
+    argv = [
+        "run",
+        "approach",
+        "--seed",
+        "3",
+        "--set",
+        "operator.preferred_speed_m_per_s=0.1",
+        "--json",
+        str(out),
+    ]
+    assert cli.main(argv) == 0
+    run = json.loads(out.read_text())
+    assert run["scenario"]["operator"]["seed"] == 3
+    assert run["scenario"]["operator"]["preferred_speed_m_per_s"] == 0.1
+    assert run["completed"] and run["zone_sequence"] == ["approach", "track"]
+    assert run["sim_time_s"] == pytest.approx(run["completion_time_s"], abs=0.11)
+    assert "max_wall_penetration_m" in capsys.readouterr().out
+    assert cli.main(["run", "approach", "--duration", "2", "--no-until-complete", "--json", str(out)]) == 0
+    short = json.loads(out.read_text())
+    assert short["sim_time_s"] == pytest.approx(2.0, abs=0.011) and not short["completed"]
 
 
 @pytest.mark.slow

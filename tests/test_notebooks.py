@@ -18,10 +18,11 @@ SHOWN = {
     "03_buzzwire": (5, 1),  # Fig. 9, path error, zones, hand force; the mode comparison; the replay
     "04_passivity_and_stability": (3, 0),  # passivity over frequency, stability maps, run-time energy
     "05_study": (3, 0),  # box plots of contacts, effort and joint speed by mode
+    "06_approach": (2, 0),  # the approach and tracking run; the operator pushing out through a wall
 }
 
 
-def test_there_are_the_five_notebooks():
+def test_there_are_the_six_notebooks():
     assert [path.stem for path in NOTEBOOKS] == sorted(SHOWN)
 
 

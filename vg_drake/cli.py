@@ -465,7 +465,7 @@ def _parser() -> argparse.ArgumentParser:
         "--seed, --duration and --set.",
         formatter_class=formatter,
     )
-    run.add_argument("task", choices=TASK_NAMES, help="the task")
+    run.add_argument("task", help=f"the task: {', '.join(TASK_NAMES)}")
     run.add_argument("--scenario", metavar="FILE", help="scenario YAML: any subset of the task's fields")
     run.add_argument("--seed", type=int, help="the operator's seed (default: the scenario's)")
     run.add_argument("--duration", type=float, metavar="S", help="longest simulated time [s]")

@@ -47,6 +47,15 @@ class ApproachGuides:
     blend_time_s: float = 0.15
     switch_energy_max_J: float = 0.005
 
+    def validate(self) -> None:
+        names = [name for name in self.__dataclass_fields__]
+        require_positive_numbers(self, "guides", *names)
+        if not self.damping_towards < self.damping_across < self.damping_away:
+            raise ValueError(
+                "guides: Eq. 50 needs damping_towards < damping_across < damping_away, got "
+                f"{self.damping_towards!r}, {self.damping_across!r}, {self.damping_away!r}"
+            )
+
 
 @dataclass
 class ApproachScenario:
@@ -86,6 +95,7 @@ class ApproachScenario:
                 inside = (np.asarray(point) - wall.point_W) @ unit(wall.normal_W, f"walls[{k}].normal_W")
                 if not inside < -self.guides.wall_margin_m:
                     raise ValueError(f"{name} {list(point)!r} is not inside walls[{k}] (by the wall margin)")
+        self.guides.validate()
         self.admittance.validate()
         self.operator.validate()
 
