@@ -142,7 +142,7 @@ def test_fast_operator_never_exceeds_the_path_speed_bound():
     bound at the previous step, sampled here against the bound at the current one (measured: 0.5 %). The
     ring, which follows the proxy through the stiff tracking, moves along the wire within 5 % of the bound
     (it slows down later than the proxy where the bound falls along s; measured on this seed 0: 4.1 %; other
-    seeds reach 5.4 %: the ring is not held to the proxy's bound, see the README's "Fast operator")."""
+    seeds reach 5.4 %: the ring is not held to the proxy's bound, see docs/buzzwire.md's "Fast operator")."""
     metrics, record, _ = run("proxy", speed=0.4, duration=12.0)
     on_wire = record["zone"] == 2
     bound = record["path_speed_bound"][on_wire]

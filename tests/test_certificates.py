@@ -245,11 +245,11 @@ def test_zone_models_are_taken_at_rest_with_verdicts_both_tests_confirm():
     assert rows[("C", "6-port")].verdict == "passive"
 
 
-def test_readme_passivity_table_is_what_the_analysis_computes():
-    """Every row of the README's passivity table for the models without the arm (those with it take a
+def test_documented_passivity_table_is_what_the_analysis_computes():
+    """Every row of docs/analysis.md's passivity table for the models without the arm (those with it take a
     minute: `vg-drake passivity` computes them) has the verdict, onset and bands that
     passivity_rows computes now."""
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    readme = (Path(__file__).resolve().parents[1] / "docs" / "analysis.md").read_text()
     table = {}
     for line in readme.splitlines():
         cells = [cell.strip() for cell in line.strip().strip("|").split("|")]

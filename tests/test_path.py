@@ -12,7 +12,7 @@ from vg_drake.robot.spatial import rotation_matrix_log
 
 CURVES = REFERENCE_CURVES
 NORMAL = REFERENCE_NORMAL
-# Tolerances at m = 40 kernels (the measured values are in README.md's table).
+# Tolerances at m = 40 kernels (the measured values are in docs/framework.md's table).
 POSITION_TOLERANCE_M = {"circle": 5e-5, "helix": 5e-5, "wiggle": 1e-4}
 ORIENTATION_TOLERANCE_RAD = np.radians(1.0)
 SPEED_TOLERANCE = 2e-3

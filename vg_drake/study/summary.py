@@ -1,6 +1,6 @@
 """What a study's table says: per group the mean, standard deviation and 95% confidence interval of each
 metric; the guide modes compared pairwise with the Mann-Whitney U test and its effect size; the per-mode
-table of the README; and figures (a box plot per metric by mode and factor, contacts against the
+table of docs/buzzwire.md; and figures (a box plot per metric by mode and factor, contacts against the
 operator's speed).
 
 The confidence interval is Student's t on the group's runs, ``mean +- t_{0.975, n-1} s / sqrt(n)``. The
@@ -107,9 +107,9 @@ def compare_modes(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def mode_table(table: pd.DataFrame) -> str:
-    """The README's per-mode table (Markdown): completed runs, runs with contact, contacts, the largest
-    tracking and entry errors, the mean rms tracking error and effort, the largest joint speed, path-speed
-    ratio and switch acceleration, the mean real-time factor."""
+    """The per-mode table of docs/buzzwire.md (Markdown): completed runs, runs with contact, contacts, the
+    largest tracking and entry errors, the mean rms tracking error and effort, the largest joint speed,
+    path-speed ratio and switch acceleration, the mean real-time factor."""
     lines = [
         "| guides | completed | runs with contact | contacts (total) | max tracking error [mm] | "
         "mean rms tracking error [mm] | max entry error [mm] | mean effort [N s] | max joint speed [rad/s] | "

@@ -1,7 +1,7 @@
 """The passivity table of the README, computed: every standard sub-system model at the hand port, for the
 translational port (force in, linear velocity out) and for the whole 6-port (wrench in, spatial velocity
 out), with the joint verdict of both tests, the onset (lowest frequency where ``He G < 0``) and every band
-where it is negative. ``vg-drake passivity`` prints it (``--markdown`` as the README's table)."""
+where it is negative. ``vg-drake passivity`` prints it (``--markdown`` as docs/analysis.md's table)."""
 
 import math
 from dataclasses import dataclass
