@@ -11,7 +11,7 @@ import pytest
 
 from vg_drake.human import Leg, Route
 from vg_drake.systems.virtual_robot import VirtualRobotConfig
-from vg_drake.tasks.approach import ApproachGuides, approach_setup, load_scenario, run_approach
+from vg_drake.tasks.approach import ApproachZones, approach_setup, load_scenario, run_approach
 from vg_drake.tasks.approach.policy import APPROACH, TRACK
 from vg_drake.tasks.approach.run import wall_distances
 from vg_drake.tasks.approach.scenario import unit
@@ -49,7 +49,7 @@ def code_lines(source: str) -> int:
 def test_the_task_uses_only_the_framework_public_api_and_is_short():
     """Every import of the task from vg_drake is a framework subpackage's public names (its __init__) or
     the task's own modules; the task itself (its scenario, policy, run and metrics) is under 200 lines of
-    code (185 as written, formatted by ruff; docstrings, comments and blank lines not counted)."""
+    code (192 as written, formatted by ruff; docstrings, comments and blank lines not counted)."""
     lines = 0
     for module in TASK_DIR.glob("*.py"):
         source = module.read_text()
@@ -95,8 +95,21 @@ def test_an_operator_pushing_outwards_never_leaves_the_allowed_region(wall):
     _, logs = run_approach(scenario, route=Route([Leg.line("outwards", start, beyond)]))
     distances = wall_distances(logs["p_T"], scenario)
     assert distances.max() < 0.0
-    assert distances[:, wall].max() > -SCENARIO.guides.wall_margin_m - 0.002
+    assert distances[:, wall].max() > -SCENARIO.zones.wall_margin_m - 0.002
     assert logs["wrench"][-1, 3:] @ normal > 3.0
+
+
+@pytest.mark.slow
+def test_without_the_guides_the_same_operator_leaves_the_region():
+    """The control for the test above: with ``guides: none`` the operator meaning to go 5 cm past wall C
+    takes the tool more than 2 cm past the plane."""
+    plane = SCENARIO.walls[2]
+    normal = unit(plane.normal_W, "normal")
+    start = np.asarray(SCENARIO.start_W)
+    beyond = start + ((np.asarray(plane.point_W) - start) @ normal + 0.05) * normal
+    scenario = replace(SCENARIO, duration_s=4.0, guides="none")
+    _, logs = run_approach(scenario, route=Route([Leg.line("outwards", start, beyond)]))
+    assert wall_distances(logs["p_T"], scenario)[:, 2].max() > 0.02
 
 
 @pytest.mark.slow
@@ -113,7 +126,7 @@ def test_the_tool_is_captured_and_tracks_the_path_with_the_proxy(seed):
     assert metrics["max_path_error_m"] < 0.003 and metrics["rms_path_error_m"] < 0.002
     assert metrics["max_wall_penetration_m"] < 0.0
     first_on_path = logs["p_T"][np.argmax(logs["zone"] == TRACK)]
-    assert np.linalg.norm(first_on_path - SETUP.policy.p_0) <= SCENARIO.guides.capture_radius_m
+    assert np.linalg.norm(first_on_path - SETUP.policy.p_0) <= SCENARIO.zones.capture_radius_m
 
 
 @pytest.mark.parametrize(
@@ -123,8 +136,9 @@ def test_the_tool_is_captured_and_tracks_the_path_with_the_proxy(seed):
         (dict(start_W=[0.5, -0.12, 0.2]), r"start_W \[0.5, -0.12, 0.2\] is not inside walls\[0\]"),
         (dict(path_points_W=[[0.5, 0.0, 0.35]]), "path_points_W must be three or more"),
         (dict(duration_s=-1.0), "duration_s must be a positive number, got -1.0"),
-        (dict(guides=ApproachGuides(wall_margin_m=0.0)), "guides.wall_margin_m must be a positive number"),
-        (dict(guides=ApproachGuides(damping_away=15.0)), "Eq. 50 needs damping_towards < damping_across"),
+        (dict(guides="walls"), "guides must be one of \\('none', 'guided'\\), got 'walls'"),
+        (dict(zones=ApproachZones(wall_margin_m=0.0)), "zones.wall_margin_m must be a positive number"),
+        (dict(zones=ApproachZones(damping_away=15.0)), "Eq. 50 needs damping_towards < damping_across"),
     ],
 )
 def test_bad_scenarios_are_refused_naming_the_field(change, message):

@@ -72,7 +72,7 @@ def no_simulation(monkeypatch):
         (["run", "nosuch"], "unknown task 'nosuch': the tasks are buzzwire, approach"),
         (["run", "approach", "--set", "walls=[]"], "walls must be the three planes of Fig. 5, got 0"),
         (
-            ["run", "approach", "--set", "guides.damping_away=5"],
+            ["run", "approach", "--set", "zones.damping_away=5"],
             "Eq. 50 needs damping_towards < damping_across",
         ),
         (["run", "approach", "--scenario", "nowhere.yaml"], "scenario file 'nowhere.yaml' does not exist"),

@@ -92,7 +92,7 @@ def test_runs_on_a_two_worker_cluster_are_bitwise_the_in_process_and_serial_runs
     timing = {"wall_time_s", "realtime_factor", "worker_wall_time_s"}
     for run in study.runs:
         row = table[table["key"] == run.key].iloc[0]
-        local = run_cell(study_runner._yaml(run.scenario), study.until_complete)
+        local = run_cell(study.task, study_runner._yaml(run.scenario), study.until_complete)
         serial, _, _ = run_buzzwire(run.scenario, until_complete=study.until_complete)
         for name, value in local.items():
             if name in timing or name in ("error", "guides", "seed"):
@@ -108,9 +108,9 @@ def test_runs_on_a_two_worker_cluster_are_bitwise_the_in_process_and_serial_runs
 
 
 def counting_cell(marker_dir: str):
-    def cell(scenario_yaml: str, until_complete: bool) -> dict:
+    def cell(task: str, scenario_yaml: str, until_complete: bool) -> dict:
         Path(marker_dir, f"{os.getpid()}-{len(os.listdir(marker_dir))}-{abs(hash(scenario_yaml))}").touch()
-        return run_cell(scenario_yaml, until_complete)
+        return run_cell(task, scenario_yaml, until_complete)
 
     return cell
 
@@ -134,12 +134,12 @@ def test_a_stopped_study_resumes_with_the_runs_not_yet_there(tmp_path):
 
 
 def dying_once_cell(marker_dir: str):
-    def cell(scenario_yaml: str, until_complete: bool) -> dict:
+    def cell(task: str, scenario_yaml: str, until_complete: bool) -> dict:
         marker = Path(marker_dir, "died")
         if not marker.exists():
             marker.touch()
             os._exit(1)  # the worker process dies mid-run
-        return run_cell(scenario_yaml, until_complete)
+        return run_cell(task, scenario_yaml, until_complete)
 
     return cell
 
@@ -240,6 +240,26 @@ def test_study_command_runs_and_redraws_its_summary(tmp_path, capsys):
     assert cli.main(["study", "--summary", str(out)]) == 0
     assert capsys.readouterr().out == first and (out / "summary" / "groups.csv").is_file()
     assert json.loads((out / "factors.json").read_text()) == ["guides", "operator.seed"]
+
+
+@pytest.mark.slow
+def test_a_study_of_the_approach_task_runs_its_task_and_summarizes_its_metrics(tmp_path):
+    """A study file with ``task: approach``: its runs are approach scenarios (validated when loaded), they
+    run on the cluster as that task (rows with its metrics), and the mode table shows its modes and its
+    wall penetration; the guides keep the tool nearer the path than none does, for both operators."""
+    path = write(tmp_path, "task: approach\ngrid:\n  guides: [none, guided]\n  operator.seed: [0, 1]\n")
+    study = load_study(path)
+    assert study.task == "approach" and len(study.runs) == 4
+    assert {type(run.scenario).__name__ for run in study.runs} == {"ApproachScenario"}
+    table = run_study(study, tmp_path / "out", workers=2)
+    assert set(table["error"]) == {""} and set(table["task"]) == {"approach"}
+    assert table["completed"].all() and (table["max_wall_penetration_m"] < 0).all()
+    rms = table.pivot(index="seed", columns="guides", values="rms_path_error_m")
+    assert (rms["guided"] < rms["none"]).all()
+    text = mode_table(table)
+    assert "| guided | 2/2 |" in text and "max wall penetration [mm]" in text and "contacts" not in text
+    with pytest.raises(ValueError, match="study field 'task': unknown task 'magnet'"):
+        load_study(write(tmp_path, "task: magnet\n", "bad.yaml"))
 
 
 def test_an_existing_scheduler_runs_the_study(tmp_path):

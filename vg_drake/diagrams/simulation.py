@@ -8,10 +8,11 @@ and ``V_WT`` ``[w; v]`` of the tool (the station's ``tool_motion``); ``wrench`` 
 [N m; N]; ``zone`` the guide selector's zone; ``s`` and ``s_dot`` the path proxy's position [m] and speed
 [m/s]; ``q_v`` and ``v_v`` the commanded joint positions [rad] and velocities [rad/s].
 
-:func:`task_metrics` computes what any path task's run has from them: ``completed`` (the proxy reached the
-path's end, within ``END_TOLERANCE_M``), ``completion_time_s``, ``capture_time_s`` (when the tool first
-entered a zone where the proxy runs), ``max_path_error_m`` and ``rms_path_error_m`` (the tool's distance from
-the proxy's point, in those zones from ``settle_s`` after the capture on), ``operator_effort_Ns`` (the time
+:func:`task_metrics` computes what any path task's run has from them: ``completed`` (the tool reached the
+path's end, within ``END_TOLERANCE_M`` of it along the path, in a zone where the proxy runs),
+``completion_time_s``, ``capture_time_s`` (when the tool first entered such a zone), ``max_path_error_m``
+and ``rms_path_error_m`` (the tool's distance from the path, in those zones from ``settle_s`` after the
+capture on), ``operator_effort_Ns`` (the time
 integral of the hand force's norm), ``zone_sequence`` (the policy's zone names in the order visited),
 ``sim_time_s``, ``wall_time_s`` and ``realtime_factor``.
 """
@@ -33,8 +34,8 @@ from vg_drake.systems.sensor_faults import SensorFault
 from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_R, MOTION_V
 
 RECORD_PERIOD_S = 0.01
-# The proxy has reached the path's end within this [m] (a hand that pushes the tool to the end stops a
-# little short of it: its force fades as it arrives).
+# The tool has reached the path's end within this [m] along it (a hand that pushes the tool to the end stops
+# a little short of it: its force fades as it arrives).
 END_TOLERANCE_M = 0.005
 
 
@@ -142,14 +143,21 @@ def task_logs(simulation: TaskSimulation, simulator: Simulator) -> dict[str, np.
     }
 
 
+def path_progress(p_T: np.ndarray, path, s_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per sample, the tool's projection s on the path [m] and its distance from it [m] (the search warm
+    started at ``s_guess``, the proxy's s of the same sample)."""
+    projections = [path.project(p, s) for p, s in zip(p_T, s_guess, strict=True)]
+    return np.array([q.s for q in projections]), np.array([q.distance_m for q in projections])
+
+
 def task_metrics(logs: dict, policy, path, settle_s: float = 0.5) -> dict:
     """The metrics of the module doc from a run's logs, for its guide ``policy`` and ``path``."""
     t, zone, p_T = logs["t"], logs["zone"], logs["p_T"]
     on_path = np.array([policy.on_path(int(z)) for z in zone], dtype=bool)
     capture = float(t[np.argmax(on_path)]) if on_path.any() else None
-    done = np.flatnonzero(logs["s"] >= path.length - END_TOLERANCE_M)
-    tracking = on_path & (t >= (capture or 0.0) + settle_s)
-    errors = np.linalg.norm(p_T - path.positions(logs["s"]), axis=1)[tracking]
+    s_tool, distance = path_progress(p_T, path, logs["s"])
+    done = np.flatnonzero(on_path & (s_tool >= path.length - END_TOLERANCE_M))
+    errors = distance[on_path & (t >= (capture or 0.0) + settle_s)]
     sim_time, wall = (float(t[-1]) if len(t) else 0.0), float(logs["wall_time_s"])
     dt = float(np.mean(np.diff(t))) if len(t) > 1 else 0.0
     return {

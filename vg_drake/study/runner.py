@@ -7,7 +7,8 @@ is recorded with its error (and no metrics) and does not stop the study; a worke
 its run started again by Dask (``retries``).
 
 A row holds: ``key``, ``study``, every setting of the study's factors (dotted field names), ``repetition``,
-``guides``, ``seed``, every metric of the README's metrics table (``zone_sequence`` joined by commas),
+``task``, ``guides`` (the scenario's guide mode), ``seed``, every metric of the task (for Buzz-Wire, the
+README's metrics table; ``zone_sequence`` joined by commas),
 ``error`` (empty when the run succeeded), ``worker_wall_time_s``, ``vg_drake_version`` and the full
 scenario as JSON (``scenario_json``).
 """
@@ -25,25 +26,25 @@ import pandas as pd
 from vg_drake import __version__
 from vg_drake.files import replaced_atomically
 from vg_drake.study.spec import Study, StudyRun, scenario_json
-from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
 
 # The environment of every worker process: one BLAS thread (a 6x7 product is slower with two).
 WORKER_ENVIRONMENT = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
-def run_cell(scenario_yaml: str, until_complete: bool) -> dict:
-    """Runs one scenario (given as its YAML) and returns its metrics, or ``{"error": ...}``.
-    This is what a worker executes; it uses one BLAS thread."""
+def run_cell(task_name: str, scenario_yaml: str, until_complete: bool) -> dict:
+    """Runs one scenario of the catalog's task ``task_name`` (given as its YAML) and returns its metrics,
+    or ``{"error": ...}``. This is what a worker executes; it uses one BLAS thread."""
     from pydrake.common.yaml import yaml_load_typed
 
+    from vg_drake.catalog import task
     from vg_drake.realtime import use_single_threaded_blas
-    from vg_drake.tasks.buzzwire.diagram import run_buzzwire
 
     use_single_threaded_blas()
     started = time.perf_counter()
     try:
-        scenario = yaml_load_typed(schema=BuzzWireScenario, data=scenario_yaml)
-        metrics, _, _ = run_buzzwire(scenario, until_complete=until_complete)
+        entry = task(task_name)
+        scenario = yaml_load_typed(schema=entry.schema, data=scenario_yaml)
+        metrics = entry.run(scenario, until_complete)
     except Exception as error:  # a failing run is a result: recorded, not raised
         return {
             "error": f"{type(error).__name__}: {error}",
@@ -60,6 +61,7 @@ def _row(study: Study, run: StudyRun, result: dict) -> dict:
         "study": study.name,
         **{name: _cell(value) for name, value in settings.items()},
         "repetition": run.repetition,
+        "task": study.task,
         "guides": run.scenario.guides,
         "seed": run.scenario.operator.seed,
         **{name: value for name, value in result.items() if name not in ("guides", "seed")},
@@ -86,7 +88,7 @@ def read_results(out_dir: str | Path) -> pd.DataFrame:
     return pd.concat([pd.read_parquet(file) for file in files], ignore_index=True)
 
 
-def _yaml(scenario: BuzzWireScenario) -> str:
+def _yaml(scenario) -> str:
     from pydrake.common.yaml import yaml_dump_typed
 
     return yaml_dump_typed(scenario)
@@ -99,7 +101,7 @@ def run_study(
     workers: int | None = None,
     scheduler: str | None = None,
     progress: Callable[[int, int, int, float], None] | None = None,
-    cell: Callable[[str, bool], dict] = run_cell,
+    cell: Callable[[str, str, bool], dict] = run_cell,
     retries: int = 2,
 ) -> pd.DataFrame:
     """Runs the runs of ``study`` not yet in ``out_dir`` and returns the whole table. ``workers``: worker
@@ -133,6 +135,7 @@ def run_study(
         futures = {
             client.submit(
                 cell,
+                study.task,
                 _yaml(run.scenario),
                 study.until_complete,
                 key=f"run-{run.key}",

@@ -2,6 +2,8 @@
 
 The YAML holds:
 
+- ``task``: the task of the catalog the runs are of (:mod:`vg_drake.catalog`: ``buzzwire``, the default,
+  or ``approach``);
 - ``base``: a scenario overlay (any subset of the scenario's fields, as a scenario file), or
   ``base_file``: a scenario file (relative to the study file's folder); both may be given, ``base`` last;
 - ``grid``: factors of a full grid, ``FIELD: [values]`` with the scenario's dotted field names
@@ -27,10 +29,20 @@ from pathlib import Path
 
 import yaml
 
+from vg_drake.catalog import task
 from vg_drake.scenarios import apply_setting
-from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario, load_scenario
 
-STUDY_FIELDS = ("base", "base_file", "grid", "runs", "repetitions", "seed_stride", "until_complete", "name")
+STUDY_FIELDS = (
+    "task",
+    "base",
+    "base_file",
+    "grid",
+    "runs",
+    "repetitions",
+    "seed_stride",
+    "until_complete",
+    "name",
+)
 
 
 @dataclass(frozen=True)
@@ -40,7 +52,7 @@ class StudyRun:
 
     settings: dict
     repetition: int
-    scenario: BuzzWireScenario
+    scenario: object
     key: str
 
 
@@ -49,17 +61,18 @@ class Study:
     """A parsed study file (see the module doc)."""
 
     name: str
+    task: str = "buzzwire"
     runs: list[StudyRun] = field(default_factory=list)
     until_complete: bool = True
     factors: list[str] = field(default_factory=list)
 
 
-def scenario_json(scenario: BuzzWireScenario) -> str:
+def scenario_json(scenario) -> str:
     """The whole scenario as JSON, its fields sorted (the same text for the same scenario)."""
     return json.dumps(dataclasses.asdict(scenario), sort_keys=True, default=float)
 
 
-def scenario_key(scenario: BuzzWireScenario) -> str:
+def scenario_key(scenario) -> str:
     """A stable hash of :func:`scenario_json`: 16 hex digits."""
     return hashlib.sha256(scenario_json(scenario).encode()).hexdigest()[:16]
 
@@ -112,7 +125,12 @@ def load_study(file: str | Path) -> Study:
     until_complete = data.get("until_complete", True)
     if not isinstance(until_complete, bool):
         raise ValueError(f"study field 'until_complete' must be true or false, got {until_complete!r}")
-    base = load_scenario(base_file)
+    task_name = data.get("task", "buzzwire")
+    try:
+        entry = task(task_name)
+    except ValueError as error:
+        raise ValueError(f"study field 'task': {error}") from error
+    base = entry.load_scenario(base_file)
     for name, value in _flatten(base_overlay):
         try:
             _apply(base, name, value, path.parent)
@@ -123,7 +141,7 @@ def load_study(file: str | Path) -> Study:
         dict(zip(names, combo, strict=True))
         for combo in itertools.product(*(_values(n, grid[n]) for n in names))
     ]
-    study = Study(name=str(data.get("name") or path.stem), until_complete=until_complete)
+    study = Study(name=str(data.get("name") or path.stem), task=task_name, until_complete=until_complete)
     factors = set(names)
     for number, extra in enumerate(explicit):
         if not isinstance(extra, dict):
@@ -151,7 +169,7 @@ def load_study(file: str | Path) -> Study:
     return study
 
 
-def _apply(scenario: BuzzWireScenario, name: str, value, folder: Path) -> None:
+def _apply(scenario, name: str, value, folder: Path) -> None:
     """One setting; a relative ``wire.csv`` is taken from the study file's folder."""
     if name == "wire.csv" and isinstance(value, str) and not value.startswith("package://"):
         value = str((folder / value).resolve())

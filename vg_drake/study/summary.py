@@ -18,7 +18,8 @@ import numpy as np
 import pandas as pd
 import scipy.stats
 
-MODES = ("none", "admittance", "proxy")
+# The guide modes in the order the tables show them (a task's other modes follow, sorted).
+MODES = ("none", "admittance", "proxy", "guided")
 METRICS = (
     "contacts",
     "max_path_error_m",
@@ -29,8 +30,16 @@ METRICS = (
     "max_path_speed_ratio",
     "max_joint_speed_rad_s",
     "max_switch_acceleration_mps2",
+    "max_wall_penetration_m",
+    "capture_time_s",
     "completion_time_s",
 )
+
+
+def modes_of(table: pd.DataFrame) -> list[str]:
+    """The guide modes in ``table``, in MODES' order, then any others sorted."""
+    present = set(table["guides"]) if "guides" in table else set()
+    return [mode for mode in MODES if mode in present] + sorted(present - set(MODES))
 
 
 def succeeded(table: pd.DataFrame) -> pd.DataFrame:
@@ -71,9 +80,8 @@ def compare_modes(table: pd.DataFrame) -> pd.DataFrame:
     """Every pair of guide modes for every metric: the medians, Mann-Whitney U, its two-sided p-value and
     the rank-biserial effect size (see the module doc)."""
     ok = succeeded(table)
-    modes = [mode for mode in MODES if mode in set(ok["guides"])]
     rows = []
-    for first, second in itertools.combinations(modes, 2):
+    for first, second in itertools.combinations(modes_of(ok), 2):
         for metric in METRICS:
             if metric not in ok:
                 continue
@@ -106,31 +114,69 @@ def compare_modes(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _mm(value: float) -> str:
+    return f"{1e3 * value:.2f}"
+
+
+# The per-mode table's columns: header, the metric it needs, and its cell from the mode's rows (n of them).
+MODE_COLUMNS = (
+    ("completed", "completed", lambda rows, n: f"{int(rows['completed'].sum())}/{n}"),
+    ("runs with contact", "contacts", lambda rows, n: f"{int((rows['contacts'] > 0).sum())}/{n}"),
+    ("contacts (total)", "contacts", lambda rows, n: f"{int(rows['contacts'].sum())}"),
+    (
+        "max tracking error [mm]",
+        "max_path_error_m",
+        lambda rows, n: _mm(rows["max_path_error_m"].fillna(0).max()),
+    ),
+    (
+        "mean rms tracking error [mm]",
+        "rms_path_error_m",
+        lambda rows, n: _mm(rows["rms_path_error_m"].fillna(0).mean()),
+    ),
+    (
+        "max entry error [mm]",
+        "entry_path_error_m",
+        lambda rows, n: _mm(rows["entry_path_error_m"].fillna(0).max()),
+    ),
+    (
+        "max wall penetration [mm]",
+        "max_wall_penetration_m",
+        lambda rows, n: _mm(rows["max_wall_penetration_m"].max()),
+    ),
+    ("mean effort [N s]", "operator_effort_Ns", lambda rows, n: f"{rows['operator_effort_Ns'].mean():.1f}"),
+    (
+        "max joint speed [rad/s]",
+        "max_joint_speed_rad_s",
+        lambda rows, n: f"{rows['max_joint_speed_rad_s'].max():.2f}",
+    ),
+    (
+        "max path-speed ratio",
+        "max_path_speed_ratio",
+        lambda rows, n: f"{rows['max_path_speed_ratio'].fillna(0).max():.2f}",
+    ),
+    (
+        "max accel. at switches [m/s²]",
+        "max_switch_acceleration_mps2",
+        lambda rows, n: f"{rows['max_switch_acceleration_mps2'].max():.1f}",
+    ),
+    ("mean real-time factor", "realtime_factor", lambda rows, n: f"{rows['realtime_factor'].mean():.2f}"),
+)
+
+
 def mode_table(table: pd.DataFrame) -> str:
-    """The per-mode table of docs/buzzwire.md (Markdown): completed runs, runs with contact, contacts, the
-    largest tracking and entry errors, the mean rms tracking error and effort, the largest joint speed,
-    path-speed ratio and switch acceleration, the mean real-time factor."""
-    lines = [
-        "| guides | completed | runs with contact | contacts (total) | max tracking error [mm] | "
-        "mean rms tracking error [mm] | max entry error [mm] | mean effort [N s] | max joint speed [rad/s] | "
-        "max path-speed ratio | max accel. at switches [m/s²] | mean real-time factor |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
+    """The per-mode table (Markdown) of the metrics the task has, of MODE_COLUMNS: for Buzz-Wire (docs/
+    buzzwire.md) completed runs, runs with contact, contacts, the largest tracking and entry errors, the mean
+    rms tracking error and effort, the largest joint speed, path-speed ratio and switch acceleration, the
+    mean real-time factor; for the approach task also the largest wall penetration."""
     ok = succeeded(table)
-    for mode in MODES:
+    columns = [column for column in MODE_COLUMNS if column[1] in ok]
+    lines = [
+        "| guides | " + " | ".join(header for header, _, _ in columns) + " |",
+        "|---|" + "---|" * len(columns),
+    ]
+    for mode in modes_of(ok):
         rows = ok[ok["guides"] == mode]
-        if rows.empty:
-            continue
-        n = len(rows)
-        lines.append(
-            f"| {mode} | {int(rows['completed'].sum())}/{n} | {int((rows['contacts'] > 0).sum())}/{n} | "
-            f"{int(rows['contacts'].sum())} | {1e3 * rows['max_path_error_m'].fillna(0).max():.2f} | "
-            f"{1e3 * rows['rms_path_error_m'].fillna(0).mean():.2f} | "
-            f"{1e3 * rows['entry_path_error_m'].fillna(0).max():.2f} | "
-            f"{rows['operator_effort_Ns'].mean():.1f} | {rows['max_joint_speed_rad_s'].max():.2f} | "
-            f"{rows['max_path_speed_ratio'].fillna(0).max():.2f} | "
-            f"{rows['max_switch_acceleration_mps2'].max():.1f} | {rows['realtime_factor'].mean():.2f} |"
-        )
+        lines.append(f"| {mode} | " + " | ".join(cell(rows, len(rows)) for _, _, cell in columns) + " |")
     return "\n".join(lines)
 
 
@@ -140,7 +186,7 @@ def save_figures(table: pd.DataFrame, factors: list[str], directory: str | Path)
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     ok = succeeded(table)
-    modes = [mode for mode in MODES if mode in set(ok["guides"])]
+    modes = modes_of(ok)
     others = [f for f in factors if f not in ("guides", "operator.seed") and f in ok and ok[f].nunique() > 1]
     hue = others[0] if others else None
     paths = []

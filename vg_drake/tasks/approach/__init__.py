@@ -4,12 +4,12 @@ Fig. 4, then tracks the path with the proxy."""
 
 from vg_drake.tasks.approach.policy import ApproachPolicy
 from vg_drake.tasks.approach.run import approach_setup, run_approach
-from vg_drake.tasks.approach.scenario import ApproachGuides, ApproachScenario, Wall, load_scenario
+from vg_drake.tasks.approach.scenario import ApproachScenario, ApproachZones, Wall, load_scenario
 
 __all__ = [
-    "ApproachGuides",
     "ApproachPolicy",
     "ApproachScenario",
+    "ApproachZones",
     "Wall",
     "approach_setup",
     "load_scenario",

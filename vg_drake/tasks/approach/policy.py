@@ -5,6 +5,8 @@
   each a dead-zone spring standing ``wall_margin_m`` inside its plane.
 - "track" (on the path, Sec. 3.2.1): stiff tracking of the path proxy's pose, velocity and acceleration
   (Eq. 49), entered within ``capture_radius_m`` of p_0 and kept to the end.
+
+With ``guides: none`` both zones are free motion with the orientation held at the path's start.
 """
 
 import numpy as np
@@ -17,6 +19,7 @@ from vg_drake.guides import (
     ZonePolicy,
     approach_guide,
     follow_proxy,
+    free_motion,
     plane_wall,
     towards_target,
 )
@@ -34,27 +37,27 @@ class ApproachPolicy(ZonePolicy):
 
     def __init__(self, scenario: ApproachScenario, path: RbfPath, q_opt: np.ndarray):
         super().__init__()
-        guides, admittance = scenario.guides, scenario.admittance
-        self.path, self.capture_radius_m = path, guides.capture_radius_m
-        self.blend_time_s, self.switch_energy_max_J = guides.blend_time_s, guides.switch_energy_max_J
+        zones, admittance = scenario.zones, scenario.admittance
+        self.path, self.capture_radius_m = path, zones.capture_radius_m
+        self.blend_time_s, self.switch_energy_max_J = zones.blend_time_s, zones.switch_energy_max_J
         start = path.point(0.0).X_WP
         self.p_0 = start.translation()
         D, R_D, cutoff = admittance.damping, admittance.rotational_damping, admittance.filter_cutoff_per_s
         mass = AxisGains(D / cutoff, R_D / cutoff)
-        inwards = [guides.wall_margin_m * unit(wall.normal_W, "normal_W") for wall in scenario.walls]
+        inwards = [zones.wall_margin_m * unit(wall.normal_W, "normal_W") for wall in scenario.walls]
         self.walls = tuple(
-            plane_wall(np.asarray(wall.point_W) - shift, wall.normal_W, guides.wall_stiffness)
+            plane_wall(np.asarray(wall.point_W) - shift, wall.normal_W, zones.wall_stiffness)
             for wall, shift in zip(scenario.walls, inwards, strict=True)
         )
         self._approach = approach_guide(
             start,
-            damping_towards=guides.damping_towards,
-            damping_across=guides.damping_across,
-            damping_away=guides.damping_away,
+            damping_towards=zones.damping_towards,
+            damping_across=zones.damping_across,
+            damping_away=zones.damping_away,
             rotational_damping=R_D,
             mass=mass,
             orientation_stiffness=admittance.rotational_stiffness,
-            orientation_gain_rad_per_m=guides.orientation_gain_rad_per_m,
+            orientation_gain_rad_per_m=zones.orientation_gain_rad_per_m,
             q_opt=q_opt,
             regions=self.walls,
         )
@@ -62,12 +65,13 @@ class ApproachPolicy(ZonePolicy):
         self._track = GuideCommand(
             X_WD=start, stiffness=AxisGains(K, K_rot), damping=AxisGains(D, R_D), mass=mass
         )
+        self._free = free_motion(start, AxisGains(D, R_D), K_rot, mass) if scenario.guides == "none" else None
 
     def templates(self) -> dict[str, GuideCommand]:
-        return {"approach": self._approach, "track": self._track}
+        return {"free": self._free} if self._free else {"approach": self._approach, "track": self._track}
 
     def reads_proxy(self, zone: int) -> bool:
-        return zone == TRACK
+        return zone == TRACK and self._free is None
 
     def on_path(self, zone: int) -> bool:
         return zone == TRACK
@@ -79,6 +83,8 @@ class ApproachPolicy(ZonePolicy):
     def command(
         self, zone: int, X_WT: RigidTransform, s=0.0, proxy: ProxyState | None = None
     ) -> GuideCommand:
+        if self._free is not None:
+            return self._free
         if zone == APPROACH:
             return towards_target(self._approach, X_WT.translation())
         return follow_proxy(self._track, proxy) if proxy is not None else self._track

@@ -20,7 +20,7 @@ from vg_drake.human import Leg, Route
 from vg_drake.paths import RbfPath
 from vg_drake.robot import tool_pose_configuration
 from vg_drake.systems import HumanOperator
-from vg_drake.tasks.approach.policy import ApproachPolicy
+from vg_drake.tasks.approach.policy import TRACK, ApproachPolicy
 from vg_drake.tasks.approach.scenario import ApproachScenario, unit
 
 
@@ -61,11 +61,14 @@ def run_approach(scenario: ApproachScenario, *, route: Route | None = None, unti
     """Simulates the scenario with the simulated operator on ``route``; returns the metrics and the logs."""
     setup = approach_setup(scenario, route)
     hand = HumanOperator(setup.route, scenario.operator, duration_s=scenario.duration_s)
-    end = setup.task.path.length - END_TOLERANCE_M
+    path = setup.task.path
+
+    def done(logs: dict) -> bool:  # the tool on the path, at its end
+        s_tool = path.project(logs["p_T"][-1], logs["s"][-1]).s
+        return logs["zone"][-1] == TRACK and s_tool >= path.length - END_TOLERANCE_M
+
     logs = run_task_simulation(
-        make_task_simulation(setup.task, hand),
-        scenario.duration_s,
-        done=(lambda logs: logs["s"][-1] >= end) if until_complete else None,
+        make_task_simulation(setup.task, hand), scenario.duration_s, done=done if until_complete else None
     )
     metrics = task_metrics(logs, setup.policy, setup.task.path)
     metrics["max_wall_penetration_m"] = float(wall_distances(logs["p_T"], scenario).max())

@@ -12,6 +12,7 @@ from vg_drake.scenarios import load_overlay
 from vg_drake.validation import require_positive_numbers
 
 DEFAULT_SCENARIO = "package://vg_drake/approach/default.yaml"
+GUIDE_MODES = ("none", "guided")
 
 
 @dataclass
@@ -23,8 +24,8 @@ class Wall:
 
 
 @dataclass
-class ApproachGuides:
-    """The guides of Sec. 3.2.
+class ApproachZones:
+    """The zones' guides of Sec. 3.2.
 
     Attributes:
         capture_radius_m: the tool is on the path once within this of its start p_0 [m].
@@ -49,10 +50,10 @@ class ApproachGuides:
 
     def validate(self) -> None:
         names = [name for name in self.__dataclass_fields__]
-        require_positive_numbers(self, "guides", *names)
+        require_positive_numbers(self, "zones", *names)
         if not self.damping_towards < self.damping_across < self.damping_away:
             raise ValueError(
-                "guides: Eq. 50 needs damping_towards < damping_across < damping_away, got "
+                "zones: Eq. 50 needs damping_towards < damping_across < damping_away, got "
                 f"{self.damping_towards!r}, {self.damping_across!r}, {self.damping_away!r}"
             )
 
@@ -62,26 +63,31 @@ class ApproachScenario:
     """One approach-then-track run.
 
     Attributes:
+        guides: "guided" (the guides of Sec. 3.2) or "none" (free motion, the orientation held at the path's
+            start: the zones are still tracked, for the metrics).
         arm: "lwr4" or "iiwa14". duration_s: simulated time [s].
         path_points_W: the path's waypoints [m] (at least three), from its start p_0; the path is a smooth
             curve through them, the tool's x axis along it, its z axis along ``stem_direction_W``.
         stem_direction_W: see ``path_points_W``. start_W: where the operator starts the tool [m].
         walls: the three planes bounding the allowed workspace (Fig. 5).
-        guides, admittance, operator: see their classes.
+        zones, admittance, operator: see their classes.
     """
 
+    guides: str = "guided"
     arm: str = "lwr4"
     duration_s: float = 12.0
     path_points_W: list[list[float]] = field(default_factory=list)
     stem_direction_W: list[float] = field(default_factory=lambda: [0.0, 0.0, -1.0])
     start_W: list[float] = field(default_factory=list)
     walls: list[Wall] = field(default_factory=list)
-    guides: ApproachGuides = field(default_factory=ApproachGuides)
+    zones: ApproachZones = field(default_factory=ApproachZones)
     admittance: AdmittanceSettings = field(default_factory=AdmittanceSettings)
     operator: OperatorConfig = field(default_factory=OperatorConfig)
 
     def validate(self) -> None:
         """Raises ValueError naming the first bad field and its value."""
+        if self.guides not in GUIDE_MODES:
+            raise ValueError(f"guides must be one of {GUIDE_MODES}, got {self.guides!r}")
         require_positive_numbers(self, "scenario", "duration_s")
         points = np.asarray(self.path_points_W, dtype=float)
         if points.ndim != 2 or points.shape[1] != 3 or len(points) < 3 or not np.isfinite(points).all():
@@ -93,9 +99,9 @@ class ApproachScenario:
         for name, point in [("start_W", self.start_W), ("path_points_W[0]", points[0])]:
             for k, wall in enumerate(self.walls):
                 inside = (np.asarray(point) - wall.point_W) @ unit(wall.normal_W, f"walls[{k}].normal_W")
-                if not inside < -self.guides.wall_margin_m:
+                if not inside < -self.zones.wall_margin_m:
                     raise ValueError(f"{name} {list(point)!r} is not inside walls[{k}] (by the wall margin)")
-        self.guides.validate()
+        self.zones.validate()
         self.admittance.validate()
         self.operator.validate()
 
