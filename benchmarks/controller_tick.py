@@ -22,7 +22,7 @@ from pydrake.multibody.inverse_kinematics import (
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 
-from vg_drake.cli import make_push_loop
+from vg_drake.diagrams.push import make_push_loop
 from vg_drake.diagrams.station import StationConfig
 from vg_drake.diagrams.warm import load_compiled_kernels
 from vg_drake.guides.command import GuideCommand

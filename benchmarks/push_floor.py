@@ -10,7 +10,7 @@ by a quarter within minutes), per 1 ms step:
   virtual robot reads it;
 - ``push_free_math``: the push wiring with a virtual robot that does no math (one periodic update that
   reads the F/T reading and keeps its state; ``wiring_floor.Block``): the floor of this diagram;
-- ``push``: the push diagram itself (``vg_drake.cli.make_push_loop``, what ``vg-drake push`` runs).
+- ``push``: the push diagram itself (``vg_drake.diagrams.push.make_push_loop``, what ``vg-drake push`` runs).
 
 10x real time, the issue's target for the push, is 100 us a step. Run as ``python
 benchmarks/push_floor.py`` (``--rounds N``, ``--duration S`` per round, ``--json FILE``); writes JSON
@@ -27,8 +27,8 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from report import write_report
 from wiring_floor import PERIOD_S, Block
 
-from vg_drake.cli import PUSH_TIMES, PUSH_WRENCHES, make_push_loop
 from vg_drake.diagrams.admittance_loop import make_scripted_wrench
+from vg_drake.diagrams.push import PUSH_TIMES, PUSH_WRENCHES, make_push_loop
 from vg_drake.diagrams.station import StationConfig, add_arm_plant, add_position_controller, make_arm_station
 from vg_drake.diagrams.warm import load_compiled_kernels
 from vg_drake.realtime import use_single_threaded_blas

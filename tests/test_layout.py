@@ -12,6 +12,7 @@ FLOORS = {
     "vg_drake.realtime": 0,
     "vg_drake.files": 0,
     "vg_drake.jit": 0,
+    "vg_drake.layout": 0,
     "vg_drake.warming": 0,
     "vg_drake.robot": 1,
     "vg_drake.scenarios": 1,

@@ -10,89 +10,14 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import Diagram
-
 from vg_drake import __version__
 from vg_drake.catalog import TASK_NAMES, task
-from vg_drake.diagrams.admittance_loop import make_admittance_loop, make_scripted_wrench
-from vg_drake.diagrams.station import StationConfig
-from vg_drake.diagrams.warm import load_compiled_kernels
+from vg_drake.diagrams.push import run_push
 from vg_drake.files import replaced_atomically
-from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.realtime import use_single_threaded_blas
-from vg_drake.robot.models import ARM_URLS, tool_pose
+from vg_drake.robot.models import ARM_URLS
 from vg_drake.systems.sensor_faults import FAULT_KINDS, SensorFault
-from vg_drake.systems.virtual_robot import LEVELS, VirtualRobotConfig
-
-# The default hand script of `vg-drake push`: 4 N towards the base, 4 N sideways, a 0.2 N m twist about
-# W z, then release [s; N m, N].
-PUSH_TIMES = [0.0, 0.2, 1.0, 1.2, 2.0, 2.2, 2.6, 2.8, 3.5]
-PUSH_WRENCHES = [
-    [0, 0, 0, 0, 0, 0],
-    [0, 0, 0, -4, 0, 0],
-    [0, 0, 0, -4, 0, 0],
-    [0, 0, 0, 0, 4, 0],
-    [0, 0, 0, 0, 4, 0],
-    [0, 0, 0.2, 0, 0, 0],
-    [0, 0, 0.2, 0, 0, 0],
-    [0, 0, 0, 0, 0, 0],
-    [0, 0, 0, 0, 0, 0],
-]
-
-
-def make_push_loop(arm: str = "lwr4", level: str = "velocity", force_filter: bool = False) -> Diagram:
-    """The diagram of `vg-drake push`: the Fig. 1 loop without guides (no stiffness, the start pose held
-    as the command's pose), pushed by the default hand script (PUSH_TIMES, PUSH_WRENCHES)."""
-    station_config = StationConfig(arm=arm)
-    return make_admittance_loop(
-        make_scripted_wrench(PUSH_TIMES, PUSH_WRENCHES),
-        command=GuideCommand(X_WD=tool_pose(arm, station_config.q0), stiffness=AxisGains(0.0, 0.0)),
-        station_config=station_config,
-        robot_config=VirtualRobotConfig(arm=arm, level=level, force_filter=force_filter),
-    )
-
-
-def run_push(arm: str, level: str, duration_s: float, force_filter: bool) -> dict:
-    """Fig. 1 without guides: the scripted push moves the arm through the virtual robot; returns metrics."""
-    diagram = make_push_loop(arm, level, force_filter)
-    simulator = Simulator(diagram)
-    context = simulator.get_mutable_context()
-    load_compiled_kernels(diagram, context)
-    start = diagram.GetOutputPort("X_WT").Eval(context).translation().copy()
-    tracking, travelled, peak_speed = 0.0, 0.0, 0.0
-    steps = max(1, round(duration_s / 0.01))
-    wall_start = time.perf_counter()
-    for k in range(1, steps + 1):
-        simulator.AdvanceTo(k * duration_s / steps)
-        p_T = diagram.GetOutputPort("X_WT").Eval(context).translation()
-        p_V = diagram.GetOutputPort("X_WV").Eval(context).translation()
-        tracking = max(tracking, float(np.linalg.norm(p_T - p_V)))
-        travelled = max(travelled, float(np.linalg.norm(p_T - start)))
-        v = diagram.GetOutputPort("desired_state").Eval(context)[7:]
-        peak_speed = max(peak_speed, float(np.max(np.abs(v))))
-        if sys.stderr.isatty():
-            print(
-                f"\r  simulated {k * duration_s / steps:5.2f} / {duration_s:.2f} s",
-                end="",
-                file=sys.stderr,
-            )
-    wall = time.perf_counter() - wall_start
-    if sys.stderr.isatty():
-        print(file=sys.stderr)
-    return {
-        "arm": arm,
-        "level": level,
-        "force_filter": force_filter,
-        "max_tracking_error_m": tracking,
-        "max_displacement_m": travelled,
-        "max_joint_speed_rad_s": peak_speed,
-        "sim_time_s": duration_s,
-        "wall_time_s": wall,
-        "realtime_factor": duration_s / wall,
-    }
-
+from vg_drake.systems.virtual_robot import LEVELS
 
 # Keys of a --json run that are not metrics (the metrics print in buzzwire_metrics' own order).
 RUN_CONTEXT_KEYS = ("scenario", "sensor_faults", "vg_drake_version")
@@ -380,7 +305,6 @@ class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
 
 
 def _parser() -> argparse.ArgumentParser:
-    formatter = _Formatter
     parser = argparse.ArgumentParser(
         prog="vg-drake",
         description="Unified virtual guides (Zlajpah & Petric, Robotica 2020) as Drake systems.",
@@ -389,6 +313,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"vg-drake {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add in (_add_buzzwire, _add_run, _add_push, _add_passivity, _add_cell_commands, _add_study):
+        add(commands, _Formatter)
+    return parser
+
+
+def _add_buzzwire(commands, formatter) -> None:
     buzzwire = commands.add_parser(
         "buzzwire",
         help="the paper's Buzz-Wire experiment (Sec. 4) with a simulated operator; prints its metrics",
@@ -427,36 +357,44 @@ def _parser() -> argparse.ArgumentParser:
         f"{', '.join(FAULT_KINDS)}; START and DURATION in s (default 1 and 0.2), MAGNITUDE per kind "
         "(spike N, bias_drift N/s, saturation N, delay s)",
     )
-    buzzwire.add_argument("--json", metavar="FILE", help="write the runs (a list) with their scenarios")
-    buzzwire.add_argument("--html", metavar="FILE", help="write a self-contained Meshcat replay")
-    buzzwire.add_argument("--plot", metavar="DIR", help="write the figures (PNG) to DIR")
-    buzzwire.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
-    buzzwire.add_argument(
+    _add_buzzwire_outputs(buzzwire)
+
+
+def _add_buzzwire_outputs(parser) -> None:
+    """`vg-drake buzzwire`'s outputs and its live view."""
+    parser.add_argument("--json", metavar="FILE", help="write the runs (a list) with their scenarios")
+    parser.add_argument("--html", metavar="FILE", help="write a self-contained Meshcat replay")
+    parser.add_argument("--plot", metavar="DIR", help="write the figures (PNG) to DIR")
+    parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
+    parser.add_argument(
         "--interactive",
         action="store_true",
         help="you are the operator: Meshcat's sliders move the hand (paced at real time)",
     )
-    buzzwire.add_argument(
+    parser.add_argument(
         "--realtime-rate",
         type=float,
         metavar="R",
         help="pace the simulation at R x real time (default: 1 with --meshcat or --interactive, else "
         "as fast as it goes)",
     )
-    buzzwire.add_argument(
+    parser.add_argument(
         "--browser-timeout",
         type=float,
         metavar="S",
         help="with --meshcat / --interactive, wait this long for a browser (default: until one connects "
         "when run from a terminal, else not at all)",
     )
-    buzzwire.add_argument(
+    parser.add_argument(
         "--keep-open",
         action=argparse.BooleanOptionalAction,
         default=None,
         help="keep Meshcat up after the run until Ctrl-C (default: yes from a terminal with --meshcat / "
         "--interactive)",
     )
+
+
+def _add_run(commands, formatter) -> None:
     run = commands.add_parser(
         "run",
         help="run a task of the catalog with its simulated operator; prints its metrics",
@@ -479,6 +417,9 @@ def _parser() -> argparse.ArgumentParser:
         help="end the run when the task is done (--no-until-complete: run the whole duration)",
     )
     run.add_argument("--json", metavar="FILE", help="write the run with its scenario")
+
+
+def _add_push(commands, formatter) -> None:
     push = commands.add_parser(
         "push",
         help="Fig. 1 without guides: a scripted hand pushes the arm through the admittance virtual robot",
@@ -492,6 +433,9 @@ def _parser() -> argparse.ArgumentParser:
     push.add_argument("--force-filter", action="store_true", help="Eq. 18 (velocity level only)")
     push.add_argument("--duration", type=float, default=3.5, metavar="S", help="simulated time [s]")
     push.add_argument("--json", metavar="FILE", help="also write the metrics to FILE")
+
+
+def _add_passivity(commands, formatter) -> None:
     passivity = commands.add_parser(
         "passivity",
         help="the passivity table: each sub-system model at the hand port (translation, 6-port), both tests",
@@ -504,6 +448,9 @@ def _parser() -> argparse.ArgumentParser:
         "--no-arm", action="store_true", help="leave out the 1 kHz loops with the arm (the slowest models)"
     )
     passivity.add_argument("--json", metavar="FILE", help="also write the rows to FILE")
+
+
+def _add_cell_commands(commands, formatter) -> None:
     for name, text, description in (
         (
             "controller",
@@ -567,6 +514,9 @@ def _parser() -> argparse.ArgumentParser:
                 help="where --interactive's Meshcat listens (another host than localhost opens it to the "
                 "network)",
             )
+
+
+def _add_study(commands, formatter) -> None:
     study = commands.add_parser(
         "study",
         help="a simulated-operator study (a study YAML) on a Dask cluster; a Parquet table and its summary",
@@ -583,7 +533,6 @@ def _parser() -> argparse.ArgumentParser:
     )
     study.add_argument("--scheduler", metavar="ADDRESS", help="use this Dask scheduler (tcp://host:8786)")
     study.add_argument("--summary", metavar="DIR", help="only redraw the summary of the results in DIR")
-    return parser
 
 
 def run_study_command(args) -> int:
@@ -617,11 +566,20 @@ def run_study_command(args) -> int:
     return 0
 
 
+def _simulated(t: float, duration_s: float) -> None:
+    if sys.stderr.isatty():
+        print(
+            f"\r  simulated {t:5.2f} / {duration_s:.2f} s",
+            end="\n" if t >= duration_s else "",
+            file=sys.stderr,
+        )
+
+
 def run_push_command(args) -> int:
     if args.force_filter and args.level != "velocity":
         raise CommandError("--force-filter is Eq. 18 of the velocity level: drop it or use --level velocity")
     json_path = _writable_file("--json", args.json)
-    metrics = run_push(args.arm, args.level, args.duration, args.force_filter)
+    metrics = run_push(args.arm, args.level, args.duration, args.force_filter, _simulated)
     width = max(len(key) for key in metrics)
     for key, value in metrics.items():
         shown = f"{value:.6g}" if isinstance(value, float) else str(value)

@@ -9,7 +9,7 @@ run only loads the cache).
 
 import time
 
-from vg_drake.cli import run_push
+from vg_drake.diagrams.push import run_push
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.tasks.buzzwire.diagram import run_buzzwire
 from vg_drake.tasks.buzzwire.scenario import load_scenario

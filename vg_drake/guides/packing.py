@@ -6,18 +6,8 @@ when the command changes (a selector that moves a guide at every tick writes the
 packed template instead). Every 6-vector is in Drake order ``[rotational; translational]`` and every 3x3
 matrix row-major.
 
-A packed *command* (``COMMAND_SIZE`` floats; offsets are the constants below)::
-
-    R_WD 9 | p_WD 3 | V_WD 6 | A_WD 6 | R_o 9 | R_p 9          desired motion; task frame (Eq. 23)
-    mass 6 | damping 6 | damping_negative 6 | has_damping_negative 1 | stiffness 6
-    selection 6 (1.0 selected) | virtual_force_scaling 6 (A, D when not given) | virtual_force_limit 6
-    has_null_space 1 | posture_gain 1 | body_gain 1 | q_opt MAX_JOINTS
-    num_regions 1 | MAX_REGIONS regions of REGION_SIZE
-
-A packed *region* (Eq. 45-47, 52)::
-
-    stiffness_upper 6 | stiffness_lower 6 | lower 6 | upper 6 | R_R_rotation 9 | R_R_translation 9
-    has_distance_gain 1 | distance_gain 6 | has_origin 1 | origin_W 3
+A packed *command* is the layout :data:`COMMAND` (``COMMAND_SIZE`` floats; its offsets are the
+constants below); a packed *region* (Eq. 45-47, 52) the layout :data:`REGION`.
 
 A packed *guide* (``GUIDE_SIZE``) is what one control step reads: ``[blend (1) | command | blend_from]``:
 the virtual robot mixes ``command`` with weight ``blend`` and ``blend_from`` with ``1 - blend``; with
@@ -28,91 +18,88 @@ import numpy as np
 
 from vg_drake.guides.command import DeadZoneRegion, GuideCommand
 from vg_drake.jit import kernel
+from vg_drake.layout import Layout
 
 MAX_JOINTS = 7
 MAX_REGIONS = 8  # a guide with more regions is refused when packed (ValueError naming the count)
 
 
-def _layout(fields: list[tuple[str, int]]) -> tuple[dict[str, int], int]:
-    offsets, offset = {}, 0
-    for name, size in fields:
-        offsets[name] = offset
-        offset += size
-    return offsets, offset
-
-
-_REGION, REGION_SIZE = _layout(
+REGION = Layout(
+    "dead-zone region",
     [
-        ("k_upper", 6),
-        ("k_lower", 6),
-        ("lower", 6),
-        ("upper", 6),
-        ("R_rotation", 9),
-        ("R_translation", 9),
-        ("has_distance_gain", 1),
-        ("distance_gain", 6),
-        ("has_origin", 1),
-        ("origin", 3),
-    ]
+        ("k_upper", 6, "stiffness beyond the upper bound [N m/rad; N/m]"),
+        ("k_lower", 6, "stiffness beyond the lower bound [N m/rad; N/m]"),
+        ("lower", 6, "the dead-zone's lower bounds [rad; m]"),
+        ("upper", 6, "the dead-zone's upper bounds [rad; m]"),
+        ("R_rotation", 9, "the region frame for orientations, row-major"),
+        ("R_translation", 9, "the region frame for positions, row-major"),
+        ("has_distance_gain", 1, "1: Eq. 52's bounds that grow with the distance"),
+        ("distance_gain", 6, "their gains [rad/m; -]"),
+        ("has_origin", 1, "1: the region's own reference point (Eq. 47's e_xi)"),
+        ("origin", 3, "that point [m]"),
+    ],
 )
-_COMMAND, COMMAND_SIZE = _layout(
+REGION_SIZE = REGION.size
+COMMAND = Layout(
+    "guide command",
     [
-        ("R_WD", 9),
-        ("p_WD", 3),
-        ("V_WD", 6),
-        ("A_WD", 6),
-        ("R_o", 9),
-        ("R_p", 9),
-        ("mass", 6),
-        ("damping", 6),
-        ("damping_negative", 6),
-        ("has_damping_negative", 1),
-        ("stiffness", 6),
-        ("selection", 6),
-        ("virtual_force_scaling", 6),
-        ("virtual_force_limit", 6),
-        ("has_null_space", 1),
-        ("posture_gain", 1),
-        ("body_gain", 1),
-        ("q_opt", MAX_JOINTS),
-        ("num_regions", 1),
-        ("regions", MAX_REGIONS * REGION_SIZE),
-    ]
+        ("R_WD", 9, "the desired orientation, row-major"),
+        ("p_WD", 3, "the desired position [m]"),
+        ("V_WD", 6, "the desired spatial velocity [rad/s; m/s]"),
+        ("A_WD", 6, "the desired spatial acceleration [rad/s^2; m/s^2]"),
+        ("R_o", 9, "the task frame for orientations R_o (Eq. 23), row-major"),
+        ("R_p", 9, "the task frame for positions R_p (Eq. 23), row-major"),
+        ("mass", 6, "M per task axis [kg m^2; kg]"),
+        ("damping", 6, "D per task axis [N m s/rad; N s/m]"),
+        ("damping_negative", 6, "Eq. 50's damping moving the other way"),
+        ("has_damping_negative", 1, "1: damping_negative is used"),
+        ("stiffness", 6, "K per task axis [N m/rad; N/m]"),
+        ("selection", 6, "S: 1.0 selected"),
+        ("virtual_force_scaling", 6, "A of Eq. 25 (D when not given)"),
+        ("virtual_force_limit", 6, "F_n,max [N m; N]"),
+        ("has_null_space", 1, "1: the secondary task of Eq. 54"),
+        ("posture_gain", 1, "K1 [1/s]"),
+        ("body_gain", 1, "K2"),
+        ("q_opt", MAX_JOINTS, "the posture task's target [rad]"),
+        ("num_regions", 1, "how many regions follow"),
+        ("regions", MAX_REGIONS * REGION_SIZE, "MAX_REGIONS regions (REGION)"),
+    ],
 )
+COMMAND_SIZE = COMMAND.size
 GUIDE_SIZE = 1 + 2 * COMMAND_SIZE
 
 # Offsets as module constants: numba compiles them into the kernels.
-REGION_K_UPPER = _REGION["k_upper"]
-REGION_K_LOWER = _REGION["k_lower"]
-REGION_LOWER = _REGION["lower"]
-REGION_UPPER = _REGION["upper"]
-REGION_R_ROTATION = _REGION["R_rotation"]
-REGION_R_TRANSLATION = _REGION["R_translation"]
-REGION_HAS_DISTANCE_GAIN = _REGION["has_distance_gain"]
-REGION_DISTANCE_GAIN = _REGION["distance_gain"]
-REGION_HAS_ORIGIN = _REGION["has_origin"]
-REGION_ORIGIN = _REGION["origin"]
+REGION_K_UPPER = REGION.offset("k_upper")
+REGION_K_LOWER = REGION.offset("k_lower")
+REGION_LOWER = REGION.offset("lower")
+REGION_UPPER = REGION.offset("upper")
+REGION_R_ROTATION = REGION.offset("R_rotation")
+REGION_R_TRANSLATION = REGION.offset("R_translation")
+REGION_HAS_DISTANCE_GAIN = REGION.offset("has_distance_gain")
+REGION_DISTANCE_GAIN = REGION.offset("distance_gain")
+REGION_HAS_ORIGIN = REGION.offset("has_origin")
+REGION_ORIGIN = REGION.offset("origin")
 
-R_WD = _COMMAND["R_WD"]
-P_WD = _COMMAND["p_WD"]
-V_WD = _COMMAND["V_WD"]
-A_WD = _COMMAND["A_WD"]
-R_O = _COMMAND["R_o"]
-R_P = _COMMAND["R_p"]
-MASS = _COMMAND["mass"]
-DAMPING = _COMMAND["damping"]
-DAMPING_NEGATIVE = _COMMAND["damping_negative"]
-HAS_DAMPING_NEGATIVE = _COMMAND["has_damping_negative"]
-STIFFNESS = _COMMAND["stiffness"]
-SELECTION = _COMMAND["selection"]
-VIRTUAL_FORCE_SCALING = _COMMAND["virtual_force_scaling"]
-VIRTUAL_FORCE_LIMIT = _COMMAND["virtual_force_limit"]
-HAS_NULL_SPACE = _COMMAND["has_null_space"]
-POSTURE_GAIN = _COMMAND["posture_gain"]
-BODY_GAIN = _COMMAND["body_gain"]
-Q_OPT = _COMMAND["q_opt"]
-NUM_REGIONS = _COMMAND["num_regions"]
-REGIONS = _COMMAND["regions"]
+R_WD = COMMAND.offset("R_WD")
+P_WD = COMMAND.offset("p_WD")
+V_WD = COMMAND.offset("V_WD")
+A_WD = COMMAND.offset("A_WD")
+R_O = COMMAND.offset("R_o")
+R_P = COMMAND.offset("R_p")
+MASS = COMMAND.offset("mass")
+DAMPING = COMMAND.offset("damping")
+DAMPING_NEGATIVE = COMMAND.offset("damping_negative")
+HAS_DAMPING_NEGATIVE = COMMAND.offset("has_damping_negative")
+STIFFNESS = COMMAND.offset("stiffness")
+SELECTION = COMMAND.offset("selection")
+VIRTUAL_FORCE_SCALING = COMMAND.offset("virtual_force_scaling")
+VIRTUAL_FORCE_LIMIT = COMMAND.offset("virtual_force_limit")
+HAS_NULL_SPACE = COMMAND.offset("has_null_space")
+POSTURE_GAIN = COMMAND.offset("posture_gain")
+BODY_GAIN = COMMAND.offset("body_gain")
+Q_OPT = COMMAND.offset("q_opt")
+NUM_REGIONS = COMMAND.offset("num_regions")
+REGIONS = COMMAND.offset("regions")
 
 
 @kernel

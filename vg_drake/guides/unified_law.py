@@ -6,11 +6,8 @@ the acceleration level the bias ``Jdot v``); :func:`admittance_law` evaluates th
 (:mod:`vg_drake.guides.packing`). The equations, with every symbol, are in the virtual robot's docstring;
 the parts are the kernels of :mod:`vg_drake.guides.admittance` and :mod:`vg_drake.guides.deadzone`.
 
-``settings`` (``SETTINGS_SIZE`` floats, packed by :func:`pack_settings`)::
-
-    acceleration_level | continuous | force_filter | naive_redundancy | time_step [s] | braking_time [s]
-    singular_value_threshold | max_damping | self_motion_damping [1/s] | joint_limit_gain [1/s]
-    plausible_force [N] | plausible_torque [N m]
+``settings`` is the layout :data:`LAW_SETTINGS`, packed by :func:`pack_settings`; the ``virtual_tool``
+output the layout :data:`VIRTUAL_TOOL` followed by J^# (n x 6, row-major).
 
 Status codes the law returns: ``LAW_OK``, or the cause of a fault (``LAW_FAULTS`` names them): an input that
 is not finite (the wrench, tau_ext, the guide, the state) or a law whose result is not finite. On a fault the
@@ -54,7 +51,15 @@ from vg_drake.guides.packing import (
     VIRTUAL_FORCE_SCALING,
 )
 from vg_drake.jit import kernel
-from vg_drake.robot.chain import chain_bias_acceleration, chain_kinematics
+from vg_drake.layout import Layout
+from vg_drake.robot.chain import (
+    MOTION_P_AT,
+    MOTION_R_AT,
+    MOTION_V_AT,
+    TOOL_MOTION,
+    chain_bias_acceleration,
+    chain_kinematics,
+)
 from vg_drake.robot.kinematics import (
     damped_inverse_into,
     limit_velocity_into,
@@ -65,7 +70,6 @@ from vg_drake.robot.kinematics import (
 )
 from vg_drake.robot.spatial import pose_error_from_parts, sensor_wrench_in_world
 
-SETTINGS_SIZE = 12
 LAW_OK, VELOCITY_NOT_FINITE, ACCELERATION_NOT_FINITE = 0, 1, 2
 WRENCH_NOT_FINITE, TORQUE_NOT_FINITE, GUIDE_NOT_FINITE, STATE_NOT_FINITE = 3, 4, 5, 6
 WRENCH_IMPLAUSIBLE, WRENCH_STALE, ARM_STATUS_STALE, ARM_NOT_FOLLOWING = 7, 8, 9, 10
@@ -83,6 +87,44 @@ LAW_FAULTS = {
 }
 
 
+LAW_SETTINGS = Layout(
+    "virtual robot settings",
+    [
+        ("acceleration_level", 1, "1: the acceleration level (Eq. 27), 0: the velocity level (Eq. 48)"),
+        ("continuous", 1, "1: continuous time, 0: a periodic step"),
+        ("force_filter", 1, "1: Eq. 18's filter on the wrench"),
+        ("naive_redundancy", 1, "1: Eq. 16 with J_T = S R_t^T J instead of virtual forces"),
+        ("time_step", 1, "h [s]"),
+        ("braking_time", 1, "how fast a hold brakes in continuous time [s]"),
+        ("singular_value_threshold", 1, "the damped inverse's threshold [-]"),
+        ("max_damping", 1, "the damped inverse's largest damping [-]"),
+        ("self_motion_damping", 1, "k_n of the free null-space acceleration [1/s]"),
+        ("joint_limit_gain", 1, "the position-limit damper's gain [1/s]"),
+        ("plausible_force", 1, "a larger force is held as a fault [N]"),
+        ("plausible_torque", 1, "a larger torque is held as a fault [N m]"),
+    ],
+)
+(
+    SET_ACCELERATION,
+    SET_CONTINUOUS,
+    SET_FILTER,
+    SET_NAIVE,
+    SET_STEP,
+    SET_BRAKING_TIME,
+    SET_THRESHOLD,
+    SET_MAX_DAMPING,
+    SET_SELF_MOTION_DAMPING,
+    SET_JOINT_LIMIT_GAIN,
+    SET_PLAUSIBLE_FORCE,
+    SET_PLAUSIBLE_TORQUE,
+) = (LAW_SETTINGS.offset(field) for field in LAW_SETTINGS.offsets)
+# The virtual robot's virtual_tool output: the tool's motion and the hand wrench, then J^# (n x 6).
+VIRTUAL_TOOL = Layout(
+    "virtual tool", [*TOOL_MOTION.fields, ("F_T_W", 6, "the hand wrench at T in W [N m; N]")]
+)
+TOOL_F_AT, TOOL_J_PINV_AT = VIRTUAL_TOOL.offset("F_T_W"), VIRTUAL_TOOL.size
+
+
 def pack_settings(
     *,
     acceleration_level: bool,
@@ -98,22 +140,20 @@ def pack_settings(
     plausible_force: float,
     plausible_torque: float,
 ) -> np.ndarray:
-    """The law's settings as the array :func:`admittance_law` reads (layout in the module doc)."""
-    return np.array(
-        [
-            float(acceleration_level),
-            float(continuous),
-            float(force_filter),
-            float(naive_redundancy),
-            time_step,
-            braking_time,
-            singular_value_threshold,
-            max_damping,
-            self_motion_damping,
-            joint_limit_gain,
-            plausible_force,
-            plausible_torque,
-        ]
+    """The law's settings as the array :func:`admittance_law` reads (:data:`LAW_SETTINGS`)."""
+    return LAW_SETTINGS.pack(
+        acceleration_level=float(acceleration_level),
+        continuous=float(continuous),
+        force_filter=float(force_filter),
+        naive_redundancy=float(naive_redundancy),
+        time_step=time_step,
+        braking_time=braking_time,
+        singular_value_threshold=singular_value_threshold,
+        max_damping=max_damping,
+        self_motion_damping=self_motion_damping,
+        joint_limit_gain=joint_limit_gain,
+        plausible_force=plausible_force,
+        plausible_torque=plausible_torque,
     )
 
 
@@ -301,18 +341,27 @@ def _evaluate_law(
     singular values and the same damping). The force filter smooths the whole external force of Eq. 27-28,
     virtual force included, so a change of S is continuous at the velocity level too.
     """
-    acceleration = settings[0] > 0.5
-    continuous = settings[1] > 0.5
-    filtering = settings[2] > 0.5
-    naive = settings[3] > 0.5
-    time_step, braking_time = settings[4], settings[5]
-    threshold, max_damping = settings[6], settings[7]
-    self_motion_damping, joint_limit_gain = settings[8], settings[9]
+    acceleration = settings[SET_ACCELERATION] > 0.5
+    continuous = settings[SET_CONTINUOUS] > 0.5
+    filtering = settings[SET_FILTER] > 0.5
+    naive = settings[SET_NAIVE] > 0.5
+    time_step, braking_time = settings[SET_STEP], settings[SET_BRAKING_TIME]
+    threshold, max_damping = settings[SET_THRESHOLD], settings[SET_MAX_DAMPING]
+    self_motion_damping, joint_limit_gain = settings[SET_SELF_MOTION_DAMPING], settings[SET_JOINT_LIMIT_GAIN]
     n = len(q)
     weight = guide[0]
     parts = 1 if weight >= 1.0 else 2
     cause = _input_fault(
-        q, v, F_hat, F, tau, has_tau, guide[: 1 + parts * COMMAND_SIZE], filtering, settings[10], settings[11]
+        q,
+        v,
+        F_hat,
+        F,
+        tau,
+        has_tau,
+        guide[: 1 + parts * COMMAND_SIZE],
+        filtering,
+        settings[SET_PLAUSIBLE_FORCE],
+        settings[SET_PLAUSIBLE_TORQUE],
     )
     if cause != LAW_OK:
         return cause
@@ -460,18 +509,18 @@ def admittance_law(
         )
     if status != LAW_OK:
         _hold(
-            settings[0] > 0.5,
-            settings[1] > 0.5,
-            settings[2] > 0.5,
-            settings[4],
-            settings[5],
+            settings[SET_ACCELERATION] > 0.5,
+            settings[SET_CONTINUOUS] > 0.5,
+            settings[SET_FILTER] > 0.5,
+            settings[SET_STEP],
+            settings[SET_BRAKING_TIME],
             q,
             v,
             F_hat,
             lower,
             upper,
             speed,
-            settings[9],
+            settings[SET_JOINT_LIMIT_GAIN],
             max_acceleration,
             rate,
             filtered_next,
@@ -530,8 +579,9 @@ def virtual_robot_update(
     q, v = motion[:n], motion[n:]
     R_WT, p_WT = np.empty((3, 3)), np.empty(3)
     J, J_pinv, bias = np.empty((6, n)), np.empty((n, 6)), np.zeros(6)
-    acceleration = settings[0] > 0.5
-    tool_kinematics(segments, axes, q, v, acceleration, settings[6], settings[7], R_WT, p_WT, J, J_pinv, bias)
+    acceleration = settings[SET_ACCELERATION] > 0.5
+    threshold, max_damping = settings[SET_THRESHOLD], settings[SET_MAX_DAMPING]
+    tool_kinematics(segments, axes, q, v, acceleration, threshold, max_damping, R_WT, p_WT, J, J_pinv, bias)
     F = sensor_wrench_in_world(measured_wrench, R_WT, R_TS, p_ST) if sensor_frame else measured_wrench.copy()
     rate, F_n = np.empty(n), np.empty(6)
     status = admittance_law(
@@ -557,7 +607,7 @@ def virtual_robot_update(
         filtered_next,
         F_n,
     )
-    h = settings[4]
+    h = settings[SET_STEP]
     for i in range(n):
         if acceleration:
             motion_next[n + i] = v[i] + h * rate[i]
@@ -578,18 +628,18 @@ def virtual_robot_update(
 def virtual_tool_state(
     segments, axes, q, qdot, threshold, max_damping, sensor_frame, R_TS, p_ST, measured_wrench, out
 ) -> None:
-    """The virtual robot's ``virtual_tool`` output into ``out``: ``[p_WT | R_WT | V_WT = J qdot | F_T_W |
-    J^#]`` (F_T_W from the sensor's F_S_S when ``sensor_frame``)."""
+    """The virtual robot's ``virtual_tool`` output into ``out`` (:data:`VIRTUAL_TOOL`, then J^#), with
+    ``V_WT = J qdot`` and F_T_W from the sensor's F_S_S when ``sensor_frame``."""
     n = axes.shape[0]
     R_WT, p_WT = np.empty((3, 3)), np.empty(3)
     J, J_pinv = np.empty((6, n)), np.empty((n, 6))
     tool_kinematics(
         segments, axes, q, qdot, False, threshold, max_damping, R_WT, p_WT, J, J_pinv, np.zeros(6)
     )
-    out[:3] = p_WT
-    out[3:12] = R_WT.ravel()
-    out[12:18] = mat_vec(J, qdot, False)
-    out[18:24] = (
+    out[MOTION_P_AT : MOTION_P_AT + 3] = p_WT
+    out[MOTION_R_AT : MOTION_R_AT + 9] = R_WT.ravel()
+    out[MOTION_V_AT : MOTION_V_AT + 6] = mat_vec(J, qdot, False)
+    out[TOOL_F_AT : TOOL_F_AT + 6] = (
         sensor_wrench_in_world(measured_wrench, R_WT, R_TS, p_ST) if sensor_frame else measured_wrench
     )
-    out[24:] = J_pinv.ravel()
+    out[TOOL_J_PINV_AT:] = J_pinv.ravel()

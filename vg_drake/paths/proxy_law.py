@@ -1,11 +1,8 @@
 """The path proxy's law (paper Eq. 49 with the bounds of Eq. 37-42) as a compiled kernel: what
 :class:`vg_drake.systems.path_proxy.PathProxy` runs at every tick (symbols in its docstring).
 
-``settings`` (``PROXY_SETTINGS_SIZE`` floats)::
-
-    mass m_s [kg] | damping b_s [N s/m] | force_gain k_s | desired_speed [m/s] | linear_speed_max [m/s]
-    angular_speed_max [rad/s] | step [s] (time_step, or braking_time in continuous time) | end_gain [1/s]
-    length [m] | end_deceleration [m/s^2]
+Two layouts: the law's ``settings`` (:data:`PROXY_SETTINGS`, packed by the system from its config) and the
+proxy's packed state (:data:`PROXY_STATE`, the system's ``proxy_state`` output).
 """
 
 import math
@@ -13,11 +10,49 @@ import math
 import numpy as np
 
 from vg_drake.jit import kernel
+from vg_drake.layout import Layout
 from vg_drake.paths.bounds import path_speed_bound
-from vg_drake.paths.rbf_path import path_point_into
+from vg_drake.paths.rbf_path import POINT_DJ, POINT_J, POINT_P, POINT_R, path_point_into
 from vg_drake.robot.kinematics import limit_velocity_into
 
-PROXY_SETTINGS_SIZE = 10
+PROXY_SETTINGS = Layout(
+    "path proxy settings",
+    [
+        ("mass", 1, "m_s [kg]"),
+        ("damping", 1, "b_s [N s/m]"),
+        ("force_gain", 1, "k_s [-]"),
+        ("desired_speed", 1, "s_dot_d [m/s]"),
+        ("linear_speed_max", 1, "the task bound of Eq. 38 [m/s]"),
+        ("angular_speed_max", 1, "the task bound of Eq. 38 [rad/s]"),
+        ("step", 1, "the time step, or the braking time in continuous time [s]"),
+        ("end_gain", 1, "the speed cap towards a path end per metre left [1/s]"),
+        ("length", 1, "the path's length s_max [m]"),
+        ("end_deceleration", 1, "the braking deceleration into a path end [m/s^2]"),
+    ],
+)
+(
+    SET_MASS,
+    SET_DAMPING,
+    SET_FORCE_GAIN,
+    SET_DESIRED_SPEED,
+    SET_LINEAR_SPEED_MAX,
+    SET_ANGULAR_SPEED_MAX,
+    SET_STEP,
+    SET_END_GAIN,
+    SET_LENGTH,
+    SET_END_DECELERATION,
+) = (PROXY_SETTINGS.offset(field) for field in PROXY_SETTINGS.offsets)
+PROXY_STATE = Layout(
+    "path proxy state",
+    [
+        ("R_WP", 9, "the proxy's rotation, row-major"),
+        ("p_WP", 3, "its position [m]"),
+        ("V_WP", 6, "its spatial velocity J_s s_dot [rad/s; m/s]"),
+        ("A_WP", 6, "its spatial acceleration J_s s_ddot + dJ_s/ds s_dot^2 [rad/s^2; m/s^2]"),
+        ("s", 1, "its path position [m]"),
+    ],
+)
+STATE_R, STATE_P, STATE_V, STATE_A, STATE_S = (PROXY_STATE.offset(field) for field in PROXY_STATE.offsets)
 
 
 @kernel
@@ -43,12 +78,15 @@ def proxy_law(settings, s, s_dot, J_s, F, J_pinv, joint_speed, has_pinv, inactiv
     times its speed: at most 2 a_e), so s stays in [0, length]. Without the first cap it would
     arrive at an end at full speed and stop within a few steps (end_gain times its speed: 8.5 m/s^2 at
     0.17 m/s), which the virtual tool, and the arm, would follow."""
-    mass, damping, force_gain, desired_speed = settings[0], settings[1], settings[2], settings[3]
-    step, end_gain, length, end_deceleration = settings[6], settings[7], settings[8], settings[9]
+    mass, damping = settings[SET_MASS], settings[SET_DAMPING]
+    force_gain, desired_speed = settings[SET_FORCE_GAIN], settings[SET_DESIRED_SPEED]
+    step, end_gain = settings[SET_STEP], settings[SET_END_GAIN]
+    length, end_deceleration = settings[SET_LENGTH], settings[SET_END_DECELERATION]
+    linear, angular = settings[SET_LINEAR_SPEED_MAX], settings[SET_ANGULAR_SPEED_MAX]
     if has_pinv:
-        bound = path_speed_bound(J_s, settings[4], settings[5], J_pinv, joint_speed)
+        bound = path_speed_bound(J_s, linear, angular, J_pinv, joint_speed)
     else:
-        bound = path_speed_bound(J_s, settings[4], settings[5], None, None)
+        bound = path_speed_bound(J_s, linear, angular, None, None)
     push = 0.0
     if np.isfinite(F.sum()):
         for k in range(6):
@@ -98,21 +136,22 @@ def proxy_update(
     s, s_dot = state[0], state[1]
     path_point_into(centers, inverse_widths, weights, s, point)
     control = np.empty(2)
-    proxy_law(settings, s, s_dot, point[7:13], F, J_pinv, joint_speed, has_pinv, inactive, control)
+    J_s = point[POINT_J : POINT_J + 6]
+    proxy_law(settings, s, s_dot, J_s, F, J_pinv, joint_speed, has_pinv, inactive, control)
     s_dot_next = s_dot + time_step * control[1]
-    out[0] = min(max(s + time_step * s_dot_next, 0.0), settings[8])
+    out[0] = min(max(s + time_step * s_dot_next, 0.0), settings[SET_LENGTH])
     out[1] = s_dot_next
     out[2] = control[1]
 
 
 @kernel
 def proxy_state_into(centers, inverse_widths, weights, s, s_dot, s_ddot, point, out) -> None:
-    """The proxy's packed state ``[R_WP (9) | p_WP | V_WP = J_s s_dot | A_WP = J_s s_ddot + dJ_s/ds s_dot^2
-    | s]`` at s (Eq. 29-31; the path point goes into ``point``)."""
+    """The proxy's packed state (:data:`PROXY_STATE`) at s (Eq. 29-31; the path point goes into
+    ``point``)."""
     path_point_into(centers, inverse_widths, weights, s, point)
-    out[0:9] = point[19:28]
-    out[9:12] = point[4:7]
+    out[STATE_R : STATE_R + 9] = point[POINT_R : POINT_R + 9]
+    out[STATE_P : STATE_P + 3] = point[POINT_P : POINT_P + 3]
     for k in range(6):
-        out[12 + k] = point[7 + k] * s_dot
-        out[18 + k] = point[7 + k] * s_ddot + point[13 + k] * s_dot**2
-    out[24] = s
+        out[STATE_V + k] = point[POINT_J + k] * s_dot
+        out[STATE_A + k] = point[POINT_J + k] * s_ddot + point[POINT_DJ + k] * s_dot**2
+    out[STATE_S] = s

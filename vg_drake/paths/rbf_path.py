@@ -32,6 +32,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from scipy.interpolate import CubicSpline
 
 from vg_drake.jit import kernel
+from vg_drake.layout import Layout
 from vg_drake.robot.spatial import norm
 
 _ARC_SAMPLES_PER_KERNEL = 200
@@ -311,7 +312,7 @@ class RbfPath:
         return rbf_derivatives(self.centers, self._inverse_widths, self._weights, s)
 
     def packed_point(self, s: float, out: np.ndarray) -> np.ndarray:
-        """The packed point at s (layout at ``POINT_SIZE``) into ``out``: for the 1 kHz path."""
+        """The packed point at s (layout ``POINT``) into ``out``: for the 1 kHz path."""
         path_point_into(self.centers, self._inverse_widths, self._weights, self._check(s), out)
         return out
 
@@ -404,19 +405,30 @@ def _per_demonstration(name: str, value, count: int | None) -> list:
     return entries
 
 
-# A packed path point: [quaternion w, x, y, z (4) | p (3) | J_s (6) | dJ_s/ds (6) | R_WP row-major (9)],
-# Drake order.
-POINT_SIZE = 28
+# A packed path point (Eq. 29-31), Drake order.
+POINT = Layout(
+    "path point",
+    [
+        ("quaternion", 4, "the path frame's unit quaternion [w, x, y, z]"),
+        ("p_WP", 3, "p(s) [m]"),
+        ("J_s", 6, "the path Jacobian [w_s; p'] (Eq. 30) [rad/m; -]"),
+        ("dJ_s", 6, "its derivative dJ_s/ds (Eq. 31) [rad/m^2; 1/m]"),
+        ("R_WP", 9, "the path frame's rotation, row-major"),
+    ],
+)
+POINT_SIZE = POINT.size
+POINT_Q, POINT_P, POINT_J, POINT_DJ, POINT_R = (POINT.offset(f) for f in POINT.offsets)
+_Q, _P, _J, _DJ = (POINT.slice(f) for f in ("quaternion", "p_WP", "J_s", "dJ_s"))
 
 
 def unpack_point(s: float, packed: np.ndarray) -> PathPoint:
     """The PathPoint of a packed path point at s."""
-    w, x, y, z = packed[:4].tolist()  # (four floats: a list argument converts ten times slower)
+    w, x, y, z = packed[_Q].tolist()  # (four floats: a list argument converts ten times slower)
     return PathPoint(
         s=s,
-        X_WP=RigidTransform(Quaternion(w, x, y, z), packed[4:7]),
-        J_s=packed[7:13].copy(),
-        dJ_s=packed[13:19].copy(),
+        X_WP=RigidTransform(Quaternion(w, x, y, z), packed[_P]),
+        J_s=packed[_J].copy(),
+        dJ_s=packed[_DJ].copy(),
     )
 
 
@@ -467,7 +479,7 @@ def _vector_part_times_conjugate(a, b, scale, out, offset):
 
 @kernel
 def path_point_into(centers, inverse_widths, weights, s, out):
-    """The packed path point at s (Eq. 29-31; layout at ``POINT_SIZE``): the fitted quaternion g(s)
+    """The packed path point at s (Eq. 29-31; layout ``POINT``): the fitted quaternion g(s)
     normalized, q = g / |g|, the angular rate per unit s ``w_s = 2 vec(q' q*)``, its derivative
     ``dw_s = 2 vec(q'' q* + q' q'*)``, and p, p', p''."""
     f = rbf_derivatives(centers, inverse_widths, weights, s)
@@ -485,15 +497,15 @@ def path_point_into(centers, inverse_widths, weights, s, out):
         dq[i] = dg[i] / n - g[i] * c1
         ddq[i] = ddg[i] / n - 2.0 * dg[i] * c1 - g[i] * c2
     out[:] = 0.0
-    out[:4] = q
+    out[POINT_Q : POINT_Q + 4] = q
     for i in range(3):
-        out[4 + i] = f[0, i]
-        out[10 + i] = f[1, i]
-        out[16 + i] = f[2, i]
-    _vector_part_times_conjugate(dq, q, 2.0, out, 7)
-    _vector_part_times_conjugate(ddq, q, 2.0, out, 13)
-    _vector_part_times_conjugate(dq, dq, 2.0, out, 13)
-    quaternion_to_rotation(q, out[19:28].reshape((3, 3)))
+        out[POINT_P + i] = f[0, i]
+        out[POINT_J + 3 + i] = f[1, i]
+        out[POINT_DJ + 3 + i] = f[2, i]
+    _vector_part_times_conjugate(dq, q, 2.0, out, POINT_J)
+    _vector_part_times_conjugate(ddq, q, 2.0, out, POINT_DJ)
+    _vector_part_times_conjugate(dq, dq, 2.0, out, POINT_DJ)
+    quaternion_to_rotation(q, out[POINT_R : POINT_R + 9].reshape((3, 3)))
 
 
 @kernel

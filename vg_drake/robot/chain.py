@@ -24,6 +24,18 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, RevoluteJoint
 
 from vg_drake.jit import kernel
+from vg_drake.layout import Layout
+
+# A frame's packed motion (the station's ``tool_motion``; the head of the virtual robot's ``virtual_tool``).
+TOOL_MOTION = Layout(
+    "tool motion",
+    [
+        ("p_WT", 3, "the frame's position [m]"),
+        ("R_WT", 9, "its rotation, row-major"),
+        ("V_WT", 6, "its spatial velocity [rad/s; m/s]"),
+    ],
+)
+MOTION_P_AT, MOTION_R_AT, MOTION_V_AT = (TOOL_MOTION.offset(field) for field in TOOL_MOTION.offsets)
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,14 @@ from pydrake.systems.framework import LeafSystem
 
 from vg_drake.human.config import OperatorConfig
 from vg_drake.human.imperfections import Imperfections
-from vg_drake.human.law import operator_update, operator_wrench
+from vg_drake.human.law import (
+    OPERATOR_SETTINGS,
+    OPERATOR_STATE,
+    SEEN,
+    SIGMA,
+    operator_update,
+    operator_wrench,
+)
 from vg_drake.human.route import Route
 from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_V, TOOL_MOTION_SIZE
 
@@ -59,27 +66,24 @@ class HumanOperator(LeafSystem):
         self._imperfections = Imperfections(config.imperfections, config.seed, duration_s + 1.0, time_step)
         self._delay_steps = max(1, round(config.visual_delay_s / time_step))
         start, start_tangent = route.at(0.0)
-        # Discrete state: [sigma, sigma_dot, correction (3), step count, v_hand (3), t_hand (3), then per
-        # delayed step the seen tool position (3) and the route point and tangent it was compared with (6)],
-        # a ring buffer.
-        self._history = slice(12, 12 + 9 * self._delay_steps)
+        # Discrete state: OPERATOR_STATE, then per delayed step a SEEN slot (the seen tool position, the
+        # route point and tangent it was compared with), a ring buffer (human/law.py).
+        self._history = slice(OPERATOR_STATE.size, OPERATOR_STATE.size + SEEN.size * self._delay_steps)
         self._motor_decay = np.exp(-time_step / config.motor_time_constant_s)
-        initial = np.zeros(12 + 9 * self._delay_steps)
-        initial[9:12] = start_tangent
-        seen = np.tile(np.r_[start, start, 1.0, 0.0, 0.0], self._delay_steps)
-        initial[self._history] = seen
+        initial = np.zeros(OPERATOR_STATE.size + SEEN.size * self._delay_steps)
+        initial[OPERATOR_STATE.slice("t_hand")] = start_tangent
+        seen = SEEN.pack(tool=start, point=start, tangent=[1.0, 0.0, 0.0])
+        initial[self._history] = np.tile(seen, self._delay_steps)
         self._state_index = self.DeclareDiscreteState(initial)
         self._next = initial.copy()
         self._route_arrays, self._imperfection_arrays = route.packed(), self._imperfections.packed()
-        self._settings = np.array(
-            [
-                time_step,
-                config.preferred_speed_m_per_s,
-                config.lead_m,
-                config.correction_gain_per_s,
-                config.correction_limit_m,
-                self._motor_decay,
-            ]
+        self._settings = OPERATOR_SETTINGS.pack(
+            time_step=time_step,
+            preferred_speed=config.preferred_speed_m_per_s,
+            lead=config.lead_m,
+            correction_gain=config.correction_gain_per_s,
+            correction_limit=config.correction_limit_m,
+            motor_decay=self._motor_decay,
         )
         # The wrench the plant's next step applies, written by each update (see _update).
         self._wrench_index = self.DeclareDiscreteState(np.zeros(6))
@@ -88,12 +92,12 @@ class HumanOperator(LeafSystem):
         self._motion_port = self.DeclareVectorInputPort("tool_motion", TOOL_MOTION_SIZE)
         self.DeclareStateOutputPort("applied_wrench", self._wrench_index)
         self.DeclareVectorOutputPort(
-            "progress", 1, lambda c, o: o.SetFromVector([self._state(c)[0]]), {self.xd_ticket()}
+            "progress", 1, lambda c, o: o.SetFromVector([self._state(c)[SIGMA]]), {self.xd_ticket()}
         )
         self.DeclareVectorOutputPort(
             "phase",
             1,
-            lambda c, o: o.SetFromVector([self._route.leg_index(self._state(c)[0])]),
+            lambda c, o: o.SetFromVector([self._route.leg_index(self._state(c)[SIGMA])]),
             {self.xd_ticket()},
         )
 

@@ -63,8 +63,8 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from vg_drake.paths.proxy_law import proxy_law, proxy_state_into, proxy_update
-from vg_drake.paths.rbf_path import POINT_SIZE, RbfPath
+from vg_drake.paths.proxy_law import PROXY_SETTINGS, PROXY_STATE, proxy_law, proxy_state_into, proxy_update
+from vg_drake.paths.rbf_path import POINT, POINT_SIZE, RbfPath
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
 from vg_drake.systems.virtual_robot import TOOL_F, TOOL_J_PINV, virtual_tool_size
 from vg_drake.validation import require_positive
@@ -129,10 +129,11 @@ class PathProxyConfig:
 
 
 # Parts of a packed path point (paths/rbf_path.py).
-_P_WP, _J_S, _DJ_S, _R_WP = slice(4, 7), slice(7, 13), slice(13, 19), slice(19, 28)
-# Parts of the proxy_state output (module doc).
-PROXY_R, PROXY_P, PROXY_V, PROXY_A, PROXY_S = slice(0, 9), slice(9, 12), slice(12, 18), slice(18, 24), 24
-PROXY_STATE_SIZE = 25
+_P_WP, _J_S, _DJ_S, _R_WP = (POINT.slice(field) for field in ("p_WP", "J_s", "dJ_s", "R_WP"))
+# Parts of the proxy_state output (paths/proxy_law.py).
+PROXY_R, PROXY_P, PROXY_V, PROXY_A = (PROXY_STATE.slice(field) for field in ("R_WP", "p_WP", "V_WP", "A_WP"))
+PROXY_S = PROXY_STATE.offset("s")
+PROXY_STATE_SIZE = PROXY_STATE.size
 
 
 class PathProxy(LeafSystem):
@@ -163,19 +164,17 @@ class PathProxy(LeafSystem):
         self._no_pinv = np.zeros((n, 6))
         self._scratch_point, self._next = np.zeros(POINT_SIZE), np.zeros(3)
         self._scratch_state_point = np.zeros(POINT_SIZE)
-        self._settings = np.array(
-            [
-                config.mass,
-                config.damping,
-                config.force_gain,
-                config.desired_speed,
-                config.linear_speed_max,
-                config.angular_speed_max,
-                config.time_step if config.time_step > 0 else config.braking_time,
-                config.end_gain,
-                path.length,
-                config.end_deceleration,
-            ]
+        self._settings = PROXY_SETTINGS.pack(
+            mass=config.mass,
+            damping=config.damping,
+            force_gain=config.force_gain,
+            desired_speed=config.desired_speed,
+            linear_speed_max=config.linear_speed_max,
+            angular_speed_max=config.angular_speed_max,
+            step=config.time_step if config.time_step > 0 else config.braking_time,
+            end_gain=config.end_gain,
+            length=path.length,
+            end_deceleration=config.end_deceleration,
         )
         self._continuous = config.time_step == 0.0
         if self._continuous:

@@ -27,16 +27,21 @@ from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import LeafSystem
 
 from vg_drake.jit import kernel
-from vg_drake.robot.chain import SerialChain, frame_motion
+from vg_drake.robot.chain import MOTION_P_AT, MOTION_R_AT, MOTION_V_AT, TOOL_MOTION, SerialChain, frame_motion
 
-MOTION_P, MOTION_R, MOTION_V = slice(0, 3), slice(3, 12), slice(12, 18)
-TOOL_MOTION_SIZE = 18
+MOTION_P, MOTION_R, MOTION_V = (TOOL_MOTION.slice(field) for field in TOOL_MOTION.offsets)
+TOOL_MOTION_SIZE = TOOL_MOTION.size
 
 
 @kernel
 def packed_frame_motion(segments, axes, x, out) -> None:
     """:func:`frame_motion` of the plant state x into ``out``, packed as ``tool_motion`` (module doc)."""
-    frame_motion(segments, axes, x, out[3:12].reshape((3, 3)), out[0:3], out[12:18])
+    R, p, V = (
+        out[MOTION_R_AT : MOTION_R_AT + 9],
+        out[MOTION_P_AT : MOTION_P_AT + 3],
+        out[MOTION_V_AT : MOTION_V_AT + 6],
+    )
+    frame_motion(segments, axes, x, R.reshape((3, 3)), p, V)
 
 
 class FrameKinematics(LeafSystem):

@@ -99,6 +99,7 @@ from vg_drake.guides.stability import check_sampled_stability
 from vg_drake.guides.unified_law import (
     LAW_FAULTS,
     LAW_OK,
+    VIRTUAL_TOOL,
     WRENCH_STALE,
     admittance_law,
     pack_settings,
@@ -110,7 +111,6 @@ from vg_drake.robot.chain import SerialChain, frame_velocities
 from vg_drake.robot.kinematics import JointLimits
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
 from vg_drake.robot.spatial import sensor_wrench_in_world
-from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_R, MOTION_V
 from vg_drake.validation import require_positive
 from vg_drake.warming import is_warming_up
 
@@ -124,15 +124,15 @@ REDUNDANCIES = ("virtual_forces", "null_space")
 ARM_ACCELERATION_LIMITS = {"lwr4": [30.0] * 7, "iiwa14": [30.0] * 7}
 FAULT_WARNING_INTERVAL_S = 1.0  # at most one fault warning per this many simulated seconds
 _BODY_GAIN_FIRST, _BODY_GAIN_SECOND = 1 + BODY_GAIN, 1 + COMMAND_SIZE + BODY_GAIN
-# The parts of the virtual_tool output (module doc): its first 18 numbers are laid out as the station's
-# tool_motion.
-TOOL_P, TOOL_R, TOOL_V = MOTION_P, MOTION_R, MOTION_V
-TOOL_F, TOOL_J_PINV = slice(18, 24), slice(24, None)
+# The parts of the virtual_tool output (guides/unified_law.py's VIRTUAL_TOOL, then J^#): its head is laid
+# out as the station's tool_motion.
+TOOL_P, TOOL_R, TOOL_V, TOOL_F = (VIRTUAL_TOOL.slice(field) for field in VIRTUAL_TOOL.offsets)
+TOOL_J_PINV = slice(VIRTUAL_TOOL.size, None)
 
 
 def virtual_tool_size(num_joints: int) -> int:
     """The length of the virtual_tool output for an arm of ``num_joints`` joints."""
-    return 24 + 6 * num_joints
+    return VIRTUAL_TOOL.size + 6 * num_joints
 
 
 @dataclass

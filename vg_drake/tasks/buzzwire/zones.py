@@ -47,11 +47,12 @@ from vg_drake.guides.packing import (
 )
 from vg_drake.guides.policy import PackedProxy, ProxyState
 from vg_drake.jit import kernel
-from vg_drake.paths.rbf_path import POINT_SIZE, RbfPath
+from vg_drake.paths.rbf_path import POINT, POINT_SIZE, RbfPath
 from vg_drake.robot.spatial import norm, rotation_with_axis_along
 from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
 
 _INF = float("inf")
+_POINT_P, _POINT_R = POINT.slice("p_WP"), POINT.slice("R_WP")
 # A backward push above this [N] at the wire's start takes the ring off the wire in proxy mode.
 LEAVING_FORCE_N = 1.0
 
@@ -290,7 +291,7 @@ class BuzzWirePolicy:
         if guides == "none":
             out[:] = self._packed["none"]
             point = self.path.packed_point(min(max(s_projection, 0.0), self.path.length), self._point)
-            out[R_WD : R_WD + 9] = point[19:28]
+            out[R_WD : R_WD + 9] = point[_POINT_R]
             return
         if zone == Zone.A:
             out[:] = self._packed[Zone.A]
@@ -315,9 +316,9 @@ class BuzzWirePolicy:
             s = s_projection
             point = self.path.packed_point(min(max(s, 0.0), self.path.length), self._point)
             out[:] = self._packed["tangent"]
-            out[R_WD : R_WD + 9] = point[19:28]
-            out[P_WD : P_WD + 3] = point[4:7]
-            out[R_O : R_O + 9] = out[R_P : R_P + 9] = point[19:28]
+            out[R_WD : R_WD + 9] = point[_POINT_R]
+            out[P_WD : P_WD + 3] = point[_POINT_P]
+            out[R_O : R_O + 9] = out[R_P : R_P + 9] = point[_POINT_R]
         roll = region_offset(0)
         a = self.scenario.zones.roll_gain_rad_per_m * max(s, 0.0)
         out[roll + REGION_R_ROTATION : roll + REGION_R_ROTATION + 9] = out[R_O : R_O + 9]
