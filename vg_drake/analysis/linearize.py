@@ -287,30 +287,32 @@ def linearize(
                 largest,
             )
 
-        def columns(z0, set_z):
-            jac_f = np.zeros((len(f0), len(z0)))
-            jac_g = np.zeros((len(y0), len(z0)))
-            for j in range(len(z0)):
-                delta = step * max(1.0, abs(z0[j]))
-                values = {}
-                for multiple in (2.0, 1.0, -1.0, -2.0):
-                    z = z0.copy()
-                    z[j] += multiple * delta
-                    set_z(z)
-                    values[multiple] = (f().copy(), g().copy())
-                set_z(z0)
-                for k, jac in ((0, jac_f), (1, jac_g)):
-                    near = values[1.0][k] - values[-1.0][k]
-                    far = values[2.0][k] - values[-2.0][k]
-                    jac[:, j] = (8.0 * near - far) / (12.0 * delta)
-            return jac_f, jac_g
-
-        A, C = columns(x0, set_x)
-        B, D = columns(u0, set_u)
+        A, C = _five_point_columns(f, g, x0, set_x, step, (len(f0), len(y0)))
+        B, D = _five_point_columns(f, g, u0, set_u, step, (len(f0), len(y0)))
     finally:
         set_x(x0)
         set_u(u0)
     return LinearModel(A, B, C, D, time_step, x0, u0, y0, residual)
+
+
+def _five_point_columns(f, g, z0: np.ndarray, set_z, step: float, sizes) -> tuple[np.ndarray, np.ndarray]:
+    """The Jacobians of f and g (of ``sizes``) with respect to z at z0, by five-point central differences
+    of relative step ``step`` per coordinate (``set_z`` moves the system's z; z0 is set back at the end)."""
+    jac_f, jac_g = np.zeros((sizes[0], len(z0))), np.zeros((sizes[1], len(z0)))
+    for j in range(len(z0)):
+        delta = step * max(1.0, abs(z0[j]))
+        values = {}
+        for multiple in (2.0, 1.0, -1.0, -2.0):
+            z = z0.copy()
+            z[j] += multiple * delta
+            set_z(z)
+            values[multiple] = (f().copy(), g().copy())
+        set_z(z0)
+        for k, jac in ((0, jac_f), (1, jac_g)):
+            near = values[1.0][k] - values[-1.0][k]
+            far = values[2.0][k] - values[-2.0][k]
+            jac[:, j] = (8.0 * near - far) / (12.0 * delta)
+    return jac_f, jac_g
 
 
 def rest_point(

@@ -176,30 +176,7 @@ class RbfPath:
                 raise ValueError(
                     f"positions[{index}] must be rows of three finite numbers, got shape {p.shape}"
                 )
-            if len(p) < num_kernels + 2 * END_KERNELS:
-                kernels = num_kernels + 2 * END_KERNELS
-                raise ValueError(
-                    f"positions[{index}] has {len(p)} samples, fewer than the {kernels} kernels of "
-                    f"num_kernels={num_kernels}: Eq. 36 would be under-determined"
-                )
-            if u is None:
-                u = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
-                if np.any(np.diff(u) <= 0):
-                    raise ValueError(f"positions[{index}] repeats a sample: the chord length must increase")
-            else:
-                u = np.asarray(u, dtype=float)
-                if u.shape != (len(p),) or not np.all(np.isfinite(u)):
-                    raise ValueError(
-                        f"parameter[{index}] must be {len(p)} finite values, got shape {u.shape}"
-                    )
-                steps = np.diff(u)
-                if np.any(steps <= 0):
-                    k = int(np.argmax(steps <= 0))
-                    raise ValueError(
-                        f"parameter[{index}] must increase strictly; it goes from {float(u[k])!r} to "
-                        f"{float(u[k + 1])!r} at sample {k}"
-                    )
-            taus.append((u - u[0]) / (u[-1] - u[0]))
+            taus.append(_normalized_parameter(index, p, u, num_kernels))
             points.append(p)
             if q is None:
                 rotations.append(np.tile([1.0, 0.0, 0.0, 0.0], (len(p), 1)))
@@ -390,6 +367,33 @@ class RbfPath:
         return closest_point_newton(
             self.centers, self._inverse_widths, self._weights, p_W, s, max_step, self.length
         )
+
+
+def _normalized_parameter(index: int, p: np.ndarray, u, num_kernels: int) -> np.ndarray:
+    """Demonstration ``index``'s path parameter normalized to [0, 1]: its chord length, or the given ``u``
+    (one strictly increasing value per sample); ValueError naming the demonstration and the sample."""
+    if len(p) < num_kernels + 2 * END_KERNELS:
+        kernels = num_kernels + 2 * END_KERNELS
+        raise ValueError(
+            f"positions[{index}] has {len(p)} samples, fewer than the {kernels} kernels of "
+            f"num_kernels={num_kernels}: Eq. 36 would be under-determined"
+        )
+    if u is None:
+        u = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+        if np.any(np.diff(u) <= 0):
+            raise ValueError(f"positions[{index}] repeats a sample: the chord length must increase")
+    else:
+        u = np.asarray(u, dtype=float)
+        if u.shape != (len(p),) or not np.all(np.isfinite(u)):
+            raise ValueError(f"parameter[{index}] must be {len(p)} finite values, got shape {u.shape}")
+        steps = np.diff(u)
+        if np.any(steps <= 0):
+            k = int(np.argmax(steps <= 0))
+            raise ValueError(
+                f"parameter[{index}] must increase strictly; it goes from {float(u[k])!r} to "
+                f"{float(u[k + 1])!r} at sample {k}"
+            )
+    return (u - u[0]) / (u[-1] - u[0])
 
 
 def _per_demonstration(name: str, value, count: int | None) -> list:

@@ -185,6 +185,10 @@ class PathProxy(LeafSystem):
             self.DeclareDiscreteState([config.s0, 0.0, 0.0])
             self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._discrete_update)
             state_ticket = self.xd_ticket()
+        self._declare_ports(n, state_ticket)
+
+    def _declare_ports(self, n: int, state_ticket) -> None:
+        """The input ports, the two cache entries (the path point at s, the law) and the output ports."""
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
         self._pinv_port = self.DeclareVectorInputPort("J_pinv", 6 * n)
         self._tool_port = self.DeclareVectorInputPort("virtual_tool", virtual_tool_size(n))

@@ -130,6 +130,40 @@ TOOL_P, TOOL_R, TOOL_V, TOOL_F = (VIRTUAL_TOOL.slice(field) for field in VIRTUAL
 TOOL_J_PINV = slice(VIRTUAL_TOOL.size, None)
 
 
+def _joint_bounds(plant: MultibodyPlant, config: "VirtualRobotConfig", q0: np.ndarray) -> tuple:
+    """The joint acceleration bounds [rad/s^2] and the JointLimits (position, speed) of the config on the
+    plant's arm, checked, with q0 within them; ValueError naming the bad argument."""
+    n = plant.num_positions()
+    speed = (
+        np.asarray(config.joint_speed_limit, dtype=float)
+        if len(config.joint_speed_limit) > 0
+        else plant.GetVelocityUpperLimits()
+    )
+    if speed.shape != (n,):
+        raise ValueError(
+            f"joint_speed_limit must have {n} entries (or none), got {config.joint_speed_limit!r}"
+        )
+    acceleration = (
+        np.asarray(config.joint_acceleration_limit, dtype=float)
+        if len(config.joint_acceleration_limit) > 0
+        else np.asarray(ARM_ACCELERATION_LIMITS[config.arm], dtype=float)
+    )
+    if acceleration.shape != (n,) or not np.all(acceleration > 0):
+        raise ValueError(
+            f"joint_acceleration_limit must be {n} positive accelerations [rad/s^2] (or none), got "
+            f"{config.joint_acceleration_limit!r}"
+        )
+    limits = JointLimits(
+        lower=plant.GetPositionLowerLimits(),
+        upper=plant.GetPositionUpperLimits(),
+        speed=speed,
+        position_gain=config.joint_limit_gain,
+    )
+    if np.any(q0 < limits.lower) or np.any(q0 > limits.upper):
+        raise ValueError(f"q0 must lie within the joint limits, got {q0!r}")
+    return acceleration, limits
+
+
 def virtual_tool_size(num_joints: int) -> int:
     """The length of the virtual_tool output for an arm of ``num_joints`` joints."""
     return VIRTUAL_TOOL.size + 6 * num_joints
@@ -261,34 +295,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         q0 = np.asarray(q0, dtype=float)
         if q0.shape != (n,) or not np.all(np.isfinite(q0)):
             raise ValueError(f"q0 must be {n} finite joint positions [rad], got {q0!r}")
-        speed = (
-            np.asarray(config.joint_speed_limit, dtype=float)
-            if len(config.joint_speed_limit) > 0
-            else self._plant.GetVelocityUpperLimits()
-        )
-        if speed.shape != (n,):
-            raise ValueError(
-                f"joint_speed_limit must have {n} entries (or none), got {config.joint_speed_limit!r}"
-            )
-        acceleration = (
-            np.asarray(config.joint_acceleration_limit, dtype=float)
-            if len(config.joint_acceleration_limit) > 0
-            else np.asarray(ARM_ACCELERATION_LIMITS[config.arm], dtype=float)
-        )
-        if acceleration.shape != (n,) or not np.all(acceleration > 0):
-            raise ValueError(
-                f"joint_acceleration_limit must be {n} positive accelerations [rad/s^2] (or none), got "
-                f"{config.joint_acceleration_limit!r}"
-            )
-        self._max_acceleration = acceleration
-        self._limits = JointLimits(
-            lower=self._plant.GetPositionLowerLimits(),
-            upper=self._plant.GetPositionUpperLimits(),
-            speed=speed,
-            position_gain=config.joint_limit_gain,
-        )
-        if np.any(q0 < self._limits.lower) or np.any(q0 > self._limits.upper):
-            raise ValueError(f"q0 must lie within the joint limits, got {q0!r}")
+        self._max_acceleration, self._limits = _joint_bounds(self._plant, config, q0)
         if not isinstance(command, GuideCommand):
             raise ValueError(f"command must be a GuideCommand, got {command!r}")
         self._check_command(command)
@@ -316,6 +323,16 @@ class AdmittanceVirtualRobot(LeafSystem):
             plausible_force=config.plausible_force,
             plausible_torque=config.plausible_torque,
         )
+        state_ticket, has_velocity_state = self._declare_state(q0)
+        self._declare_ports(command, state_ticket, has_velocity_state)
+        self._faults: list[tuple[float, float | None, str]] = []
+        self._last_warning_t: float | None = None
+        self._unwarned = 0
+
+    def _declare_state(self, q0: np.ndarray) -> tuple:
+        """The state ([q_v], [v_v] where the level or the period needs it, [F_hat] with the force filter)
+        and the periodic update; returns the state's ticket and whether v_v is a state."""
+        config, n = self._config, self._n
         has_velocity_state = self._acceleration or not self._continuous
         self._q = slice(0, n)
         self._v = slice(n, 2 * n) if has_velocity_state else None
@@ -337,6 +354,11 @@ class AdmittanceVirtualRobot(LeafSystem):
                 self._filter_group = self.DeclareDiscreteState(x0[2 * n :])
             self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._discrete_update)
 
+        return state_ticket, has_velocity_state
+
+    def _declare_ports(self, command: GuideCommand, state_ticket, has_velocity_state: bool) -> None:
+        """The input ports, the two cache entries (the kinematics at q_v, the law) and the output ports."""
+        n = self._n
         self._wrench_port = self.DeclareVectorInputPort("measured_wrench", 6)
         self._command_port = self.DeclareAbstractInputPort("guide_command", AbstractValue.Make(command))
         self._torque_port = self.DeclareVectorInputPort("external_torque", n)
@@ -395,9 +417,6 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._calc_virtual_tool,
             {state_ticket, output_ticket, self.input_port_ticket(self._wrench_port.get_index())},
         )
-        self._faults: list[tuple[float, float | None, str]] = []
-        self._last_warning_t: float | None = None
-        self._unwarned = 0
 
     @property
     def plant(self) -> MultibodyPlant:

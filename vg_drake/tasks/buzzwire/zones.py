@@ -102,10 +102,15 @@ class BuzzWirePolicy:
         D, R_D = admittance.damping, admittance.rotational_damping
         self.damping = AxisGains(D, R_D)
         self.mass = AxisGains(D / admittance.filter_cutoff_per_s, R_D / admittance.filter_cutoff_per_s)
-        # The parts that do not change from step to step, built once.
+        self._build_templates(q_opt)
+        self._pack_templates()
+
+    def _build_templates(self, q_opt: np.ndarray) -> None:
+        """The zones' commands that move with the ring or the path: built and checked once, then moved at
+        every step (GuideCommand.moved)."""
+        zones, admittance = self.scenario.zones, self.scenario.admittance
+        D, R_D = admittance.damping, admittance.rotational_damping
         K, K_rot = admittance.stiffness, admittance.rotational_stiffness
-        # Templates of the commands that move with the ring or the path: built and checked once, then
-        # moved at every step (GuideCommand.moved).
         self._free_command = GuideCommand(
             X_WD=RigidTransform(self.R_0, self.p_0),
             stiffness=AxisGains(0.0, K_rot),
@@ -146,8 +151,10 @@ class BuzzWirePolicy:
             damping=self.damping,
             mass=self.mass,
         )
-        # The same templates packed (guides/packing.py), for command_into: a zone's command at a tick is
-        # its template with the moving fields written over.
+
+    def _pack_templates(self) -> None:
+        """The same templates packed (guides/packing.py), for command_into: a zone's command at a tick is
+        its template with the moving fields written over; and each zone's smallest damping."""
         roll = self._roll_zone(self.R_0, 0.0)
         self._packed = {
             "none": pack_command(self._free_command),
