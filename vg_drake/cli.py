@@ -318,6 +318,27 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _add_scenario_options(parser) -> None:
+    """A task run's scenario options: --seed, --scenario, --duration, --set, --until-complete."""
+    parser.add_argument("--seed", type=int, help="the operator's seed (default: the scenario's)")
+    parser.add_argument(
+        "--scenario", metavar="FILE", help="scenario YAML: any subset of fields, over the built-in scenario"
+    )
+    parser.add_argument("--duration", type=float, metavar="S", help="longest simulated time [s]")
+    parser.add_argument(
+        "--set",
+        action="append",
+        metavar="FIELD=VALUE",
+        help="set one scenario field, e.g. operator.preferred_speed_m_per_s=0.3 (repeatable)",
+    )
+    parser.add_argument(
+        "--until-complete",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="end a run when the task is done (--no-until-complete: run the whole duration)",
+    )
+
+
 def _add_buzzwire(commands, formatter) -> None:
     buzzwire = commands.add_parser(
         "buzzwire",
@@ -331,24 +352,8 @@ def _add_buzzwire(commands, formatter) -> None:
         "--guides", choices=["none", "admittance", "proxy"], help="guide mode (default: the scenario's)"
     )
     buzzwire.add_argument("--compare", action="store_true", help="run none, admittance and proxy; one table")
-    buzzwire.add_argument("--seed", type=int, help="the operator's seed (default: the scenario's)")
-    buzzwire.add_argument(
-        "--scenario", metavar="FILE", help="scenario YAML: any subset of fields, over the built-in scenario"
-    )
     buzzwire.add_argument("--wire", metavar="FILE", help="wire CSV (x,y,z in the wire's plane frame)")
-    buzzwire.add_argument("--duration", type=float, metavar="S", help="longest simulated time [s]")
-    buzzwire.add_argument(
-        "--set",
-        action="append",
-        metavar="FIELD=VALUE",
-        help="set one scenario field, e.g. operator.preferred_speed_m_per_s=0.3 (repeatable)",
-    )
-    buzzwire.add_argument(
-        "--until-complete",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="end a run when the task is done (--no-until-complete: run the whole duration)",
-    )
+    _add_scenario_options(buzzwire)
     buzzwire.add_argument(
         "--fault",
         action="append",
@@ -404,18 +409,7 @@ def _add_run(commands, formatter) -> None:
         formatter_class=formatter,
     )
     run.add_argument("task", help=f"the task: {', '.join(TASK_NAMES)}")
-    run.add_argument("--scenario", metavar="FILE", help="scenario YAML: any subset of the task's fields")
-    run.add_argument("--seed", type=int, help="the operator's seed (default: the scenario's)")
-    run.add_argument("--duration", type=float, metavar="S", help="longest simulated time [s]")
-    run.add_argument(
-        "--set", action="append", metavar="FIELD=VALUE", help="set one scenario field (repeatable)"
-    )
-    run.add_argument(
-        "--until-complete",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="end the run when the task is done (--no-until-complete: run the whole duration)",
-    )
+    _add_scenario_options(run)
     run.add_argument("--json", metavar="FILE", help="write the run with its scenario")
 
 
