@@ -13,6 +13,7 @@ FLOORS = {
     "vg_drake.files": 0,
     "vg_drake.jit": 0,
     "vg_drake.layout": 0,
+    "vg_drake.paper": 0,
     "vg_drake.warming": 0,
     "vg_drake.robot": 1,
     "vg_drake.scenarios": 1,

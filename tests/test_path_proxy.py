@@ -146,7 +146,7 @@ def test_joint_bound_uses_the_connected_inverse():
     """With J^# at the virtual robot's q connected, s_dot_max is Eq. 42 with it (here the joints bind)."""
     q = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
     J = lwr4_jacobian(q)
-    config = replace(CONFIGS["1kHz"], joint_speed_limit=[0.2] * 7, linear_speed_max=1.0)
+    config = replace(CONFIGS["1kHz"], joint_speed_limit=[0.2] * 7, path_speed_max_m_per_s=1.0)
     _, proxy, context = run(ARC, config, [0, 0, 0, 1.0, 0, 0], duration=0.05, J_pinv=damped_inverse(J).pinv)
     point = ARC.point(proxy.GetOutputPort("s").Eval(context)[0])
     expected = path_speed_bound(point.J_s, 1.0, 2.0, damped_inverse(J).pinv, np.full(7, 0.2))
@@ -182,7 +182,7 @@ def test_nan_wrench_pushes_nothing():
     [
         ("mass", 0.0, "mass must be positive, got 0.0"),
         ("damping", -1.0, "damping must be positive, got -1.0"),
-        ("linear_speed_max", np.nan, "linear_speed_max must be positive, got nan"),
+        ("path_speed_max_m_per_s", np.nan, "path_speed_max_m_per_s must be positive, got nan"),
         ("force_gain", np.inf, "force_gain must be finite, got inf"),
         ("time_step", -0.001, "time_step must be >= 0, got -0.001"),
         ("end_gain", 2000.0, "end_gain \\* time_step must be <= 1"),

@@ -50,6 +50,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer
 
+from vg_drake import paper
 from vg_drake.guides.coupled_loop import CoupledAxis, HandImpedance, check_coupled_stability
 from vg_drake.guides.policy import GuidePolicy
 from vg_drake.guides.stability import check_sampled_stability
@@ -85,13 +86,13 @@ class AdmittanceSettings:
             (ours, not the paper's: a safety limit; ``.inf`` for none).
     """
 
-    damping: float = 20.0
-    stiffness: float = 2000.0
-    filter_cutoff_per_s: float = 400.0
+    damping: float = paper.DAMPING_N_S_PER_M
+    stiffness: float = paper.STIFFNESS_N_PER_M
+    filter_cutoff_per_s: float = paper.FILTER_CUTOFF_PER_S
     rotational_damping: float = 2.0
     rotational_stiffness: float = 50.0
-    path_speed_max_m_per_s: float = 0.25
-    joint_speed_max_rad_per_s: float = 1.0
+    path_speed_max_m_per_s: float = paper.PATH_SPEED_MAX_M_PER_S
+    joint_speed_max_rad_per_s: float = paper.JOINT_SPEED_MAX_RAD_PER_S
     enforce_joint_speed: bool = True
     joint_acceleration_max_rad_per_s2: float = 30.0
 
@@ -214,7 +215,7 @@ def controller_systems(
     proxy_config = PathProxyConfig(
         arm=task.arm,
         damping=admittance.damping,
-        linear_speed_max=admittance.path_speed_max_m_per_s,
+        path_speed_max_m_per_s=admittance.path_speed_max_m_per_s,
         joint_speed_limit=[admittance.joint_speed_max_rad_per_s] * 7,
         time_step=config.control_period_s,
     )

@@ -14,6 +14,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
+from vg_drake import paper
 from vg_drake.robot.spatial import block_rotation
 
 
@@ -269,9 +270,12 @@ class NullSpaceTask:
 # Paper values (Sec. 4): D = 20 N s/m, K = 2000 N/m, force-filter cut-off D/M = 400 1/s. The rotational
 # values are ours (the paper gives none): stiff enough to hold the ring's orientation against a hand torque
 # of 0.1 N m to within 2 mrad, with the same D/M ratio.
-PAPER_DAMPING = AxisGains(translational=20.0, rotational=2.0)
-PAPER_STIFFNESS = AxisGains(translational=2000.0, rotational=50.0)
-PAPER_MASS = AxisGains(translational=20.0 / 400.0, rotational=2.0 / 400.0)
+PAPER_DAMPING = AxisGains(translational=paper.DAMPING_N_S_PER_M, rotational=2.0)
+PAPER_STIFFNESS = AxisGains(translational=paper.STIFFNESS_N_PER_M, rotational=50.0)
+PAPER_MASS = AxisGains(
+    translational=paper.DAMPING_N_S_PER_M / paper.FILTER_CUTOFF_PER_S,
+    rotational=2.0 / paper.FILTER_CUTOFF_PER_S,
+)
 # Virtual-force limits F_n,max (Eq. 26), ours: a tenth of a typical hand push and twist.
 DEFAULT_VIRTUAL_FORCE_LIMIT = AxisGains(translational=2.0, rotational=0.2)
 

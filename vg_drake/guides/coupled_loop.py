@@ -33,6 +33,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import scipy.linalg
 
+from vg_drake import paper
 from vg_drake.guides.stability import worst_cases
 
 HAND_STIFFNESS_RANGE = (100.0, 5000.0)  # N/m
@@ -56,8 +57,8 @@ class CoupledAxis:
     how many more ticks the command takes to reach the arm (``command_delay_ticks``: 0 in-process; 1 over
     LCM, where the cell takes the command of tick k at its next status)."""
 
-    mass: float = 0.05
-    damping: float = 20.0
+    mass: float = paper.DAMPING_N_S_PER_M / paper.FILTER_CUTOFF_PER_S
+    damping: float = paper.DAMPING_N_S_PER_M
     stiffness: float = 0.0
     level: str = "velocity"
     force_filter: bool = True

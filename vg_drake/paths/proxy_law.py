@@ -22,7 +22,7 @@ PROXY_SETTINGS = Layout(
         ("damping", 1, "b_s [N s/m]"),
         ("force_gain", 1, "k_s [-]"),
         ("desired_speed", 1, "s_dot_d [m/s]"),
-        ("linear_speed_max", 1, "the task bound of Eq. 38 [m/s]"),
+        ("path_speed_max_m_per_s", 1, "the task bound of Eq. 38 [m/s]"),
         ("angular_speed_max", 1, "the task bound of Eq. 38 [rad/s]"),
         ("step", 1, "the time step, or the braking time in continuous time [s]"),
         ("end_gain", 1, "the speed cap towards a path end per metre left [1/s]"),
@@ -35,7 +35,7 @@ PROXY_SETTINGS = Layout(
     SET_DAMPING,
     SET_FORCE_GAIN,
     SET_DESIRED_SPEED,
-    SET_LINEAR_SPEED_MAX,
+    SET_PATH_SPEED_MAX,
     SET_ANGULAR_SPEED_MAX,
     SET_STEP,
     SET_END_GAIN,
@@ -82,7 +82,7 @@ def proxy_law(settings, s, s_dot, J_s, F, J_pinv, joint_speed, has_pinv, inactiv
     force_gain, desired_speed = settings[SET_FORCE_GAIN], settings[SET_DESIRED_SPEED]
     step, end_gain = settings[SET_STEP], settings[SET_END_GAIN]
     length, end_deceleration = settings[SET_LENGTH], settings[SET_END_DECELERATION]
-    linear, angular = settings[SET_LINEAR_SPEED_MAX], settings[SET_ANGULAR_SPEED_MAX]
+    linear, angular = settings[SET_PATH_SPEED_MAX], settings[SET_ANGULAR_SPEED_MAX]
     if has_pinv:
         bound = path_speed_bound(J_s, linear, angular, J_pinv, joint_speed)
     else:

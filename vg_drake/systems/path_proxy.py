@@ -10,8 +10,8 @@ Law::
 Symbols: s the arc length along the :class:`RbfPath` [m], m_s the proxy inertia [kg], b_s its damping
 [N s/m], k_s the force scaling [-], s_dot_d the desired path speed [m/s], F = F_T_W the hand wrench on the
 tool [N m; N] (Drake order), J_s = [w_s; p'] the path Jacobian, so ``J_s^T F`` is the wrench's power per
-unit path speed (the tangential force plus the torque about the path's rotation axis). The bound is
-Eq. 38 from ``linear_speed_max`` and ``angular_speed_max``, and, when ``J_pinv`` is connected (the virtual
+unit path speed (the tangential force plus the torque about the path's rotation axis). The bound is Eq. 38
+from ``path_speed_max_m_per_s`` and ``angular_speed_max``, and, when ``J_pinv`` is connected (the virtual
 robot's output of that name: the damped inverse J^# of the tool Jacobian at its configuration, n x 6
 row-major), Eq. 41 with it.
 
@@ -63,6 +63,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
+from vg_drake import paper
 from vg_drake.paths.proxy_law import PROXY_SETTINGS, PROXY_STATE, proxy_law, proxy_state_into, proxy_update
 from vg_drake.paths.rbf_path import POINT, POINT_SIZE, RbfPath
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
@@ -76,7 +77,7 @@ class PathProxyConfig:
 
     Attributes:
         mass: m_s [kg]. damping: b_s [N s/m]. force_gain: k_s [-]. desired_speed: s_dot_d [m/s].
-        linear_speed_max: p_dot_max of Eq. 37 [m/s] (the paper's Fig. 9 bound: 0.25 m/s).
+        path_speed_max_m_per_s: p_dot_max of Eq. 37 [m/s] (the paper's Fig. 9 bound: 0.25 m/s).
         angular_speed_max: w_max of Eq. 37 [rad/s].
         joint_speed_limit: q_dot_max of Eq. 39 [rad/s]; empty for the arm model's limits (used only when
             ``J_pinv`` is connected).
@@ -90,10 +91,10 @@ class PathProxyConfig:
     """
 
     mass: float = 0.5
-    damping: float = 20.0
+    damping: float = paper.DAMPING_N_S_PER_M
     force_gain: float = 1.0
     desired_speed: float = 0.0
-    linear_speed_max: float = 0.25
+    path_speed_max_m_per_s: float = paper.PATH_SPEED_MAX_M_PER_S
     angular_speed_max: float = 2.0
     joint_speed_limit: list[float] = field(default_factory=list)
     arm: str = "lwr4"
@@ -106,7 +107,7 @@ class PathProxyConfig:
     def validate(self, path: RbfPath) -> None:
         """Raises ValueError naming the first bad field and its value."""
         require_positive(
-            self, "mass", "damping", "linear_speed_max", "angular_speed_max", "end_gain", "braking_time"
+            self, "mass", "damping", "path_speed_max_m_per_s", "angular_speed_max", "end_gain", "braking_time"
         )
         if not (self.end_deceleration > 0):  # inf allowed: no braking cap
             raise ValueError(
@@ -169,7 +170,7 @@ class PathProxy(LeafSystem):
             damping=config.damping,
             force_gain=config.force_gain,
             desired_speed=config.desired_speed,
-            linear_speed_max=config.linear_speed_max,
+            path_speed_max_m_per_s=config.path_speed_max_m_per_s,
             angular_speed_max=config.angular_speed_max,
             step=config.time_step if config.time_step > 0 else config.braking_time,
             end_gain=config.end_gain,

@@ -149,7 +149,7 @@ class BuzzWireRecorder(LeafSystem):
         record.path_rate.append(float(v @ tangent / (tangent @ tangent)))
         record.local_path_speed_bound.append(
             path_speed_bound(
-                J_s, config.linear_speed_max, config.angular_speed_max, J_pinv, self._joint_speed
+                J_s, config.path_speed_max_m_per_s, config.angular_speed_max, J_pinv, self._joint_speed
             )
         )
         record.proxy_speed.append(float(self._proxy_speed.Eval(context)[0]))
