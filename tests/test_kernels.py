@@ -173,8 +173,9 @@ def test_a_packed_guide_drives_the_virtual_robot_as_its_command_does():
 
 @pytest.mark.parametrize("mode", ["none", "admittance", "proxy"])
 def test_policy_packed_commands_are_its_commands_packed(mode):
-    """BuzzWirePolicy.command_into writes what pack_command makes of BuzzWirePolicy.command, in every zone,
-    at random ring positions, projections and proxy states."""
+    """BuzzWirePolicy.command is command_into unpacked (one body): packing it again gives command_into's
+    array, in every zone, at random ring positions, projections and proxy states (the zones' own tests check
+    the commands against the paper's guides)."""
     setup = buzzwire_setup(load_scenario(guides=mode))
     policy, path = setup.policy, setup.path
     out = np.empty(COMMAND_SIZE)

@@ -92,3 +92,44 @@ def test_no_module_reads_a_settings_array_by_a_literal_index():
         if re.search(r"settings\[\d", line)
     ]
     assert not offenders, offenders
+
+
+def test_a_packed_command_unpacks_to_a_command_that_packs_the_same():
+    """unpack_command is pack_command's inverse on commands with every kind of field: damping on both sides
+    (Eq. 50), a wall with its own origin, an orientation dead-zone with distance gains (Eq. 52), selection,
+    a null-space task, a moving desired motion; the unpacked command's fields are the original's."""
+    from pydrake.math import RigidTransform, RotationMatrix
+    from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
+
+    from vg_drake.guides import approach_guide, pack_command, plane_wall
+    from vg_drake.guides.command import AxisGains, DeadZoneRegion
+    from vg_drake.guides.packing import unpack_command
+
+    wall = plane_wall(np.array([0.5, 0.0, 0.3]), np.array([0.0, 0.0, -1.0]), stiffness=3000.0)
+    slab = DeadZoneRegion(
+        stiffness_upper=AxisGains([0.0, 10.0, 0.0], 1.0),
+        stiffness_lower=AxisGains([0.0, 20.0, 0.0], 0.0),
+        origin_W=np.array([0.4, 0.1, 0.2]),
+    )
+    X_WD = RigidTransform(RotationMatrix.MakeXRotation(0.3), [0.5, -0.1, 0.35])
+    command = approach_guide(
+        X_WD,
+        damping_towards=10.0,
+        damping_across=20.0,
+        damping_away=40.0,
+        rotational_damping=2.0,
+        mass=AxisGains(0.05, 0.005),
+        orientation_stiffness=50.0,
+        orientation_gain_rad_per_m=5.0,
+        q_opt=np.linspace(-0.5, 0.5, 7),
+        regions=(wall, slab),
+    ).moved(X_WD, SpatialVelocity([0.1, 0, 0, 0, 0.02, 0]), SpatialAcceleration([0, 0, 0.3, 0.1, 0, 0]))
+    packed = pack_command(command)
+    unpacked = unpack_command(packed, 7)
+    np.testing.assert_array_equal(pack_command(unpacked), packed)
+    np.testing.assert_array_equal(unpacked.null_space.q_opt, command.null_space.q_opt)
+    np.testing.assert_array_equal(unpacked.damping_negative.vector(), command.damping_negative.vector())
+    np.testing.assert_array_equal(unpacked.regions[1].origin_W, slab.origin_W)
+    np.testing.assert_array_equal(unpacked.regions[2].distance_gain.vector(), [5.0, 5.0, 5.0, 0, 0, 0])
+    assert unpacked.selection == command.selection and len(unpacked.regions) == 3
+    np.testing.assert_array_equal(unpacked.virtual_force_scaling.vector(), command.damping.vector())

@@ -15,8 +15,17 @@ the virtual robot mixes ``command`` with weight ``blend`` and ``blend_from`` wit
 """
 
 import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
-from vg_drake.guides.command import DeadZoneRegion, GuideCommand
+from vg_drake.guides.command import (
+    AxisBounds,
+    AxisGains,
+    AxisSelection,
+    DeadZoneRegion,
+    GuideCommand,
+    NullSpaceTask,
+)
 from vg_drake.jit import kernel
 from vg_drake.layout import Layout
 
@@ -165,6 +174,77 @@ def pack_command(command: GuideCommand, out: np.ndarray | None = None) -> np.nda
         start = region_offset(index)
         pack_region(region, out[start : start + REGION_SIZE])
     return out
+
+
+def unpack_region(packed: np.ndarray) -> DeadZoneRegion:
+    """The DeadZoneRegion of a packed region (:func:`pack_region`'s inverse)."""
+    has_gain, has_origin = packed[REGION_HAS_DISTANCE_GAIN] > 0.5, packed[REGION_HAS_ORIGIN] > 0.5
+    return DeadZoneRegion(
+        stiffness_upper=_gains(packed, REGION_K_UPPER),
+        stiffness_lower=_gains(packed, REGION_K_LOWER),
+        lower=_bounds(packed, REGION_LOWER),
+        upper=_bounds(packed, REGION_UPPER),
+        R_WR_translation=_rotation(packed, REGION_R_TRANSLATION),
+        R_WR_rotation=_rotation(packed, REGION_R_ROTATION),
+        distance_gain=_gains(packed, REGION_DISTANCE_GAIN) if has_gain else None,
+        origin_W=packed[REGION_ORIGIN : REGION_ORIGIN + 3].copy() if has_origin else None,
+    )
+
+
+def unpack_command(packed: np.ndarray, num_joints: int = MAX_JOINTS) -> GuideCommand:
+    """The GuideCommand of a packed command (:func:`pack_command`'s inverse: ``pack_command(unpack_command(x))
+    == x``), for an arm of ``num_joints`` joints (the null-space task's q_opt). The virtual-force scaling
+    comes back explicit (D where the command had none: the same law)."""
+    selection = packed[SELECTION : SELECTION + 6] > 0.5
+    null_space = (
+        NullSpaceTask(
+            q_opt=packed[Q_OPT : Q_OPT + num_joints].copy(),
+            posture_gain=float(packed[POSTURE_GAIN]),
+            body_gain=float(packed[BODY_GAIN]),
+        )
+        if packed[HAS_NULL_SPACE] > 0.5
+        else None
+    )
+    regions = tuple(
+        unpack_region(packed[region_offset(k) : region_offset(k) + REGION_SIZE])
+        for k in range(int(packed[NUM_REGIONS]))
+    )
+    return GuideCommand(
+        X_WD=RigidTransform(_rotation(packed, R_WD), packed[P_WD : P_WD + 3].copy()),
+        V_WD=SpatialVelocity(packed[V_WD : V_WD + 6].copy()),
+        A_WD=SpatialAcceleration(packed[A_WD : A_WD + 6].copy()),
+        R_WK_translation=_rotation(packed, R_P),
+        R_WK_rotation=_rotation(packed, R_O),
+        mass=_gains(packed, MASS),
+        damping=_gains(packed, DAMPING),
+        damping_negative=_gains(packed, DAMPING_NEGATIVE) if packed[HAS_DAMPING_NEGATIVE] > 0.5 else None,
+        stiffness=_gains(packed, STIFFNESS),
+        regions=regions,
+        selection=AxisSelection(
+            translational=tuple(bool(x) for x in selection[3:]),
+            rotational=tuple(bool(x) for x in selection[:3]),
+        ),
+        virtual_force_scaling=_gains(packed, VIRTUAL_FORCE_SCALING),
+        virtual_force_limit=_gains(packed, VIRTUAL_FORCE_LIMIT),
+        null_space=null_space,
+    )
+
+
+def _gains(packed: np.ndarray, offset: int) -> AxisGains:
+    """The AxisGains of a packed 6-vector ``[rotational; translational]`` at ``offset``."""
+    return AxisGains(
+        translational=packed[offset + 3 : offset + 6].copy(), rotational=packed[offset : offset + 3].copy()
+    )
+
+
+def _bounds(packed: np.ndarray, offset: int) -> AxisBounds:
+    return AxisBounds(
+        translational=packed[offset + 3 : offset + 6].copy(), rotational=packed[offset : offset + 3].copy()
+    )
+
+
+def _rotation(packed: np.ndarray, offset: int) -> RotationMatrix:
+    return RotationMatrix(packed[offset : offset + 9].reshape(3, 3).copy())
 
 
 def pack_guide(command: GuideCommand, out: np.ndarray | None = None) -> np.ndarray:

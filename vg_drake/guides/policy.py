@@ -39,6 +39,10 @@ class ProxyState:
     A_WP: np.ndarray
     s: float
 
+    def packed(self) -> PackedProxy:
+        """This state as the selector hands it to a policy's ``command_into``."""
+        return (self.X_WP.rotation().matrix(), self.X_WP.translation(), self.V_WP, self.A_WP, self.s)
+
     @staticmethod
     def from_packed(proxy: PackedProxy) -> "ProxyState":
         R_WP, p_WP, V_WP, A_WP, s = proxy

@@ -31,9 +31,10 @@ from vg_drake.guides.command import (
     DeadZoneRegion,
     GuideCommand,
 )
-from vg_drake.guides.library import approach_guide, follow_proxy, plane_wall, towards_target
+from vg_drake.guides.library import approach_guide, plane_wall
 from vg_drake.guides.packing import (
     A_WD,
+    COMMAND_SIZE,
     P_WD,
     R_O,
     R_P,
@@ -44,6 +45,7 @@ from vg_drake.guides.packing import (
     V_WD,
     pack_command,
     region_offset,
+    unpack_command,
 )
 from vg_drake.guides.policy import PackedProxy, ProxyState
 from vg_drake.jit import kernel
@@ -235,28 +237,12 @@ class BuzzWirePolicy:
     def command(
         self, zone: Zone, X_WT: RigidTransform, s_projection: float, proxy: ProxyState | None = None
     ) -> GuideCommand:
-        """The zone's command for the ring at X_WT, whose projection on the wire is at s_projection."""
-        if self.scenario.guides == "none":
-            return self._free(s_projection)
-        if zone == Zone.A:
-            return self._far(X_WT.translation())
-        if zone == Zone.B:
-            return self._approach()
-        if self.scenario.guides == "proxy":
-            if proxy is None:
-                raise ValueError("guides='proxy' needs the path proxy's state on the wire")
-            return self._on_proxy(proxy)
-        return self._on_tangent(s_projection)
-
-    def _free(self, s: float) -> GuideCommand:
-        point = self.path.point(min(max(s, 0.0), self.path.length))
-        return self._free_command.moved(RigidTransform(point.X_WP.rotation(), self.p_0))
-
-    def _far(self, p_WT: np.ndarray) -> GuideCommand:
-        return towards_target(self._far_command, p_WT)
-
-    def _approach(self) -> GuideCommand:
-        return self._approach_command
+        """The zone's command for the ring at X_WT, whose projection on the wire is at s_projection: what
+        :meth:`command_into` packs, unpacked (one body for both forms)."""
+        out = np.empty(COMMAND_SIZE)
+        packed_proxy = proxy.packed() if proxy is not None else None
+        self.command_into(zone, X_WT.translation(), s_projection, packed_proxy, out)
+        return unpack_command(out, len(self._far_command.null_space.q_opt))
 
     def _roll_zone(self, R_WP: RotationMatrix, s: float) -> DeadZoneRegion:
         """The roll about the wire's axis (the ring frame's x) free within +-k_alpha s."""
@@ -267,25 +253,13 @@ class BuzzWirePolicy:
             upper=AxisBounds.of_floats((a, _INF, _INF), (_INF, _INF, _INF)),
         )
 
-    def _on_tangent(self, s: float) -> GuideCommand:
-        point = self.path.point(min(max(s, 0.0), self.path.length))
-        R_WP = point.X_WP.rotation()
-        return self._tangent_command.moved(
-            point.X_WP, R_WK_translation=R_WP, R_WK_rotation=R_WP, regions=(self._roll_zone(R_WP, s),)
-        )
-
-    def _on_proxy(self, proxy: ProxyState) -> GuideCommand:
-        return follow_proxy(
-            self._proxy_command, proxy, regions=(self._roll_zone(proxy.X_WP.rotation(), proxy.s),)
-        )
-
     def smallest_damping(self, zone: Zone | int) -> tuple[float, float]:
         """The smallest rotational and translational damping of ``zone``'s command (they do not move)."""
         return self._smallest_damping[zone]
 
     def command_into(
         self,
-        zone: Zone,
+        zone: int,
         p_WT: np.ndarray,
         s_projection: float,
         proxy: PackedProxy | None,
