@@ -36,6 +36,7 @@ from vg_drake.systems import (
     virtual_robot,
 )
 from vg_drake.tasks.buzzwire import diagram as buzzwire
+from vg_drake.tasks.buzzwire import recorder
 from vg_drake.tasks.buzzwire import zones as policy
 from vg_drake.tasks.buzzwire.scenario import load_scenario
 
@@ -59,7 +60,7 @@ TIMED = [
     (ft_sensor.ForceTorqueSensor, ("_calc",)),
     (tool_kinematics.FrameKinematics, ("_calc_motion", "_calc_pose", "_calc_velocity")),
     (applied_wrench.ToolWrenchApplicator, ("_calc",)),
-    (buzzwire.BuzzWireRecorder, ("_sample",)),
+    (recorder.BuzzWireRecorder, ("_sample",)),
     (cell_watchdog.CellWatchdog, ("_update",)),
     (path.RbfPath, ("point", "project", "packed_point")),
 ]

@@ -16,7 +16,8 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from vg_drake.realtime import use_single_threaded_blas
-from vg_drake.tasks.buzzwire.diagram import run_buzzwire, switch_accelerations
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.metrics import switch_accelerations
 from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 WIRES = {"default": None, "s_bend": "package://vg_drake/buzzwire/wire_s_bend.csv"}

@@ -12,15 +12,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vg_drake.tasks.buzzwire.diagram import (
-    RECORD_PERIOD_S,
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.metrics import (
     SWITCH_SETTLING_S,
     commanded_accelerations,
-    run_buzzwire,
     switch_accelerations,
     switch_energies,
     switch_windows,
 )
+from vg_drake.tasks.buzzwire.recorder import RECORD_PERIOD_S
 from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 DEFAULT_YAML = Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "default.yaml"

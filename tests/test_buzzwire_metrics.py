@@ -7,16 +7,16 @@ import functools
 import numpy as np
 import pytest
 
-from vg_drake.tasks.buzzwire.diagram import (
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.metrics import (
     ENTRY_TRANSIENT_S,
-    RECORD_PERIOD_S,
     START_TRANSIENT_S,
     buzzwire_metrics,
-    buzzwire_setup,
     entry_windows,
-    run_buzzwire,
 )
+from vg_drake.tasks.buzzwire.recorder import RECORD_PERIOD_S
 from vg_drake.tasks.buzzwire.scenario import load_scenario
+from vg_drake.tasks.buzzwire.setup import buzzwire_setup
 from vg_drake.tasks.buzzwire.zones import Zone
 
 

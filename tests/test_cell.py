@@ -52,8 +52,9 @@ from vg_drake.robot.models import add_arm_with_tool
 from vg_drake.systems.cell_watchdog import CellWatchdog
 from vg_drake.systems.ft_sensor import ToolLoadCompensation
 from vg_drake.tasks.buzzwire.cell import buzzwire_cell
-from vg_drake.tasks.buzzwire.diagram import buzzwire_setup, controller_part, make_buzzwire, run_buzzwire
+from vg_drake.tasks.buzzwire.diagram import controller_part, make_buzzwire, run_buzzwire
 from vg_drake.tasks.buzzwire.scenario import CELL_SCENARIO, load_scenario
+from vg_drake.tasks.buzzwire.setup import buzzwire_setup
 
 from .conftest import FunctionSource
 

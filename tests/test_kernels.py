@@ -23,8 +23,8 @@ from vg_drake.robot.chain import SerialChain, chain_bias_acceleration, chain_kin
 from vg_drake.robot.models import add_arm_with_tool, tool_pose
 from vg_drake.systems.ft_sensor import compensated_reading
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
-from vg_drake.tasks.buzzwire.diagram import buzzwire_setup
 from vg_drake.tasks.buzzwire.scenario import load_scenario
+from vg_drake.tasks.buzzwire.setup import buzzwire_setup
 from vg_drake.tasks.buzzwire.zones import ProxyState, Zone
 
 RNG = np.random.default_rng(7)

@@ -3,8 +3,8 @@ is what ``vg-drake controller`` and ``vg-drake robot-sim`` run."""
 
 from vg_drake.diagrams.lcm_cell import CellTask, require_cell_arm
 from vg_drake.systems.human import HumanOperator
-from vg_drake.tasks.buzzwire.diagram import buzzwire_setup
 from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
+from vg_drake.tasks.buzzwire.setup import buzzwire_setup
 
 
 def buzzwire_cell(scenario: BuzzWireScenario) -> CellTask:

@@ -54,7 +54,7 @@ class MarginRow:
 
 def margin_rows(scenarios: dict[str, BuzzWireScenario]) -> list[MarginRow]:
     """Every zone guide of every scenario at every rate of RATES (the buzzwire policy's templates)."""
-    from vg_drake.tasks.buzzwire.diagram import buzzwire_setup
+    from vg_drake.tasks.buzzwire.setup import buzzwire_setup
 
     rows = []
     for label, scenario in scenarios.items():

@@ -2,179 +2,38 @@
 the stiff arm, the F/T sensor measures it, the guide selector picks the zone's guide, the path proxy runs
 along the wire, and the admittance virtual robot drives the arm (the paper's Fig. 1).
 
-:func:`make_buzzwire` builds it (named "buzzwire") with a recorder; :func:`run_buzzwire` simulates it and
-returns the metrics (defined in the README's metrics table) and the recorded signals.
+:func:`make_buzzwire` builds it (named "buzzwire") with its recorder (:mod:`.recorder`) from a setup
+(:mod:`.setup`); :func:`run_buzzwire` simulates it and returns the metrics (:mod:`.metrics`, the README's
+metrics table) and the recorded signals.
 """
 
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     Demultiplexer,
     LogVectorOutput,
 )
 
-from vg_drake.diagrams.controller import ControllerConfig, ControlTask, controller_systems, make_controller
+from vg_drake.diagrams.controller import ControllerConfig, controller_systems, make_controller
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.diagrams.warm import load_compiled_kernels
 from vg_drake.diagrams.wiring import connect_operator, connect_station
-from vg_drake.guides.coupled_loop import HandImpedance
 from vg_drake.guides.energy import port_energy
-from vg_drake.human.route import Route
-from vg_drake.paths.bounds import path_speed_bound
-from vg_drake.paths.rbf_path import RbfPath
-from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.systems.human import HumanOperator
 from vg_drake.systems.interactive_hand import InteractiveHand
-from vg_drake.systems.path_proxy import PathProxyConfig
 from vg_drake.systems.sensor_faults import SensorFault
-from vg_drake.tasks.buzzwire.route import buzzwire_route
+from vg_drake.tasks.buzzwire.metrics import buzzwire_metrics, task_done
+from vg_drake.tasks.buzzwire.recorder import BuzzWireRecorder
 from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
-from vg_drake.tasks.buzzwire.zones import BuzzWirePolicy, Zone
+from vg_drake.tasks.buzzwire.setup import BuzzWireSetup, buzzwire_setup
 
 CONTROL_PERIOD_S = 0.001
-RECORD_PERIOD_S = 0.01
 COMMANDED_MOTION_LOG = "commanded_motion"
 HAND_WRENCH_LOG, TOOL_VELOCITY_LOG = "hand_port_wrench", "hand_port_velocity"
-
-
-@dataclass
-class BuzzWireSetup:
-    """What the diagram was built from: the wire path, the policy, the operator's route, the start."""
-
-    scenario: BuzzWireScenario
-    path: RbfPath
-    policy: BuzzWirePolicy
-    route: Route
-    q0: np.ndarray
-    p_start: np.ndarray
-
-    def control_task(self) -> ControlTask:
-        """What the controller needs of this setup."""
-        operator = self.scenario.operator
-        return ControlTask(
-            arm=self.scenario.arm,
-            path=self.path,
-            policy=self.policy,
-            q0=self.q0,
-            X_WT0=RigidTransform(self.policy.R_0, self.p_start),
-            admittance=self.scenario.admittance,
-            hand=HandImpedance(mass=0.0, damping=operator.hand_damping, stiffness=operator.hand_stiffness),
-        )
-
-
-@dataclass
-class Record:
-    """Signals sampled every RECORD_PERIOD_S (one row per sample). :func:`run_buzzwire` adds the commanded
-    tool velocity at the control rate, ``commanded_t`` [s] and ``commanded_V_WV`` (rows [w; v]), and the
-    hand port's energy ``port_energy`` [J] at the record times (from the 1 kHz logs of the hand wrench and
-    the tool velocity, :func:`~vg_drake.guides.energy.port_energy`)."""
-
-    t: list = field(default_factory=list)
-    p_T: list = field(default_factory=list)
-    v_T: list = field(default_factory=list)
-    force: list = field(default_factory=list)
-    zone: list = field(default_factory=list)
-    s: list = field(default_factory=list)
-    distance: list = field(default_factory=list)
-    path_speed: list = field(default_factory=list)
-    path_speed_bound: list = field(default_factory=list)
-    local_path_speed_bound: list = field(default_factory=list)
-    path_rate: list = field(default_factory=list)
-    proxy_speed: list = field(default_factory=list)
-    joint_speed: list = field(default_factory=list)
-    progress: list = field(default_factory=list)
-    switch_energy: list = field(default_factory=list)
-    energy_tank: list = field(default_factory=list)
-    tank_credit: list = field(default_factory=list)
-    blend_weight: list = field(default_factory=list)
-
-    def arrays(self) -> dict:
-        return {name: np.asarray(value) for name, value in self.__dict__.items()}
-
-
-class BuzzWireRecorder(LeafSystem):
-    """Samples the run for the metrics and the figures (a monitor: it changes nothing).
-
-    Per sample: the ring's projection s on the wire and its distance from it; its speed along the wire's
-    tangent (``path_speed`` [m/s]) and its path rate ``path_rate`` = ds/dt [m/s of s]; the proxy's Eq. 42
-    bound at the proxy's s (``path_speed_bound``) and the same bound at the ring's s with the virtual robot's
-    J^# (``local_path_speed_bound``, what the ring's path rate is held to)."""
-
-    def __init__(self, setup: BuzzWireSetup, proxy_config: PathProxyConfig):
-        super().__init__()
-        self._path = setup.path
-        self._proxy_config = proxy_config
-        self._joint_speed = np.asarray(proxy_config.joint_speed_limit, dtype=float)
-        self.record = Record()
-        self._s = 0.0
-        self._pose = self.DeclareAbstractInputPort("X_WT", AbstractValue.Make(RigidTransform()))
-        self._velocity = self.DeclareVectorInputPort("V_WT", 6)
-        self._wrench = self.DeclareVectorInputPort("applied_wrench", 6)
-        self._zone = self.DeclareVectorInputPort("zone", 1)
-        self._desired = self.DeclareVectorInputPort("desired_state", 14)
-        self._bound = self.DeclareVectorInputPort("s_dot_max", 1)
-        self._proxy_speed = self.DeclareVectorInputPort("s_dot", 1)
-        self._progress = self.DeclareVectorInputPort("progress", 1)
-        self._switch_energy = self.DeclareVectorInputPort("switch_energy", 3)
-        self._blend_weight = self.DeclareVectorInputPort("blend_weight", 1)
-        self._pinv = self.DeclareVectorInputPort("J_pinv", 6 * len(self._joint_speed))
-        self.DeclarePeriodicPublishEvent(RECORD_PERIOD_S, 0.0, self._sample)
-
-    def _sample(self, context) -> None:
-        record = self.record
-        p = self._pose.Eval(context).translation()
-        v = self._velocity.Eval(context)[3:]
-        projection = self._path.project(p, self._s)
-        self._s = projection.s
-        J_s = self._path.point(projection.s).J_s
-        tangent = J_s[3:]
-        config = self._proxy_config
-        J_pinv = self._pinv.Eval(context).reshape(len(self._joint_speed), 6)
-        record.t.append(context.get_time())
-        record.p_T.append(p.copy())
-        record.v_T.append(v.copy())
-        record.force.append(self._wrench.Eval(context)[3:].copy())
-        record.zone.append(int(self._zone.Eval(context)[0]))
-        record.s.append(projection.s)
-        record.distance.append(projection.distance_m)
-        record.path_speed.append(float(v @ tangent / np.linalg.norm(tangent)))
-        record.path_speed_bound.append(float(self._bound.Eval(context)[0]))
-        record.path_rate.append(float(v @ tangent / (tangent @ tangent)))
-        record.local_path_speed_bound.append(
-            path_speed_bound(
-                J_s, config.path_speed_max_m_per_s, config.angular_speed_max, J_pinv, self._joint_speed
-            )
-        )
-        record.proxy_speed.append(float(self._proxy_speed.Eval(context)[0]))
-        record.joint_speed.append(self._desired.Eval(context)[7:].copy())
-        record.progress.append(float(self._progress.Eval(context)[0]))
-        injected, tank, credit = self._switch_energy.Eval(context)
-        record.switch_energy.append(float(injected))
-        record.energy_tank.append(float(tank))
-        record.tank_credit.append(float(credit))
-        record.blend_weight.append(float(self._blend_weight.Eval(context)[0]))
-
-
-def buzzwire_setup(scenario: BuzzWireScenario) -> BuzzWireSetup:
-    """The wire, the policy, the operator's route and the start configuration of a scenario."""
-    scenario.validate()
-    path = scenario.wire.make_path()
-    q_opt = tool_pose_configuration(scenario.arm, path.point(path.length / 2).X_WP)
-    policy = BuzzWirePolicy(scenario, path, q_opt)
-    # The operator starts above p_A (on the arm's side of the wire plane) and nearer the arm's base.
-    up, towards_base = scenario.operator.start_offset_m
-    robot_side = -policy.wall.R_WR_translation.matrix()[:, 2]
-    base = -np.array([policy.p_A[0], policy.p_A[1], 0.0]) / np.linalg.norm(policy.p_A[:2])
-    p_start = policy.p_A + up * robot_side + towards_base * base
-    q0 = tool_pose_configuration(scenario.arm, RigidTransform(policy.R_0, p_start), q_nominal=q_opt)
-    return BuzzWireSetup(scenario, path, policy, buzzwire_route(path, p_start, policy.p_A), q0, p_start)
 
 
 def make_buzzwire(
@@ -259,129 +118,6 @@ def controller_part(diagram: Diagram, name: str):
     """The system ``name`` ("virtual_robot", "guide_selector", "path_proxy", "watchdog") of the controller
     inside a Buzz-Wire diagram."""
     return diagram.GetSubsystemByName("controller").GetSubsystemByName(name)
-
-
-# A zone switch's effect on the commanded motion is looked for from one recorder sample before the recorded
-# switch until this long after its blend has ended [s].
-SWITCH_SETTLING_S = 0.1
-# The ring's entry onto the wire: for this long after the zone turns C [s], the on-wire guide is still
-# fading in (at most 0.15 s) and pulling the approach's error onto the wire; the path error there is
-# reported as the entry error, apart from the tracking error over the rest of the visit.
-ENTRY_TRANSIENT_S = 0.5
-# The start: the hand's initial force steps in over the first steps; the commanded acceleration in this
-# first span [s] is reported apart from the run's.
-START_TRANSIENT_S = 0.1
-
-
-def commanded_accelerations(record: dict) -> tuple[np.ndarray, np.ndarray]:
-    """The times and norms of the commanded tool's linear acceleration [m/s^2]: the 1 kHz differences of
-    the virtual robot's V_WV, the motion the arm is told to make."""
-    t, V = record["commanded_t"], record["commanded_V_WV"]
-    if len(t) < 2:
-        return np.zeros(0), np.zeros(0)
-    return t[1:], np.linalg.norm(np.diff(V[:, 3:], axis=0), axis=1) / np.diff(t)
-
-
-def switch_windows(record: dict) -> list[tuple[float, float]]:
-    """Per zone switch, the time span [s] from one record period before it to SWITCH_SETTLING_S after its
-    blend ended (the blend weight back at 1; the blend may be slowed by its energy budget)."""
-    t, zone, weight = record["t"], record["zone"], record["blend_weight"]
-    windows = []
-    for k in np.flatnonzero(zone[1:] != zone[:-1]) + 1:
-        done = np.flatnonzero(weight[k:] >= 1.0)
-        end = t[k + done[0]] if done.size else t[-1]
-        windows.append((t[k] - RECORD_PERIOD_S, end + SWITCH_SETTLING_S))
-    return windows
-
-
-def switch_accelerations(record: dict) -> list[float]:
-    """The largest commanded linear acceleration [m/s^2] in each zone switch's window."""
-    t_a, a = commanded_accelerations(record)
-    peaks = []
-    for start, end in switch_windows(record):
-        window = (t_a >= start) & (t_a <= end)
-        peaks.append(float(a[window].max()) if window.any() else 0.0)
-    return peaks
-
-
-def switch_energies(record: dict) -> list[float]:
-    """The energy [J] each zone switch put into the guide springs (GuideSelector's account)."""
-    t, energy = record["t"], record["switch_energy"]
-    return [
-        float(np.interp(end, t, energy) - np.interp(start, t, energy))
-        for start, end in switch_windows(record)
-    ]
-
-
-def entry_windows(record: dict) -> np.ndarray:
-    """Per record sample, whether it lies within ENTRY_TRANSIENT_S after the ring last came onto the wire
-    (the zone turned C): the entry transient, reported apart from the tracking on the wire."""
-    t, on_wire = record["t"], record["zone"] == int(Zone.C)
-    entries = t[np.flatnonzero(on_wire & ~np.concatenate([[False], on_wire[:-1]]))]
-    if not entries.size:
-        return np.zeros(len(t), dtype=bool)
-    last_entry = entries[np.clip(np.searchsorted(entries, t, side="right") - 1, 0, None)]
-    return on_wire & (t >= last_entry) & (t - last_entry < ENTRY_TRANSIENT_S - 1e-9)
-
-
-def buzzwire_metrics(record: dict, setup: BuzzWireSetup, sim_time_s: float, wall_time_s: float) -> dict:
-    """The metrics of a recorded run (the README's metrics table), and the commanded tool acceleration over
-    the run and around the zone switches."""
-    t, zone, distance = record["t"], record["zone"], record["distance"]
-    dt = RECORD_PERIOD_S
-    on_wire = zone == int(Zone.C)
-    entering = entry_windows(record)
-    tracking = on_wire & ~entering
-    clearance = setup.scenario.wire.clearance_m()
-    touching = on_wire & (distance > clearance)
-    contacts = int(np.sum(touching[1:] & ~touching[:-1]) + (touching[0] if len(touching) else 0))
-    finished = task_done(record["progress"], zone, setup)
-    completed = bool(np.any(finished))
-    sequence = [Zone(int(zone[0])).name] if len(zone) else []
-    for z in zone[1:]:
-        if Zone(int(z)).name != sequence[-1]:
-            sequence.append(Zone(int(z)).name)
-    force_norm = np.linalg.norm(record["force"], axis=1) if len(t) else np.zeros(0)
-    t_a, accelerations = commanded_accelerations(record)
-    starting = t_a < START_TRANSIENT_S
-    switches = switch_accelerations(record)
-    speed_ratio = np.abs(record["path_rate"][on_wire]) / record["local_path_speed_bound"][on_wire]
-
-    def largest(values) -> float | None:
-        return float(np.max(values)) if len(values) else None
-
-    return {
-        "guides": setup.scenario.guides,
-        "seed": setup.scenario.operator.seed,
-        "completed": completed,
-        "completion_time_s": float(t[np.argmax(finished)]) if completed else None,
-        "contacts": contacts,
-        "max_path_error_m": largest(distance[tracking]),
-        "rms_path_error_m": float(np.sqrt(np.mean(distance[tracking] ** 2))) if tracking.any() else None,
-        "entry_path_error_m": largest(distance[entering]),
-        "operator_effort_Ns": float(np.sum(force_norm) * dt),
-        "operator_work_J": float(record["port_energy"][-1]) if len(t) else 0.0,
-        "min_port_energy_J": float(np.min(record["port_energy"])) if len(t) else 0.0,
-        "switch_energy_J": float(record["switch_energy"][-1]) if len(t) else 0.0,
-        "max_switch_energy_J": max(switch_energies(record), default=0.0),
-        "max_path_speed_mps": largest(np.abs(record["path_speed"][on_wire])),
-        "max_path_speed_ratio": largest(speed_ratio),
-        "path_speed_bound_mps": setup.scenario.admittance.path_speed_max_m_per_s,
-        "max_joint_speed_rad_s": float(np.max(np.abs(record["joint_speed"]))) if len(t) else 0.0,
-        "zone_sequence": sequence,
-        "start_commanded_acceleration_mps2": largest(accelerations[starting]) or 0.0,
-        "max_commanded_acceleration_mps2": largest(accelerations[~starting]) or 0.0,
-        "max_switch_acceleration_mps2": max(switches) if switches else 0.0,
-        "sim_time_s": sim_time_s,
-        "wall_time_s": wall_time_s,
-        "realtime_factor": sim_time_s / wall_time_s if wall_time_s > 0 else None,
-    }
-
-
-def task_done(progress: np.ndarray, zone: np.ndarray, setup: BuzzWireSetup) -> np.ndarray:
-    """Per sample, whether the task is done: the operator's route is complete and the ring is back in
-    zone A."""
-    return (np.asarray(progress) >= setup.route.length - 1e-3) & (np.asarray(zone) == int(Zone.A))
 
 
 # How often run_buzzwire hands back control (progress, completion check, Ctrl-C) [s of simulated time].

@@ -7,8 +7,8 @@ from pydrake.math import RigidTransform
 from vg_drake.analysis.linearize import LinearModel
 from vg_drake.analysis.subsystems import zone_models
 from vg_drake.guides.policy import ProxyState
-from vg_drake.tasks.buzzwire.diagram import buzzwire_setup
 from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
+from vg_drake.tasks.buzzwire.setup import buzzwire_setup
 from vg_drake.tasks.buzzwire.zones import Zone
 
 
