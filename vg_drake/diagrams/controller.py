@@ -150,8 +150,13 @@ class ControlTask:
         """The task whose start posture puts the tool at X_WT0 (inverse kinematics nearest ``q_nominal``),
         checked against the hand of ``operator``."""
         q0 = tool_pose_configuration(arm, X_WT0, **({} if q_nominal is None else {"q_nominal": q_nominal}))
-        hand = HandImpedance(mass=0.0, damping=operator.hand_damping, stiffness=operator.hand_stiffness)
-        return ControlTask(arm, path, policy, q0, X_WT0, admittance, hand)
+        return ControlTask(arm, path, policy, q0, X_WT0, admittance, operator_hand(operator))
+
+
+def operator_hand(operator: OperatorConfig) -> HandImpedance:
+    """The operator's hand at the grip for the coupled-loop check: its impedance, massless (the controller
+    adds the tool's mass where the reading is raw)."""
+    return HandImpedance(mass=0.0, damping=operator.hand_damping, stiffness=operator.hand_stiffness)
 
 
 @dataclass

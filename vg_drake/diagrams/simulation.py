@@ -46,7 +46,6 @@ class TaskSimulation:
 
     diagram: Diagram
     loggers: dict[str, str]
-    record_period_s: float
 
 
 def make_task_simulation(
@@ -70,7 +69,7 @@ def make_task_simulation(
     controller = builder.AddNamedSystem("controller", make_controller(task, config))
     hand = builder.AddNamedSystem("hand", hand)
     connect_operator(builder, station, hand)
-    connect_station(builder, station, controller, sensor_faults, config.control_period_s)
+    connect_station(builder, station, controller, config.control_period_s, sensor_faults)
     sources = {
         "tool_motion": station.GetOutputPort("tool_motion"),
         "wrench": hand.GetOutputPort("applied_wrench"),
@@ -86,7 +85,7 @@ def make_task_simulation(
         loggers[name] = logger.get_name()
     diagram = builder.Build()
     diagram.set_name("task")
-    return TaskSimulation(diagram, loggers, record_period_s)
+    return TaskSimulation(diagram, loggers)
 
 
 def run_task_simulation(

@@ -18,15 +18,15 @@ def connect_station(
     builder: DiagramBuilder,
     station,
     controller,
+    period: float,
     sensor_faults=None,
-    period: float = 0.001,
     command_delay_s: float = 0.0,
 ) -> None:
     """Wires a controller (:func:`vg_drake.diagrams.controller.make_controller`) to a simulated station
     (:func:`vg_drake.diagrams.station.make_arm_station`) as a cell's driver would: the measured state, tau_ext
     and the F/T reading in, the desired state out. With ``sensor_faults`` a :class:`SensorFaults` system
-    (named "sensor_faults") sits between the F/T sensor and the controller, whose watchdog reads its sequence
-    number."""
+    (named "sensor_faults", stepped at the controller's ``period`` [s]) sits between the F/T sensor and the
+    controller, whose watchdog reads its sequence number."""
     n = station.GetOutputPort("external_torque").size()
     measured = builder.AddNamedSystem("measured_state_parts", Demultiplexer([n, n]))
     builder.Connect(station.GetOutputPort("measured_state"), measured.get_input_port())

@@ -91,10 +91,6 @@ class Route:
         """The index of the leg holding sigma (clamped to the legs)."""
         return route_leg(self._starts, float(sigma))
 
-    def phase(self, sigma: float) -> str:
-        """The name of the leg holding sigma."""
-        return self.names[self.leg_index(sigma)]
-
     def at(self, sigma: float) -> tuple[np.ndarray, np.ndarray]:
         """The route point and its unit tangent at sigma (clamped to the route)."""
         point, tangent = np.empty(3), np.empty(3)

@@ -79,7 +79,7 @@ def make_buzzwire(
         progress = human.GetOutputPort("progress")
 
     connect_operator(builder, station, human)
-    connect_station(builder, station, controller, sensor_faults, period, command_delay_s)
+    connect_station(builder, station, controller, period, sensor_faults, command_delay_s)
 
     recorder = builder.AddNamedSystem("recorder", BuzzWireRecorder(setup, proxy_config))
     for name in ("J_pinv", "zone", "desired_state", "s_dot_max", "s_dot", "switch_energy", "blend_weight"):

@@ -6,8 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform
 
-from vg_drake.diagrams.controller import ControlTask
-from vg_drake.guides.coupled_loop import HandImpedance
+from vg_drake.diagrams.controller import ControlTask, operator_hand
 from vg_drake.human.route import Route
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.ik import tool_pose_configuration
@@ -29,7 +28,6 @@ class BuzzWireSetup:
 
     def control_task(self) -> ControlTask:
         """What the controller needs of this setup."""
-        operator = self.scenario.operator
         return ControlTask(
             arm=self.scenario.arm,
             path=self.path,
@@ -37,7 +35,7 @@ class BuzzWireSetup:
             q0=self.q0,
             X_WT0=RigidTransform(self.policy.R_0, self.p_start),
             admittance=self.scenario.admittance,
-            hand=HandImpedance(mass=0.0, damping=operator.hand_damping, stiffness=operator.hand_stiffness),
+            hand=operator_hand(self.scenario.operator),
         )
 
 
