@@ -1,13 +1,193 @@
-"""What the benchmarks share: writing their JSON report with the machine it was measured on."""
+"""What the benchmarks share, and the generated performance page.
 
+Every benchmark writes its JSON report with :func:`write_report` (the machine and the date added), by
+default into ``benchmarks/results/``. ``python benchmarks/report.py`` writes ``docs/benchmarks.md`` from
+those reports: for the default Buzz-Wire run the Python systems a step runs, the microseconds a step by
+system, the bare plant, the free-math ceiling and the ratio, and the controller's tick; each figure with
+the command that gave it and the day it was measured. ``--run`` runs the benchmarks first (about 10
+minutes on the 2-core VM); without it the reports already in ``benchmarks/results/`` are used.
+"""
+
+import argparse
+import datetime
 import json
 import platform
+import subprocess
+import sys
 from pathlib import Path
+
+RESULTS = Path("benchmarks/results")
+PAGE = Path("docs/benchmarks.md")
+# The benchmarks the page is made of, in its order, with the arguments --run gives them.
+BENCHMARKS = {
+    "buzzwire_realtime": [],
+    "profile_buzzwire": [],
+    "buzzwire_ceiling": [],
+    "push_floor": [],
+    "controller_tick": ["--repeats", "3000"],
+}
 
 
 def write_report(file: str, report: dict) -> None:
-    """Writes ``report`` and the machine's platform string as JSON to ``file`` (making its folder)."""
+    """Writes ``report``, the machine's platform string and the time as JSON to ``file`` (making its
+    folder)."""
     out = Path(file)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({**report, "machine": platform.platform()}, indent=2) + "\n")
+    stamp = datetime.datetime.now().isoformat(timespec="seconds")
+    out.write_text(json.dumps({**report, "machine": platform.platform(), "measured": stamp}, indent=2) + "\n")
     print(f"wrote {out}")
+
+
+def python_systems() -> list[str]:
+    """The names of the Python LeafSystems in the default Buzz-Wire diagram (every one runs each step)."""
+    from pydrake.systems.framework import Diagram
+
+    from vg_drake.tasks.buzzwire.diagram import make_buzzwire
+    from vg_drake.tasks.buzzwire.scenario import load_scenario
+
+    diagram, _, _ = make_buzzwire(load_scenario())
+    names = []
+
+    def walk(system, prefix: str) -> None:
+        for child in system.GetSystems():
+            path = f"{prefix}/{child.get_name()}" if prefix else child.get_name()
+            if isinstance(child, Diagram):
+                walk(child, path)
+            elif not type(child).__module__.startswith("pydrake"):
+                names.append(f"{path} ({type(child).__name__})")
+
+    walk(diagram, "")
+    return names
+
+
+def _stamp(report: dict) -> str:
+    return f"measured {report.get('measured', 'on an unknown day')} on `{report.get('machine', '?')}`"
+
+
+def _realtime(report: dict) -> list[str]:
+    runs = report["runs"]
+    lines = [
+        "| run | real-time factor | µs a step | bare-plant µs a step | Buzz-Wire step / bare-plant step |",
+        "|---|---|---|---|---|",
+    ]
+    for k, run in enumerate(runs):
+        lines.append(
+            f"| {k} | {run['realtime_factor']:.2f}× | {run.get('us_per_step', float('nan')):.0f} | "
+            f"{run.get('bare_plant_us_per_step', float('nan')):.1f} | "
+            f"{run.get('steps_per_bare_plant_step', float('nan')):.1f} |"
+        )
+    ratio = report.get("median_steps_per_bare_plant_step", float("nan"))
+    lines += [
+        "",
+        f"Median: **{report['median_realtime_factor']:.2f}×** real time, "
+        f"{ratio:.1f} bare-plant steps a step.",
+    ]
+    return lines
+
+
+def _profile(report: dict) -> list[str]:
+    lines = [
+        f"Instrumented run ({report['guides']}, {report['duration_s']:g} s): "
+        f"{report['us_per_step']:.0f} µs a step in all (the timers add some).",
+        "",
+        "| callback | µs a step | calls a step |",
+        "|---|---|---|",
+    ]
+    for name, row in report["callbacks"].items():
+        lines.append(f"| `{name}` | {row['us_per_step']:.1f} | {row['calls_per_step']:.2f} |")
+    lines.append(
+        f"| the rest: plant, position controller, Drake's framework | {report['rest_us_per_step']:.1f} | |"
+    )
+    lines += [
+        "",
+        "The station alone (constant inputs, nobody reads the sensor): "
+        f"{report['station_alone_us_per_step']:.1f} µs a step.",
+    ]
+    return lines
+
+
+def _ceiling(report: dict) -> list[str]:
+    return [
+        "| run | µs a step | real-time factor |",
+        "|---|---|---|",
+        f"| the default run | {report['real_us_per_step']:.0f} | {report['real_realtime_factor']:.2f}× |",
+        f"| the same run replaying every Python output (free math) | {report['floor_us_per_step']:.0f} | "
+        f"{report['ceiling_realtime_factor']:.2f}× |",
+        f"| the Python math (the difference) | {report['python_math_us_per_step']:.0f} | |",
+    ]
+
+
+def _push(report: dict) -> list[str]:
+    lines = ["| part | µs a step (median) | best | real-time factor |", "|---|---|---|---|"]
+    for part, row in report["parts"].items():
+        lines.append(
+            f"| `{part}` | {row['median_us_per_step']:.1f} | {row['best_us_per_step']:.1f} | "
+            f"{row['median_realtime_factor']:.2f}× |"
+        )
+    return lines
+
+
+def _tick(report: dict) -> list[str]:
+    lines = ["| tick | µs (median) | best round |", "|---|---|---|"]
+    for name, row in report["tick_us"].items():
+        lines.append(f"| `{name}` | {row['median_us']:.1f} | {row['best_round_median_us']:.1f} |")
+    lines += ["", f"Velocity-level tick / one DiffIK call: {report['tick_over_differential_ik']:.2f}."]
+    for level, factor in report["closed_loop_realtime_factor"].items():
+        lines.append(f"Closed loop (`vg-drake push`'s diagram), {level} level: {factor:.2f}× real time.")
+    return lines
+
+
+SECTIONS = {
+    "buzzwire_realtime": ("The default `vg-drake buzzwire` (25 s, proxy guides, seed 0)", _realtime),
+    "profile_buzzwire": ("Where a Buzz-Wire step goes, by system", _profile),
+    "buzzwire_ceiling": ("The free-math ceiling of the default run", _ceiling),
+    "push_floor": ("The push diagram built up part by part", _push),
+    "controller_tick": ("One virtual-robot tick, and Drake's DiffIK as the peer", _tick),
+}
+
+
+def page(reports: dict, systems: list[str]) -> str:
+    """docs/benchmarks.md from the benchmarks' reports (name -> JSON) and the default run's Python
+    systems."""
+    lines = [
+        "# Benchmarks",
+        "",
+        "Generated by `python benchmarks/report.py` from the JSON the benchmarks wrote; do not edit by hand.",
+        "The figures change with the machine and its load (the VM's speed drifts by 2x between spells):",
+        "compare runs made in one process, alternating, and the ratios to the bare plant.",
+        "`docs/performance.md` explains where the time goes and why the design is as it is.",
+        "",
+        f"## Python systems in the default Buzz-Wire diagram: {len(systems)}",
+        "",
+        *(f"- `{name}`" for name in systems),
+    ]
+    for name, (title, render) in SECTIONS.items():
+        lines += ["", f"## {title}", "", f"`python benchmarks/{name}.py`, "]
+        if name not in reports:
+            lines[-1] += "not run yet."
+            continue
+        lines[-1] += _stamp(reports[name]) + "."
+        lines += ["", *render(reports[name])]
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--run", action="store_true", help="run the benchmarks first")
+    parser.add_argument("--out", default=str(PAGE))
+    args = parser.parse_args()
+    if args.run:
+        for name, extra in BENCHMARKS.items():
+            print(f"running benchmarks/{name}.py", flush=True)
+            subprocess.run([sys.executable, f"benchmarks/{name}.py", *extra], check=True)
+    reports = {
+        name: json.loads((RESULTS / f"{name}.json").read_text())
+        for name in BENCHMARKS
+        if (RESULTS / f"{name}.json").is_file()
+    }
+    Path(args.out).write_text(page(reports, python_systems()))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

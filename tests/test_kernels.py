@@ -197,10 +197,10 @@ def test_kernels_are_cached_with_the_whole_package_as_their_stamp():
     """A kernel's cache is located by the package's locator and stamped with the hash of all the package's
     sources (so an edit of a module it inlines, such as the packing layout, invalidates it); a function
     outside the package is left to numba's own locators."""
-    from vg_drake.guides.unified_law import admittance_law
+    from vg_drake.guides.unified_law import virtual_robot_step
     from vg_drake.jit import PACKAGE_LOCATORS, PackageInTreeLocator, package_fingerprint
 
-    locator = admittance_law._cache._impl.locator
+    locator = virtual_robot_step._cache._impl.locator
     assert isinstance(locator, PACKAGE_LOCATORS)
     assert locator.get_source_stamp() == package_fingerprint()
     assert PackageInTreeLocator.from_function(test_pack_command_rejects_too_many_regions, __file__) is None

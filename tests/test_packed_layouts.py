@@ -70,6 +70,7 @@ def test_the_layouts_are_the_sizes_their_producers_write():
         joint_limit_gain=10.0,
         plausible_force=1000.0,
         plausible_torque=100.0,
+        wrench_in_sensor_frame=True,
     )
     assert (
         settings.shape == (LAW_SETTINGS.size,) and settings[LAW_SETTINGS.offset("plausible_torque")] == 100.0

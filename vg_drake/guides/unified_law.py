@@ -1,13 +1,15 @@
 """One control step of the admittance-controlled virtual robot (paper Eq. 8-28, 44-54) as a compiled kernel:
 the law that :class:`vg_drake.systems.virtual_robot.AdmittanceVirtualRobot` runs at every tick.
 
-:func:`tool_kinematics` evaluates the tool frame at q_v (pose, Jacobian J, its damped inverse J^#, and at
-the acceleration level the bias ``Jdot v``); :func:`admittance_law` evaluates the law on a packed guide
-(:mod:`vg_drake.guides.packing`). The equations, with every symbol, are in the virtual robot's docstring;
-the parts are the kernels of :mod:`vg_drake.guides.admittance` and :mod:`vg_drake.guides.deadzone`.
+:func:`tool_kinematics` evaluates the tool frame at q_v (pose, Jacobian J, its damped inverse J^#, and at the
+acceleration level the bias ``Jdot v``); :func:`virtual_robot_step`, the robot's one step kernel, evaluates
+the law on a packed guide (:mod:`vg_drake.guides.packing`) and integrates it. The equations, with every
+symbol, are in the virtual robot's docstring; the parts are the kernels of :mod:`vg_drake.guides.admittance`
+and :mod:`vg_drake.guides.deadzone`.
 
-``settings`` is the layout :data:`LAW_SETTINGS`, packed by :func:`pack_settings`; the ``virtual_tool``
-output the layout :data:`VIRTUAL_TOOL` followed by J^# (n x 6, row-major).
+``settings`` is the layout :data:`LAW_SETTINGS`, packed by :func:`pack_settings`; ``bounds`` the rows
+:data:`JOINT_BOUNDS` (:func:`pack_joint_bounds`); the ``virtual_tool`` output the layout :data:`VIRTUAL_TOOL`
+followed by J^# (n x 6, row-major).
 
 Status codes the law returns: ``LAW_OK``, or the cause of a fault (``LAW_FAULTS`` names them): an input that
 is not finite (the wrench, tau_ext, the guide, the state) or a law whose result is not finite. On a fault the
@@ -61,6 +63,7 @@ from vg_drake.robot.chain import (
     chain_kinematics,
 )
 from vg_drake.robot.kinematics import (
+    JointLimits,
     damped_inverse_into,
     limit_velocity_into,
     mat_t_mat,
@@ -102,6 +105,7 @@ LAW_SETTINGS = Layout(
         ("joint_limit_gain", 1, "the position-limit damper's gain [1/s]"),
         ("plausible_force", 1, "a larger force is held as a fault [N]"),
         ("plausible_torque", 1, "a larger torque is held as a fault [N m]"),
+        ("wrench_in_sensor_frame", 1, "1: the measured wrench is the sensor's F_S_S, 0: F_T_W"),
     ],
 )
 (
@@ -117,7 +121,11 @@ LAW_SETTINGS = Layout(
     SET_JOINT_LIMIT_GAIN,
     SET_PLAUSIBLE_FORCE,
     SET_PLAUSIBLE_TORQUE,
+    SET_SENSOR_FRAME,
 ) = (LAW_SETTINGS.offset(field) for field in LAW_SETTINGS.offsets)
+# The rows of the joint bounds array the law reads (:func:`pack_joint_bounds`), one column a joint.
+JOINT_BOUNDS = ("lower", "upper", "speed", "max_acceleration")
+BOUND_LOWER, BOUND_UPPER, BOUND_SPEED, BOUND_ACCELERATION = range(len(JOINT_BOUNDS))
 # The virtual robot's virtual_tool output: the tool's motion and the hand wrench, then J^# (n x 6).
 VIRTUAL_TOOL = Layout(
     "virtual tool", [*TOOL_MOTION.fields, ("F_T_W", 6, "the hand wrench at T in W [N m; N]")]
@@ -139,8 +147,9 @@ def pack_settings(
     joint_limit_gain: float,
     plausible_force: float,
     plausible_torque: float,
+    wrench_in_sensor_frame: bool,
 ) -> np.ndarray:
-    """The law's settings as the array :func:`admittance_law` reads (:data:`LAW_SETTINGS`)."""
+    """The law's settings as the array :func:`virtual_robot_step` reads (:data:`LAW_SETTINGS`)."""
     return LAW_SETTINGS.pack(
         acceleration_level=float(acceleration_level),
         continuous=float(continuous),
@@ -154,7 +163,15 @@ def pack_settings(
         joint_limit_gain=joint_limit_gain,
         plausible_force=plausible_force,
         plausible_torque=plausible_torque,
+        wrench_in_sensor_frame=float(wrench_in_sensor_frame),
     )
+
+
+def pack_joint_bounds(limits: JointLimits, max_acceleration: np.ndarray) -> np.ndarray:
+    """The joints' position, speed and acceleration bounds as the array the law reads: the rows
+    :data:`JOINT_BOUNDS` (lower, upper [rad], speed [rad/s], max_acceleration [rad/s^2]), a column a joint."""
+    rows = (limits.lower, limits.upper, limits.speed, max_acceleration)
+    return np.ascontiguousarray(np.vstack([np.asarray(row, dtype=float) for row in rows]))
 
 
 @kernel
@@ -261,33 +278,22 @@ def _input_fault(q, v, F_hat, F, tau, has_tau, guide, filtering, plausible_force
 
 
 @kernel
-def _hold(
-    acceleration,
-    continuous,
-    filtering,
-    time_step,
-    braking_time,
-    q,
-    v,
-    F_hat,
-    lower,
-    upper,
-    speed,
-    joint_limit_gain,
-    max_acceleration,
-    rate,
-    filtered_next,
-    F_n,
-) -> None:
-    """The fail-safe outputs (module doc): the velocity level stops (discrete: brakes from the last commanded
-    joint velocity as fast as ``max_acceleration`` allows, :func:`bound_acceleration`, so a hold never
-    commands a step of acceleration above the bound; at most ``speed / max_acceleration``, 33 ms at the
-    defaults), the acceleration level brakes to rest within one step (a velocity that is not finite counts
-    as rest), the virtual force is zero and the force filter holds its state (or, discrete, restarts from
-    zero when that state is not finite)."""
+def _hold(settings, bounds, q, v, F_hat, out) -> None:
+    """The fail-safe outputs ``out = (rate, filtered_next, F_n)`` (module doc): the velocity level stops
+    (discrete: brakes from the last commanded joint velocity as fast as the acceleration bound allows,
+    :func:`bound_acceleration`, so a hold never commands a step of acceleration above the bound; at most
+    ``speed / max_acceleration``, 33 ms at the defaults), the acceleration level brakes to rest within one
+    step (a velocity that is not finite counts as rest), the virtual force is zero and the force filter holds
+    its state (or, discrete, restarts from zero when that state is not finite)."""
+    rate, filtered_next, F_n = out
+    acceleration = settings[SET_ACCELERATION] > 0.5
+    continuous = settings[SET_CONTINUOUS] > 0.5
+    time_step, braking_time = settings[SET_STEP], settings[SET_BRAKING_TIME]
+    lower, upper, speed = bounds[BOUND_LOWER], bounds[BOUND_UPPER], bounds[BOUND_SPEED]
+    joint_limit_gain = settings[SET_JOINT_LIMIT_GAIN]
     n = len(q)
     F_n[:] = 0.0
-    if filtering:
+    if settings[SET_FILTER] > 0.5:
         if continuous or not np.isfinite(F_hat.sum()):
             filtered_next[:] = 0.0
         else:
@@ -295,7 +301,7 @@ def _hold(
     if not acceleration:
         rate[:] = 0.0
         if not continuous and np.isfinite(q.sum()) and np.isfinite(v.sum()):
-            bound_acceleration(q, v, rate, max_acceleration, time_step, lower, upper, speed, joint_limit_gain)
+            bound_acceleration(q, v, rate, bounds, time_step, joint_limit_gain)
         return
     step = time_step if time_step > 0 else braking_time
     q_safe = q.copy()
@@ -309,65 +315,12 @@ def _hold(
 
 
 @kernel
-def _evaluate_law(
-    settings,
-    lower,
-    upper,
-    speed,
-    max_acceleration,
-    q,
-    v,
-    F_hat,
-    R_WT,
-    p_WT,
-    J,
-    J_pinv,
-    bias,
-    F,
-    tau,
-    has_tau,
-    guide,
-    rate,
-    filtered_next,
-    F_n,
-) -> int:
-    """The virtual robot's law at one state: writes ``rate`` (qdot at the velocity level, qddot at the
-    acceleration level), ``filtered_next`` (the force filter's next F_hat, or dF_hat/dt in continuous time)
-    and ``F_n`` (the virtual force in W). Returns a status code (module doc); on a fault the outputs are
-    left unfinished (:func:`admittance_law` then holds).
-
-    Each command's task-space motion is formed in W and the commands of a blend are mixed there; one damped
-    inverse of J serves all of them, since ``(R_t^T J)^# = J^# R_t`` (R_t is orthogonal, so R_t^T J has J's
-    singular values and the same damping). The force filter smooths the whole external force of Eq. 27-28,
-    virtual force included, so a change of S is continuous at the velocity level too.
-    """
-    acceleration = settings[SET_ACCELERATION] > 0.5
-    continuous = settings[SET_CONTINUOUS] > 0.5
-    filtering = settings[SET_FILTER] > 0.5
-    naive = settings[SET_NAIVE] > 0.5
-    time_step, braking_time = settings[SET_STEP], settings[SET_BRAKING_TIME]
-    threshold, max_damping = settings[SET_THRESHOLD], settings[SET_MAX_DAMPING]
-    self_motion_damping, joint_limit_gain = settings[SET_SELF_MOTION_DAMPING], settings[SET_JOINT_LIMIT_GAIN]
-    n = len(q)
-    weight = guide[0]
-    parts = 1 if weight >= 1.0 else 2
-    cause = _input_fault(
-        q,
-        v,
-        F_hat,
-        F,
-        tau,
-        has_tau,
-        guide[: 1 + parts * COMMAND_SIZE],
-        filtering,
-        settings[SET_PLAUSIBLE_FORCE],
-        settings[SET_PLAUSIBLE_TORQUE],
-    )
-    if cause != LAW_OK:
-        return cause
-    weights = np.array([1.0, 0.0]) if parts == 1 else np.array([weight, 1.0 - weight])
-    commands = (guide[1 : 1 + COMMAND_SIZE], guide[1 + COMMAND_SIZE :])
-    qdot_n = np.zeros(n)
+def _null_space_motion(blend, q, J, F, tau, has_tau, threshold, max_damping, F_n):
+    """The blended commands' secondary task qdot_n (Eq. 54) and, into ``F_n``, their virtual forces in W
+    (Eq. 25-26, for the DOFs a command's S leaves out); returns qdot_n and whether any command has a
+    secondary task."""
+    commands, weights, parts = blend
+    qdot_n = np.zeros(len(q))
     has_secondary = False
     for i in range(6):
         F_n[i] = 0.0
@@ -391,54 +344,74 @@ def _evaluate_law(
                 max_damping,
             )
             F_n += weights[part] * mat_vec(R_t, t_F_n, False)
-    F_total = F + F_n
-    first = commands[0]
+    return qdot_n, has_secondary
+
+
+@kernel
+def _task_map(settings, first, J, J_pinv):
+    """How task motion maps to joint motion: ``(inverse, N, naive, mask, R_t)``. With virtual forces (the
+    default) the damped inverse J^# and its null-space projector N. The naive redundancy resolution (Eq. 16
+    with the task Jacobian J_T = S R_t^T J, whose rows change with S) is kept to show what the virtual forces
+    avoid: then J_T's damped inverse and projector, from the first command (S, R_t) alone."""
+    n = J.shape[1]
     R_t0 = task_rotation(first)
-    if filtering:
-        mass, damping = first[MASS : MASS + 6], first[DAMPING : DAMPING + 6]
-        if continuous:
-            filtered_next[:] = force_filter_rate(F_total, F_hat, R_t0, mass, damping)
-        else:
-            filtered_next[:] = force_filter_step(F_total, F_hat, R_t0, mass, damping, time_step)
-        F_total = F_hat.copy()
-    # The naive redundancy resolution (Eq. 16 with the task Jacobian J_T = S R_t^T J, whose rows change with
-    # S) is kept to show what the virtual forces avoid; it uses the current command alone.
     mask0 = _selection(first)
-    naive = naive and not mask0.all()
+    naive = settings[SET_NAIVE] > 0.5 and not mask0.all()
+    N = np.empty((n, n))
     if naive:
         J_T = selected_rows(mat_t_mat(R_t0, J), mask0)
         inverse = np.empty((n, J_T.shape[0]))
-        damped_inverse_into(J_T, threshold, max_damping, inverse)
-        N = np.empty((n, n))
+        damped_inverse_into(J_T, settings[SET_THRESHOLD], settings[SET_MAX_DAMPING], inverse)
         null_space_projector(inverse, J_T, N)
     else:
         inverse = J_pinv
-        N = np.empty((n, n))
         null_space_projector(J_pinv, J, N)
-    status = LAW_OK
-    if acceleration:
-        a_W = np.zeros(6)
-        for part in range(parts):
-            a_W += weights[part] * task_acceleration(commands[part], R_WT, p_WT, J, bias, v, F_total)
-        qddot_n = self_motion_damping * (qdot_n - v)
-        target = a_W
-        if naive:
-            target = mat_vec(R_t0, a_W, True)[mask0]
-        qddot = mat_vec(inverse, target, False) + mat_vec(N, qddot_n, False)
-        step = time_step if time_step > 0 else braking_time
-        v_next = v + step * qddot
-        if not np.isfinite(v_next.sum()):
-            return ACCELERATION_NOT_FINITE
-        limited = np.empty(n)
-        limit_velocity_into(q, v_next, lower, upper, speed, joint_limit_gain, limited)
-        for i in range(n):
-            rate[i] = (limited[i] - v[i]) / step
-        scale = 1.0
-        for i in range(n):
-            scale = max(scale, abs(rate[i]) / max_acceleration[i])
-        for i in range(n):
-            rate[i] /= scale
-        return status
+    return inverse, N, naive, mask0, R_t0
+
+
+@kernel
+def _acceleration_rate(settings, bounds, kinematics, blend, q, v, F_total, qdot_n, task_map, rate) -> int:
+    """Eq. 27 blended, mapped to qddot (with ``k_n (qdot_n - v)`` in the null space), into ``rate``; the
+    resulting velocity kept within the position-limit damper's bounds and the acceleration bound."""
+    R_WT, p_WT, J, _, bias = kinematics
+    commands, weights, parts = blend
+    inverse, N, naive, mask0, R_t0 = task_map
+    n = len(q)
+    a_W = np.zeros(6)
+    for part in range(parts):
+        a_W += weights[part] * task_acceleration(commands[part], R_WT, p_WT, J, bias, v, F_total)
+    qddot_n = settings[SET_SELF_MOTION_DAMPING] * (qdot_n - v)
+    target = a_W
+    if naive:
+        target = mat_vec(R_t0, a_W, True)[mask0]
+    qddot = mat_vec(inverse, target, False) + mat_vec(N, qddot_n, False)
+    time_step = settings[SET_STEP]
+    step = time_step if time_step > 0 else settings[SET_BRAKING_TIME]
+    v_next = v + step * qddot
+    if not np.isfinite(v_next.sum()):
+        return ACCELERATION_NOT_FINITE
+    limited = np.empty(n)
+    lower, upper, speed = bounds[BOUND_LOWER], bounds[BOUND_UPPER], bounds[BOUND_SPEED]
+    limit_velocity_into(q, v_next, lower, upper, speed, settings[SET_JOINT_LIMIT_GAIN], limited)
+    for i in range(n):
+        rate[i] = (limited[i] - v[i]) / step
+    max_acceleration = bounds[BOUND_ACCELERATION]
+    scale = 1.0
+    for i in range(n):
+        scale = max(scale, abs(rate[i]) / max_acceleration[i])
+    for i in range(n):
+        rate[i] /= scale
+    return LAW_OK
+
+
+@kernel
+def _velocity_rate(settings, bounds, kinematics, blend, q, v, F_total, qdot_n, has_secondary, task_map, out):
+    """Eq. 48 blended, mapped to qdot (with qdot_n in the null space), into ``out``'s rate; kept within the
+    position-limit damper's bounds and, discrete, the acceleration bound from v."""
+    R_WT, p_WT, _, _, _ = kinematics
+    commands, weights, parts = blend
+    inverse, N, naive, mask0, R_t0 = task_map
+    rate, filtered_next, _ = out
     v_W = np.zeros(6)
     for part in range(parts):
         v_W += weights[part] * task_velocity(commands[part], R_WT, p_WT, F_total)
@@ -450,116 +423,94 @@ def _evaluate_law(
         qdot += mat_vec(N, qdot_n, False)
     if not (np.isfinite(qdot.sum()) and np.isfinite(filtered_next.sum())):
         return VELOCITY_NOT_FINITE
-    limit_velocity_into(q, qdot, lower, upper, speed, joint_limit_gain, rate)
-    if not continuous:
-        bound_acceleration(q, v, rate, max_acceleration, time_step, lower, upper, speed, joint_limit_gain)
-    return status
+    gain = settings[SET_JOINT_LIMIT_GAIN]
+    limit_velocity_into(q, qdot, bounds[BOUND_LOWER], bounds[BOUND_UPPER], bounds[BOUND_SPEED], gain, rate)
+    if settings[SET_CONTINUOUS] < 0.5:
+        bound_acceleration(q, v, rate, bounds, settings[SET_STEP], gain)
+    return LAW_OK
 
 
 @kernel
-def admittance_law(
-    settings,
-    lower,
-    upper,
-    speed,
-    max_acceleration,
-    q,
-    v,
-    F_hat,
-    R_WT,
-    p_WT,
-    J,
-    J_pinv,
-    bias,
-    F,
-    tau,
-    has_tau,
-    guide,
-    forced_fault,
-    rate,
-    filtered_next,
-    F_n,
-) -> int:
-    """The virtual robot's law (:func:`_evaluate_law`) with its fail-safe: on a fault, ``forced_fault`` (one
-    the caller found, such as a stale reading) or one the law finds, the outputs hold (:func:`_hold`).
-    Returns the status code (module doc)."""
-    status = forced_fault
-    if status == LAW_OK:
-        status = _evaluate_law(
-            settings,
-            lower,
-            upper,
-            speed,
-            max_acceleration,
-            q,
-            v,
-            F_hat,
-            R_WT,
-            p_WT,
-            J,
-            J_pinv,
-            bias,
-            F,
-            tau,
-            has_tau,
-            guide,
-            rate,
-            filtered_next,
-            F_n,
+def _evaluate_law(settings, bounds, kinematics, q, v, F_hat, F, tau, has_tau, guide, out) -> int:
+    """The virtual robot's law at one state, with the tool's ``kinematics = (R_WT, p_WT, J, J^#, Jdot v)``:
+    writes ``out = (rate, filtered_next, F_n)``: qdot at the velocity level, qddot at the acceleration level;
+    the force filter's next F_hat, or dF_hat/dt in continuous time; the virtual force in W. Returns a status
+    code (module doc); on a fault the outputs are left unfinished (:func:`virtual_robot_step` then holds).
+
+    Each command's task-space motion is formed in W and the commands of a blend are mixed there; one damped
+    inverse of J serves all of them, since ``(R_t^T J)^# = J^# R_t`` (R_t is orthogonal, so R_t^T J has J's
+    singular values and the same damping). The force filter smooths the whole external force of Eq. 27-28,
+    virtual force included, so a change of S is continuous at the velocity level too.
+    """
+    _, filtered_next, F_n = out
+    J, J_pinv = kinematics[2], kinematics[3]
+    filtering = settings[SET_FILTER] > 0.5
+    weight = guide[0]
+    parts = 1 if weight >= 1.0 else 2
+    plausible_force, plausible_torque = settings[SET_PLAUSIBLE_FORCE], settings[SET_PLAUSIBLE_TORQUE]
+    used = guide[: 1 + parts * COMMAND_SIZE]
+    cause = _input_fault(q, v, F_hat, F, tau, has_tau, used, filtering, plausible_force, plausible_torque)
+    if cause != LAW_OK:
+        return cause
+    weights = np.array([1.0, 0.0]) if parts == 1 else np.array([weight, 1.0 - weight])
+    blend = ((guide[1 : 1 + COMMAND_SIZE], guide[1 + COMMAND_SIZE :]), weights, parts)
+    threshold, max_damping = settings[SET_THRESHOLD], settings[SET_MAX_DAMPING]
+    qdot_n, has_secondary = _null_space_motion(blend, q, J, F, tau, has_tau, threshold, max_damping, F_n)
+    F_total = F + F_n
+    task_map = _task_map(settings, blend[0][0], J, J_pinv)
+    if filtering:
+        first, R_t0 = blend[0][0], task_map[4]
+        mass, damping = first[MASS : MASS + 6], first[DAMPING : DAMPING + 6]
+        if settings[SET_CONTINUOUS] > 0.5:
+            filtered_next[:] = force_filter_rate(F_total, F_hat, R_t0, mass, damping)
+        else:
+            filtered_next[:] = force_filter_step(F_total, F_hat, R_t0, mass, damping, settings[SET_STEP])
+        F_total = F_hat.copy()
+    if settings[SET_ACCELERATION] > 0.5:
+        return _acceleration_rate(
+            settings, bounds, kinematics, blend, q, v, F_total, qdot_n, task_map, out[0]
         )
-    if status != LAW_OK:
-        _hold(
-            settings[SET_ACCELERATION] > 0.5,
-            settings[SET_CONTINUOUS] > 0.5,
-            settings[SET_FILTER] > 0.5,
-            settings[SET_STEP],
-            settings[SET_BRAKING_TIME],
-            q,
-            v,
-            F_hat,
-            lower,
-            upper,
-            speed,
-            settings[SET_JOINT_LIMIT_GAIN],
-            max_acceleration,
-            rate,
-            filtered_next,
-            F_n,
-        )
-    return status
+    return _velocity_rate(
+        settings, bounds, kinematics, blend, q, v, F_total, qdot_n, has_secondary, task_map, out
+    )
 
 
 @kernel
-def bound_acceleration(
-    q, v, qdot, max_acceleration, time_step, lower, upper, speed, joint_limit_gain
-) -> None:
+def bound_acceleration(q, v, qdot, bounds, time_step, joint_limit_gain) -> None:
     """The velocity level's commanded change from the last commanded joint velocity v, scaled as a whole so
-    that no joint accelerates faster than ``max_acceleration`` [rad/s^2] (the direction of the change is
-    kept), then kept within the position-limit damper's bounds at q."""
+    that no joint accelerates faster than its bound (:data:`JOINT_BOUNDS`) [rad/s^2] (the direction of the
+    change is kept), then kept within the position-limit damper's bounds at q."""
     n = len(q)
+    max_acceleration = bounds[BOUND_ACCELERATION]
     scale = 1.0
     for i in range(n):
         scale = max(scale, abs(qdot[i] - v[i]) / (max_acceleration[i] * time_step))
     if scale == 1.0:
         return
     lo, hi = np.empty(n), np.empty(n)
-    velocity_bounds_into(q, lower, upper, speed, joint_limit_gain, lo, hi)
+    velocity_bounds_into(
+        q, bounds[BOUND_LOWER], bounds[BOUND_UPPER], bounds[BOUND_SPEED], joint_limit_gain, lo, hi
+    )
     for i in range(n):
         qdot[i] = min(max(v[i] + (qdot[i] - v[i]) / scale, lo[i]), hi[i])
 
 
 @kernel
-def virtual_robot_update(
+def _wrench_in_world(settings, measured_wrench, R_WT, R_TS, p_ST):
+    """F_T_W from the sensor's F_S_S when the settings say the wrench input is in the sensor frame."""
+    if settings[SET_SENSOR_FRAME] > 0.5:
+        return sensor_wrench_in_world(measured_wrench, R_WT, R_TS, p_ST)
+    return measured_wrench.copy()
+
+
+@kernel
+def virtual_robot_step(
     settings,
     segments,
     axes,
-    lower,
-    upper,
-    speed,
-    max_acceleration,
+    bounds,
     R_TS,
     p_ST,
-    sensor_frame,
     motion,
     F_hat,
     measured_wrench,
@@ -567,14 +518,18 @@ def virtual_robot_update(
     has_tau,
     guide,
     forced_fault,
-    motion_next,
+    rate,
     filtered_next,
+    F_n,
+    motion_next,
 ) -> int:
-    """One periodic step of the virtual robot: the tool kinematics at q (:func:`tool_kinematics`), the hand
-    wrench F_T_W (from the sensor's F_S_S when ``sensor_frame``), the law (:func:`admittance_law`) and the
-    integration into ``motion_next = [q; v]`` and ``filtered_next`` (velocity level: ``q += h qdot``,
-    v = qdot; acceleration level: semi-implicit Euler, ``v += h qddot``, ``q += h v``). Returns the law's
-    status."""
+    """One step of the virtual robot, its one kernel, at ``motion = [q; v]`` (v: the last commanded joint
+    velocity, the acceleration level's v; zeros at the continuous velocity level) and F_hat: the tool
+    kinematics at q (:func:`tool_kinematics`), the hand wrench F_T_W, the law (:func:`_evaluate_law`) into
+    ``rate``, ``filtered_next`` and ``F_n``, held on a fault (``forced_fault``, one the caller found such as
+    a stale reading, or one the law finds: :func:`_hold`); in discrete time also the integration into
+    ``motion_next = [q; v]`` (velocity level: ``q += h qdot``, v = qdot; acceleration level: semi-implicit
+    Euler, ``v += h qddot``, ``q += h v``). Returns the law's status (module doc)."""
     n = axes.shape[0]
     q, v = motion[:n], motion[n:]
     R_WT, p_WT = np.empty((3, 3)), np.empty(3)
@@ -582,31 +537,17 @@ def virtual_robot_update(
     acceleration = settings[SET_ACCELERATION] > 0.5
     threshold, max_damping = settings[SET_THRESHOLD], settings[SET_MAX_DAMPING]
     tool_kinematics(segments, axes, q, v, acceleration, threshold, max_damping, R_WT, p_WT, J, J_pinv, bias)
-    F = sensor_wrench_in_world(measured_wrench, R_WT, R_TS, p_ST) if sensor_frame else measured_wrench.copy()
-    rate, F_n = np.empty(n), np.empty(6)
-    status = admittance_law(
-        settings,
-        lower,
-        upper,
-        speed,
-        max_acceleration,
-        q,
-        v,
-        F_hat,
-        R_WT,
-        p_WT,
-        J,
-        J_pinv,
-        bias,
-        F,
-        tau,
-        has_tau,
-        guide,
-        forced_fault,
-        rate,
-        filtered_next,
-        F_n,
-    )
+    F = _wrench_in_world(settings, measured_wrench, R_WT, R_TS, p_ST)
+    out = (rate, filtered_next, F_n)
+    status = forced_fault
+    if status == LAW_OK:
+        status = _evaluate_law(
+            settings, bounds, (R_WT, p_WT, J, J_pinv, bias), q, v, F_hat, F, tau, has_tau, guide, out
+        )
+    if status != LAW_OK:
+        _hold(settings, bounds, q, v, F_hat, out)
+    if settings[SET_CONTINUOUS] > 0.5:
+        return status
     h = settings[SET_STEP]
     for i in range(n):
         if acceleration:
@@ -625,21 +566,18 @@ def virtual_robot_update(
 
 
 @kernel
-def virtual_tool_state(
-    segments, axes, q, qdot, threshold, max_damping, sensor_frame, R_TS, p_ST, measured_wrench, out
-) -> None:
+def virtual_tool_state(settings, segments, axes, R_TS, p_ST, q, qdot, measured_wrench, out) -> None:
     """The virtual robot's ``virtual_tool`` output into ``out`` (:data:`VIRTUAL_TOOL`, then J^#), with
-    ``V_WT = J qdot`` and F_T_W from the sensor's F_S_S when ``sensor_frame``."""
+    ``V_WT = J qdot`` and F_T_W from the measured wrench as :func:`virtual_robot_step` reads it."""
     n = axes.shape[0]
     R_WT, p_WT = np.empty((3, 3)), np.empty(3)
     J, J_pinv = np.empty((6, n)), np.empty((n, 6))
+    threshold, max_damping = settings[SET_THRESHOLD], settings[SET_MAX_DAMPING]
     tool_kinematics(
         segments, axes, q, qdot, False, threshold, max_damping, R_WT, p_WT, J, J_pinv, np.zeros(6)
     )
     out[MOTION_P_AT : MOTION_P_AT + 3] = p_WT
     out[MOTION_R_AT : MOTION_R_AT + 9] = R_WT.ravel()
     out[MOTION_V_AT : MOTION_V_AT + 6] = mat_vec(J, qdot, False)
-    out[TOOL_F_AT : TOOL_F_AT + 6] = (
-        sensor_wrench_in_world(measured_wrench, R_WT, R_TS, p_ST) if sensor_frame else measured_wrench
-    )
+    out[TOOL_F_AT : TOOL_F_AT + 6] = _wrench_in_world(settings, measured_wrench, R_WT, R_TS, p_ST)
     out[TOOL_J_PINV_AT:] = J_pinv.ravel()

@@ -40,7 +40,7 @@ the force filter keeps its state, or restarts from zero when that is poisoned) a
 valid input; each fault episode is counted (``fault_episodes``, ``faults``) and a warning names its time
 and cause (at most one a second; the next says how many began in between).
 
-The law of one tick is the compiled kernel :func:`vg_drake.guides.unified_law.admittance_law`; this
+The law of one tick is the compiled kernel :func:`vg_drake.guides.unified_law.virtual_robot_step`; this
 system holds the state, reads the ports and calls it.
 
 ``time_step = 0`` makes q_v continuous state for Drake's integrators; ``time_step > 0`` a periodic discrete
@@ -101,10 +101,10 @@ from vg_drake.guides.unified_law import (
     LAW_OK,
     VIRTUAL_TOOL,
     WRENCH_STALE,
-    admittance_law,
+    pack_joint_bounds,
     pack_settings,
     tool_kinematics,
-    virtual_robot_update,
+    virtual_robot_step,
     virtual_tool_state,
 )
 from vg_drake.robot.chain import SerialChain, frame_velocities
@@ -322,7 +322,9 @@ class AdmittanceVirtualRobot(LeafSystem):
             joint_limit_gain=config.joint_limit_gain,
             plausible_force=config.plausible_force,
             plausible_torque=config.plausible_torque,
+            wrench_in_sensor_frame=config.wrench_frame == "sensor",
         )
+        self._bounds = pack_joint_bounds(self._limits, self._max_acceleration)
         state_ticket, has_velocity_state = self._declare_state(q0)
         self._declare_ports(command, state_ticket, has_velocity_state)
         self._faults: list[tuple[float, float | None, str]] = []
@@ -341,7 +343,9 @@ class AdmittanceVirtualRobot(LeafSystem):
         x0 = np.zeros(end + (6 if config.force_filter else 0))
         x0[self._q] = q0
         self._zero_v, self._zero_f, self._no_torque = np.zeros(n), np.zeros(6), np.zeros(n)
-        self._motion_next, self._filtered_next = np.zeros(2 * n), np.zeros(6)
+        # The update's results (not the law cache's: that one serves the output ports).
+        self._update_scratch, self._motion_next = _Control(n), np.zeros(2 * n)
+        self._output_motion_next = np.zeros(2 * n)
 
         if self._continuous:
             state_ticket = self.all_state_ticket()
@@ -566,38 +570,37 @@ class AdmittanceVirtualRobot(LeafSystem):
         return sensor_wrench_in_world(F, R_WT, self._R_TS, self._p_ST)
 
     def _calc_control(self, context, value) -> None:
-        self._control(context, self._state(context), value.get_mutable_value())
+        x, control = self._state(context), value.get_mutable_value()
+        motion = x[: 2 * self._n] if self._v is not None else np.concatenate((x[self._q], self._zero_v))
+        F_hat = x[self._f] if self._f is not None else self._zero_f
+        status = self._step(context, motion, F_hat, LAW_OK, control, self._output_motion_next)
+        self._report(context, status, self._wrench_port.Eval(context))
 
-    def _control(self, context, x: np.ndarray, control: _Control) -> None:
-        """The law (:func:`admittance_law`) at this context and state ``x`` into ``control``."""
-        kin: _Kinematics = self._kinematics_cache.Eval(context)
-        F = self._wrench_W_port.Eval(context)  # the output's cache: the proxy reads it too
+    def _step(self, context, motion, F_hat, forced_fault: int, control: "_Control", motion_next) -> int:
+        """The law at this context's inputs and the state ``motion = [q; v]``, F_hat
+        (:func:`virtual_robot_step`) into ``control`` and, in discrete time, the next motion into
+        ``motion_next``; returns the status."""
         guide = self._guide(context)
         has_torque = self._needs_torque(guide) and self._torque_port.HasValue(context)
-        status = admittance_law(
+        return virtual_robot_step(
             self._settings,
-            self._limits.lower,
-            self._limits.upper,
-            self._limits.speed,
-            self._max_acceleration,
-            x[self._q],
-            x[self._v] if self._v is not None else self._zero_v,
-            x[self._f] if self._f is not None else self._zero_f,
-            kin.R_WT,
-            kin.p_WT,
-            kin.J,
-            kin.J_pinv,
-            kin.bias,
-            F,
+            self._chain.segments,
+            self._chain.axes,
+            self._bounds,
+            self._R_TS,
+            self._p_ST,
+            motion,
+            F_hat,
+            self._wrench_port.Eval(context),
             self._torque_port.Eval(context) if has_torque else self._no_torque,
             has_torque,
             guide,
-            LAW_OK,
+            forced_fault,
             control.rate,
             control.filtered_next,
             control.virtual_force,
+            motion_next,
         )
-        self._report(context, status, F)
 
     def sensor_reading_of(self, F_T_W: np.ndarray, R_WT: np.ndarray) -> np.ndarray:
         """The sensor reading F_S_S that this robot reads as the wrench F_T_W at the tool with the tool at
@@ -649,35 +652,19 @@ class AdmittanceVirtualRobot(LeafSystem):
 
     def _discrete_update(self, context, discrete_state) -> None:
         # One kernel call for the whole step (the output ports' kinematics cache is not needed here).
-        guide = self._guide(context)
-        has_torque = self._needs_torque(guide) and self._torque_port.HasValue(context)
-        motion_next, filtered_next = self._motion_next, self._filtered_next
-        F = self._wrench_port.Eval(context)
-        status = virtual_robot_update(
-            self._settings,
-            self._chain.segments,
-            self._chain.axes,
-            self._limits.lower,
-            self._limits.upper,
-            self._limits.speed,
-            self._max_acceleration,
-            self._R_TS,
-            self._p_ST,
-            self._config.wrench_frame == "sensor",
+        step = self._update_scratch
+        status = self._step(
+            context,
             context.get_discrete_state(self._motion_group).value(),
             context.get_discrete_state(self._filter_group).value() if self._f is not None else self._zero_f,
-            F,
-            self._torque_port.Eval(context) if has_torque else self._no_torque,
-            has_torque,
-            guide,
             self._watchdog(context),
-            motion_next,
-            filtered_next,
+            step,
+            self._motion_next,
         )
-        self._report(context, status, F)
-        discrete_state.set_value(self._motion_group, motion_next)
+        self._report(context, status, self._wrench_port.Eval(context))
+        discrete_state.set_value(self._motion_group, self._motion_next)
         if self._f is not None:
-            discrete_state.set_value(self._filter_group, filtered_next)
+            discrete_state.set_value(self._filter_group, step.filtered_next)
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if not self._continuous:
@@ -704,19 +691,16 @@ class AdmittanceVirtualRobot(LeafSystem):
         output.SetFromVector(np.concatenate([q, self._joint_velocity(context)]))
 
     def _calc_virtual_tool(self, context, output) -> None:
-        config = self._config
         x = self._motion(context)
         out = output.get_mutable_value()
         virtual_tool_state(
+            self._settings,
             self._chain.segments,
             self._chain.axes,
-            x[self._q],
-            self._joint_velocity(context),
-            config.singular_value_threshold,
-            config.max_damping,
-            config.wrench_frame == "sensor",
             self._R_TS,
             self._p_ST,
+            x[self._q],
+            self._joint_velocity(context),
             self._wrench_port.Eval(context),
             out,
         )
