@@ -27,8 +27,9 @@ import numpy as np
 from pydrake.systems.framework import CacheEntry, CacheIndex, InputPort, LeafSystem, OutputPort, ValueProducer
 from report import write_report
 
+from vg_drake.diagrams.station import StationConfig
 from vg_drake.realtime import use_single_threaded_blas
-from vg_drake.tasks.buzzwire.diagram import CONTROL_PERIOD_S, run_buzzwire
+from vg_drake.tasks.buzzwire.diagram import run_buzzwire
 from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 TARGET = 3.0
@@ -205,7 +206,7 @@ def main() -> None:
     use_single_threaded_blas()
     overrides = {} if args.duration is None else {"duration_s": args.duration}
     real_metrics, _, _ = run_buzzwire(load_scenario(**overrides))
-    steps = real_metrics["sim_time_s"] / CONTROL_PERIOD_S
+    steps = real_metrics["sim_time_s"] / StationConfig.time_step
     real_us = 1e6 * real_metrics["wall_time_s"] / steps
 
     replay = RecordReplay()
@@ -215,7 +216,7 @@ def main() -> None:
     replay.start(replaying=True)
     replayed_metrics, _, _ = run_buzzwire(load_scenario(**overrides))
     floor_us = 1e6 * replayed_metrics["wall_time_s"] / steps
-    budget_us = 1e6 * CONTROL_PERIOD_S / TARGET - floor_us
+    budget_us = 1e6 * StationConfig.time_step / TARGET - floor_us
     math_us = real_us - floor_us
     report = {
         "duration_s": real_metrics["sim_time_s"],

@@ -1,4 +1,4 @@
-"""The real-time factor of the default Buzz-Wire run (``vg-drake buzzwire``: models/buzzwire/default.yaml,
+"""The real-time factor of the default Buzz-Wire run (``vg-drake buzzwire``: the built-in scenario,
 proxy guides, seed 0, 25 s): simulated time over wall time, the median of ``--repeats`` runs (default 3),
 with BLAS on one thread as the CLI runs it. The target (issue #14) is a median of 5, never below 3.
 

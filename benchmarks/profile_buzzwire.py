@@ -106,7 +106,7 @@ def station_alone_us_per_step(duration_s: float = 2.0) -> float:
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(duration_s)
-    return 1e6 * (time.perf_counter() - start) / (duration_s / buzzwire.CONTROL_PERIOD_S)
+    return 1e6 * (time.perf_counter() - start) / (duration_s / StationConfig.time_step)
 
 
 def main() -> None:
@@ -124,7 +124,7 @@ def main() -> None:
         for name in names:
             timer.wrap(owner, name)
     metrics, _, _ = buzzwire.run_buzzwire(load_scenario(duration_s=args.duration, guides=args.guides))
-    steps = args.duration / buzzwire.CONTROL_PERIOD_S
+    steps = args.duration / StationConfig.time_step
     per_step = 1e6 * metrics["wall_time_s"] / steps
     rows = sorted(timer.seconds, key=timer.seconds.get, reverse=True)
     print(f"{args.guides}, {args.duration:g} s: {per_step:.0f} us per step in all (instrumented)")

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from vg_drake.scenarios import scenario_yaml
 from vg_drake.tasks.buzzwire.diagram import run_buzzwire
 from vg_drake.tasks.buzzwire.metrics import (
     SWITCH_SETTLING_S,
@@ -23,7 +24,6 @@ from vg_drake.tasks.buzzwire.metrics import (
 from vg_drake.tasks.buzzwire.recorder import RECORD_PERIOD_S
 from vg_drake.tasks.buzzwire.scenario import load_scenario
 
-DEFAULT_YAML = Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "default.yaml"
 SWITCH_ACCELERATION_BOUND = 8.0  # m/s^2
 S_BEND = str(Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "wire_s_bend.csv")
 
@@ -187,7 +187,11 @@ def test_joint_speeds_stay_within_the_bound_on_a_hard_wire_with_a_fast_operator(
         ("guides: proxy", "guides: [proxy", "scenario file .*broken.yaml"),
         ("start_W: [0.55, -0.2, 0.35]", "start_W: [0.55, -0.2]", "wire.start_W must be three finite numbers"),
         ("ring_inner_radius_m: 0.008", "ring_inner_radius_m: 0.001", "wire clearance must be positive"),
-        ("damping: 20.0 ", "damping: -20.0 ", "admittance.damping must be a positive number, got -20.0"),
+        (
+            "  damping: 20.0\n",
+            "  damping: -20.0\n",
+            "admittance.damping must be a positive number, got -20.0",
+        ),
         ("guides: proxy", "guides: magnet", "guides must be one of .*'magnet'"),
         ("num_kernels: 40", "num_kernels: 400", "has 401 points, too few for num_kernels=400"),
         ("  hysteresis_m: 0.003", "  hysteresis_m: 0.05", "zones.hysteresis_m must be in \\[0, approach"),
@@ -195,7 +199,7 @@ def test_joint_speeds_stay_within_the_bound_on_a_hard_wire_with_a_fast_operator(
 )
 def test_bad_scenario_files_name_the_field(tmp_path, old, new, message):
     """Each broken scenario file raises ValueError naming the field."""
-    text = DEFAULT_YAML.read_text()
+    text = scenario_yaml(load_scenario())  # every field, as `vg-drake scenario buzzwire` prints it
     assert old in text
     broken = tmp_path / "broken.yaml"
     broken.write_text(text.replace(old, new))

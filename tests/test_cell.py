@@ -49,6 +49,7 @@ from vg_drake.guides.unified_law import (
     WRENCH_STALE,
 )
 from vg_drake.robot.models import add_arm_with_tool
+from vg_drake.scenarios import scenario_yaml
 from vg_drake.systems.cell_watchdog import CellWatchdog
 from vg_drake.systems.ft_sensor import ToolLoadCompensation
 from vg_drake.tasks.buzzwire.cell import buzzwire_cell
@@ -282,12 +283,12 @@ def test_the_delayed_sampled_loop_matches_a_step_by_step_simulation():
 
 
 def test_the_paper_gains_are_refused_at_5_ms_and_the_cell_gains_pass():
-    """default.yaml's gains (filter 400 1/s) on the cell path at 5 ms: refused, naming the guide, the
+    """The default scenario's gains (filter 400 1/s) on the cell path at 5 ms: refused, naming the guide, the
     gains, the period and the smallest stable damping, which is stable while 5 % below it is not; 1 ms
     in-process (the tool's inertia removed) passes; cell.yaml (100 1/s) passes at 5 ms and at 1 ms."""
     scenario = load_scenario(arm="iiwa14")
     setup = buzzwire_setup(scenario)
-    config = cell_controller_config(scenario.driver, setup.q0)
+    config = cell_controller_config(scenario.driver, 0.005, setup.q0)
     with pytest.raises(UnstableLoopError) as refused:
         make_controller(setup.control_task(), config)
     message = str(refused.value)
@@ -304,22 +305,37 @@ def test_the_paper_gains_are_refused_at_5_ms_and_the_cell_gains_pass():
     make_controller(setup.control_task(), replace(config, allow_unstable_gains=True))
     cell = load_scenario(CELL_SCENARIO)
     cell_setup = buzzwire_setup(cell)
-    make_controller(cell_setup.control_task(), cell_controller_config(cell.driver, cell_setup.q0))
+    make_controller(
+        cell_setup.control_task(), cell_controller_config(cell.driver, cell.control_period_s, cell_setup.q0)
+    )
     make_controller(
         cell_setup.control_task(),
-        replace(cell_controller_config(cell.driver, cell_setup.q0), control_period_s=0.001),
+        replace(
+            cell_controller_config(cell.driver, cell.control_period_s, cell_setup.q0), control_period_s=0.001
+        ),
     )
 
 
-def test_the_controller_command_refuses_unstable_gains_before_it_connects(capsys):
-    """`vg-drake controller --scenario default.yaml` (the paper's filter) ends at once with exit 2 and the
-    refusal's message, before it waits for any status."""
+def test_the_controller_command_refuses_unstable_gains_before_it_connects(capsys, tmp_path):
+    """`vg-drake controller` on the default scenario at 5 ms (the paper's filter) ends at once with exit 2
+    and the refusal's message, before it waits for any status."""
     from vg_drake.cli import main
 
     start = time.monotonic()
     with pytest.raises(SystemExit) as exited:
-        default = Path(__file__).resolve().parents[1] / "models" / "buzzwire" / "default.yaml"
-        main(["controller", "--scenario", str(default), "--set", "arm=iiwa14"])
+        default = tmp_path / "default.yaml"
+        default.write_text(scenario_yaml(load_scenario()))
+        main(
+            [
+                "controller",
+                "--scenario",
+                str(default),
+                "--set",
+                "arm=iiwa14",
+                "--set",
+                "control_period_s=0.005",
+            ]
+        )
     assert exited.value.code == 2
     assert "guide 'far'" in capsys.readouterr().err and time.monotonic() - start < 8.0
 
@@ -348,8 +364,8 @@ def reference_path() -> tuple[np.ndarray, dict, float]:
     setup = buzzwire_setup(scenario)
     metrics, record, _ = run_buzzwire(
         scenario,
-        controller_config=cell_controller_config(scenario.driver, setup.q0),
-        command_delay_s=scenario.driver.status_period_s,
+        controller_config=cell_controller_config(scenario.driver, scenario.control_period_s, setup.q0),
+        command_delay_s=scenario.control_period_s,
     )
     on_wire = record["t"][np.flatnonzero(record["zone"] == 2)[0]]
     return record["p_T"], metrics, on_wire
@@ -396,7 +412,7 @@ def test_a_status_that_stops_makes_the_controller_hold():
     run = run_cell_in_process(buzzwire_cell(scenario), 3.0, status_stops_at=2.0)
     (start, end, cause), *_ = run.holds
     assert cause == LAW_FAULTS[ARM_STATUS_STALE] and end is None
-    assert 2.0 < start <= 2.0 + scenario.driver.max_status_age_s + 2 * scenario.driver.status_period_s + 1e-9
+    assert 2.0 < start <= 2.0 + scenario.driver.max_status_age_s + 2 * scenario.control_period_s + 1e-9
     after = run.command_q[run.command_t >= start + 0.05]
     assert len(after) > 100 and np.abs(np.diff(after, axis=0)).max() == 0.0
     peaks = run.figures()

@@ -3,10 +3,11 @@ folder, unknown fields and bad values named; FIELD=VALUE settings; CSV errors na
 
 import math
 
+import numpy as np
 import pytest
 
 from vg_drake.scenarios import apply_setting
-from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario, load_scenario, read_points_csv
+from vg_drake.tasks.buzzwire.scenario import CELL_SCENARIO, BuzzWireScenario, load_scenario, read_points_csv
 
 
 def test_a_file_with_one_field_overlays_the_default(tmp_path):
@@ -86,3 +87,61 @@ def test_csv_errors_name_the_row(tmp_path):
     csv.write_text(f"x,y,z\n0,0,0\n{math.nan},0,0\n")
     with pytest.raises(ValueError, match="row 3"):
         read_points_csv(str(csv))
+
+
+@pytest.mark.parametrize("name", ["buzzwire", "approach"])
+def test_the_scenario_command_prints_every_field_and_reads_back_equal(name, tmp_path, capsys):
+    """`vg-drake scenario TASK` prints the whole built-in scenario as YAML (each default written once, in the
+    dataclasses): saved and passed back with --scenario it loads as the built-in scenario, and --set, --seed
+    and --duration reach the printed file."""
+    from vg_drake.catalog import task
+    from vg_drake.cli import main
+
+    entry = task(name)
+    assert main(["scenario", name]) == 0
+    printed = tmp_path / "printed.yaml"
+    printed.write_text(capsys.readouterr().out)
+    assert "control_period_s: 0.001" in printed.read_text()
+    assert entry.load_scenario(str(printed)) == entry.load_scenario()
+    argv = ["scenario", name, "--seed", "7", "--duration", "3", "--set", "control_period_s=0.002"]
+    assert main(argv) == 0
+    printed.write_text(capsys.readouterr().out)
+    changed = entry.load_scenario(str(printed))
+    assert (changed.operator.seed, changed.duration_s, changed.control_period_s) == (7, 3.0, 0.002)
+
+
+def test_the_control_period_is_one_field_the_simulation_and_the_cell_read():
+    """The scenario's control_period_s sets the simulated controller's blocks (virtual robot, proxy,
+    selector) and the cell's (its controller's period and robot-sim's status period); a driver whose status
+    ages are shorter than it is refused naming the field."""
+    from drake import lcmt_iiwa_status
+    from pydrake.lcm import DrakeLcm
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+
+    from vg_drake.diagrams.lcm_cell import CellController, add_cell_robot_sim
+    from vg_drake.tasks.buzzwire.cell import buzzwire_cell
+    from vg_drake.tasks.buzzwire.diagram import controller_part, make_buzzwire
+
+    def period(system) -> float:
+        return system.GetUniquePeriodicDiscreteUpdateAttribute().period_sec()
+
+    # (cell.yaml's gains: the default's are unstable at 4 ms, and the controller refuses them)
+    diagram, _, _ = make_buzzwire(load_scenario(CELL_SCENARIO, duration_s=0.5, control_period_s=0.004))
+    for block in ("virtual_robot", "path_proxy", "guide_selector"):
+        assert period(controller_part(diagram, block)) == 0.004, block
+    cell = buzzwire_cell(load_scenario(CELL_SCENARIO, control_period_s=0.004))
+    lcm, builder = DrakeLcm("memq://"), DiagramBuilder()
+    add_cell_robot_sim(builder, cell, lcm)
+    utimes = []
+    lcm.Subscribe(cell.driver.status_channel, lambda data: utimes.append(lcmt_iiwa_status.decode(data).utime))
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(0.04)
+    while lcm.HandleSubscriptions(0) > 0:
+        pass
+    assert set(np.diff(utimes)) == {4000}  # robot-sim's statuses, every 4 ms
+    controller = CellController(cell.control, cell.driver, lcm, cell.control.q0, cell.control_period_s)
+    assert controller.period == 0.004
+    assert period(controller.diagram.GetSubsystemByName("virtual_robot")) == 0.004
+    with pytest.raises(ValueError, match=r"driver.max_status_age_s must be at least the control period 0.1"):
+        load_scenario(control_period_s=0.1)

@@ -15,7 +15,7 @@ import pytest
 import scipy.stats
 
 from vg_drake import cli
-from vg_drake.study import runner as study_runner
+from vg_drake.scenarios import scenario_yaml
 from vg_drake.study.runner import read_results, run_cell, run_study
 from vg_drake.study.spec import load_study, scenario_key
 from vg_drake.study.summary import compare_modes, group_statistics, mode_table, write_summary
@@ -92,7 +92,7 @@ def test_runs_on_a_two_worker_cluster_are_bitwise_the_in_process_and_serial_runs
     timing = {"wall_time_s", "realtime_factor", "worker_wall_time_s"}
     for run in study.runs:
         row = table[table["key"] == run.key].iloc[0]
-        local = run_cell(study.task, study_runner._yaml(run.scenario), study.until_complete)
+        local = run_cell(study.task, scenario_yaml(run.scenario), study.until_complete)
         serial, _, _ = run_buzzwire(run.scenario, until_complete=study.until_complete)
         for name, value in local.items():
             if name in timing or name in ("error", "guides", "seed"):

@@ -121,19 +121,10 @@ def _wait_for_browser(meshcat, timeout_s: float | None) -> None:
 
 
 def _scenario(args):
-    from vg_drake.scenarios import apply_setting
+    """The Buzz-Wire scenario of `vg-drake buzzwire` (see :func:`_task_scenario`)."""
     from vg_drake.tasks.buzzwire.scenario import load_scenario
 
-    overrides = {} if args.duration is None else {"duration_s": args.duration}
-    scenario = load_scenario(args.scenario, **overrides)
-    if args.seed is not None:
-        scenario.operator.seed = args.seed
-    if args.wire is not None:
-        scenario.wire.csv = str(Path(args.wire).resolve())
-    for setting in args.set or []:
-        apply_setting(scenario, setting)
-    scenario.validate()
-    return scenario
+    return _task_scenario(load_scenario, args)
 
 
 def _sensor_fault(text: str) -> SensorFault:
@@ -239,19 +230,39 @@ def _print_metrics(results: list[dict]) -> None:
         print(f"{key:<{width}}  " + "  ".join(f"{_shown(r[key]):>12}" for r in results))
 
 
-def run_task_command(args) -> int:
-    """`vg-drake run TASK`: one run of a catalog task."""
+def _task_scenario(load, args, default_file: str | None = None):
+    """A task's scenario from the command line: ``load(file, **overrides)`` (a task's ``load_scenario``) of
+    --scenario (else ``default_file``: None, the built-in scenario) with --duration, then --seed, --wire,
+    --set and --lcm where the command has them; validated."""
     from vg_drake.scenarios import apply_setting
 
-    entry = task(args.task)
-    json_path = _writable_file("--json", args.json)
     overrides = {} if args.duration is None else {"duration_s": args.duration}
-    scenario = entry.load_scenario(args.scenario, **overrides)
-    if args.seed is not None:
+    scenario = load(args.scenario if args.scenario is not None else default_file, **overrides)
+    if getattr(args, "seed", None) is not None:
         scenario.operator.seed = args.seed
+    if getattr(args, "wire", None) is not None:
+        scenario.wire.csv = str(Path(args.wire).resolve())
     for setting in args.set or []:
         apply_setting(scenario, setting)
+    if getattr(args, "lcm", None) is not None:
+        scenario.driver.lcm_url = args.lcm
     scenario.validate()
+    return scenario
+
+
+def run_scenario_command(args) -> int:
+    """`vg-drake scenario TASK`: the task's scenario, every field, as YAML on stdout."""
+    from vg_drake.scenarios import scenario_yaml
+
+    print(scenario_yaml(_task_scenario(task(args.task).load_scenario, args)), end="")
+    return 0
+
+
+def run_task_command(args) -> int:
+    """`vg-drake run TASK`: one run of a catalog task."""
+    entry = task(args.task)
+    json_path = _writable_file("--json", args.json)
+    scenario = _task_scenario(entry.load_scenario, args)
     until = " (or until the task is done)" if args.until_complete else ""
     print(
         f"vg-drake run {args.task}: seed={scenario.operator.seed}, {scenario.duration_s:g} s{until}",
@@ -288,6 +299,7 @@ EXAMPLES = """examples:
   vg-drake buzzwire --meshcat                         watch it live (paced at real time)
   vg-drake buzzwire --interactive                     be the operator: Meshcat's sliders move the hand
   vg-drake run approach                               the paper's Sec. 3.2 task: three walls, then the path
+  vg-drake scenario buzzwire > my.yaml                every field of the scenario, to edit and pass back
   vg-drake push --arm iiwa14 --level acceleration
   vg-drake passivity --markdown
   vg-drake robot-sim & vg-drake controller            the controller against a simulated cell over LCM
@@ -313,7 +325,16 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"vg-drake {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for add in (_add_buzzwire, _add_run, _add_push, _add_passivity, _add_cell_commands, _add_study):
+    adders = (
+        _add_buzzwire,
+        _add_run,
+        _add_scenario,
+        _add_push,
+        _add_passivity,
+        _add_cell_commands,
+        _add_study,
+    )
+    for add in adders:
         add(commands, _Formatter)
     return parser
 
@@ -411,6 +432,22 @@ def _add_run(commands, formatter) -> None:
     run.add_argument("task", help=f"the task: {', '.join(TASK_NAMES)}")
     _add_scenario_options(run)
     run.add_argument("--json", metavar="FILE", help="write the run with its scenario")
+
+
+def _add_scenario(commands, formatter) -> None:
+    scenario = commands.add_parser(
+        "scenario",
+        help="print a task's scenario, every field, as YAML (a file to start your own from)",
+        description="Prints the task's scenario as YAML: the built-in values (each field's default is "
+        "documented in the task's scenario dataclass) overlaid by --scenario, then --seed, --duration and "
+        "--set. Save it, edit it and pass it back with --scenario.",
+        formatter_class=formatter,
+    )
+    scenario.add_argument("task", help=f"the task: {', '.join(TASK_NAMES)}")
+    scenario.add_argument("--seed", type=int, help="the operator's seed")
+    scenario.add_argument("--scenario", metavar="FILE", help="scenario YAML over the built-in scenario")
+    scenario.add_argument("--duration", type=float, metavar="S", help="the scenario's duration [s]")
+    scenario.add_argument("--set", action="append", metavar="FIELD=VALUE", help="set one field (repeatable)")
 
 
 def _add_push(commands, formatter) -> None:
@@ -585,19 +622,11 @@ def run_push_command(args) -> int:
 
 def _cell_scenario(args):
     """The scenario of `vg-drake controller` / `robot-sim`: models/buzzwire/cell.yaml (the iiwa14, the
-    protocol's arm, with gains stable at 5 ms) or --scenario over the default scenario, then --set and
+    protocol's arm, at 5 ms with gains stable there) or --scenario over the default scenario, then --set and
     --lcm."""
-    from vg_drake.scenarios import apply_setting
     from vg_drake.tasks.buzzwire.scenario import CELL_SCENARIO, load_scenario
 
-    overrides = {} if args.duration is None else {"duration_s": args.duration}
-    scenario = load_scenario(args.scenario if args.scenario is not None else CELL_SCENARIO, **overrides)
-    for setting in args.set or []:
-        apply_setting(scenario, setting)
-    if args.lcm is not None:
-        scenario.driver.lcm_url = args.lcm
-    scenario.validate()
-    return scenario
+    return _task_scenario(load_scenario, args, CELL_SCENARIO)
 
 
 def run_cell_command(args) -> int:
@@ -648,6 +677,7 @@ def run_cell_command(args) -> int:
 COMMANDS = {
     "buzzwire": run_buzzwire_command,
     "run": run_task_command,
+    "scenario": run_scenario_command,
     "controller": run_cell_command,
     "robot-sim": run_cell_command,
     "push": run_push_command,

@@ -6,7 +6,7 @@ file (:func:`load_overlay`), and changed one dotted field at a time from the com
 from pathlib import Path
 
 import yaml
-from pydrake.common.yaml import yaml_load, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed, yaml_load, yaml_load_typed
 
 from vg_drake.robot.models import models_dir
 
@@ -22,15 +22,20 @@ def first_line(error: Exception) -> str:
     return str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
 
 
-def load_overlay(schema: type, default_file: str, file: str | None = None, **overrides):
-    """The ``schema`` dataclass's defaults overlaid with ``default_file`` (the task's built-in scenario),
-    then with ``file`` if given, then with the top-level ``overrides`` (:func:`read_overlay`). Not validated
-    here (the task's ``validate`` is)."""
-    scenario = read_overlay(schema, default_file, schema())
-    if file is not None and resolve(file) != resolve(default_file):
+def load_overlay(schema: type, default_file: str | None, file: str | None = None, **overrides):
+    """The ``schema`` dataclass's defaults overlaid with ``default_file`` (the task's built-in scenario,
+    where its values are not the dataclasses' defaults; None: none), then with ``file`` if given, then with
+    the top-level ``overrides`` (:func:`read_overlay`). Not validated here (the task's ``validate`` is)."""
+    scenario = schema() if default_file is None else read_overlay(schema, default_file, schema())
+    if file is not None and (default_file is None or resolve(file) != resolve(default_file)):
         scenario = read_overlay(schema, file, scenario)
     apply_overrides(scenario, overrides)
     return scenario
+
+
+def scenario_yaml(scenario) -> str:
+    """The scenario dataclass as YAML, every field (what :func:`read_overlay` reads back)."""
+    return yaml_dump_typed(scenario)
 
 
 def apply_overrides(scenario, overrides: dict) -> None:

@@ -25,6 +25,7 @@ import pandas as pd
 
 from vg_drake import __version__
 from vg_drake.files import replaced_atomically
+from vg_drake.scenarios import scenario_yaml
 from vg_drake.study.spec import Study, StudyRun, scenario_json
 
 # The environment of every worker process: one BLAS thread (a 6x7 product is slower with two).
@@ -88,12 +89,6 @@ def read_results(out_dir: str | Path) -> pd.DataFrame:
     return pd.concat([pd.read_parquet(file) for file in files], ignore_index=True)
 
 
-def _yaml(scenario) -> str:
-    from pydrake.common.yaml import yaml_dump_typed
-
-    return yaml_dump_typed(scenario)
-
-
 def run_study(
     study: Study,
     out_dir: str | Path,
@@ -136,7 +131,7 @@ def run_study(
             client.submit(
                 cell,
                 study.task,
-                _yaml(run.scenario),
+                scenario_yaml(run.scenario),
                 study.until_complete,
                 key=f"run-{run.key}",
                 retries=retries,

@@ -11,6 +11,7 @@ from pydrake.math import RigidTransform
 
 from vg_drake.diagrams import (
     END_TOLERANCE_M,
+    ControllerConfig,
     ControlTask,
     make_task_simulation,
     run_task_simulation,
@@ -68,7 +69,9 @@ def run_approach(scenario: ApproachScenario, *, route: Route | None = None, unti
         return logs["zone"][-1] == TRACK and s_tool >= path.length - END_TOLERANCE_M
 
     logs = run_task_simulation(
-        make_task_simulation(setup.task, hand), scenario.duration_s, done=done if until_complete else None
+        make_task_simulation(setup.task, hand, controller_config=ControllerConfig(scenario.control_period_s)),
+        scenario.duration_s,
+        done=done if until_complete else None,
     )
     metrics = task_metrics(logs, setup.policy, setup.task.path)
     metrics["max_wall_penetration_m"] = float(wall_distances(logs["p_T"], scenario).max())

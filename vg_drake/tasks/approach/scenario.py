@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vg_drake.diagrams import AdmittanceSettings
+from vg_drake.diagrams import AdmittanceSettings, ControllerConfig
 from vg_drake.human import OperatorConfig
 from vg_drake.scenarios import load_overlay
 from vg_drake.validation import require_positive_numbers
@@ -65,7 +65,7 @@ class ApproachScenario:
     Attributes:
         guides: "guided" (the guides of Sec. 3.2) or "none" (free motion, the orientation held at the path's
             start: the zones are still tracked, for the metrics).
-        arm: "lwr4" or "iiwa14". duration_s: simulated time [s].
+        arm: "lwr4" or "iiwa14". duration_s: simulated time [s]. control_period_s: the controller's [s].
         path_points_W: the path's waypoints [m] (at least three), from its start p_0; the path is a smooth
             curve through them, the tool's x axis along it, its z axis along ``stem_direction_W``.
         stem_direction_W: see ``path_points_W``. start_W: where the operator starts the tool [m].
@@ -76,6 +76,7 @@ class ApproachScenario:
     guides: str = "guided"
     arm: str = "lwr4"
     duration_s: float = 12.0
+    control_period_s: float = ControllerConfig.control_period_s
     path_points_W: list[list[float]] = field(default_factory=list)
     stem_direction_W: list[float] = field(default_factory=lambda: [0.0, 0.0, -1.0])
     start_W: list[float] = field(default_factory=list)
@@ -89,6 +90,7 @@ class ApproachScenario:
         if self.guides not in GUIDE_MODES:
             raise ValueError(f"guides must be one of {GUIDE_MODES}, got {self.guides!r}")
         require_positive_numbers(self, "scenario", "duration_s")
+        ControllerConfig(control_period_s=self.control_period_s).validate()
         points = np.asarray(self.path_points_W, dtype=float)
         if points.ndim != 2 or points.shape[1] != 3 or len(points) < 3 or not np.isfinite(points).all():
             raise ValueError(

@@ -5,7 +5,6 @@ are in :mod:`vg_drake.tasks.buzzwire.figures` (imported on demand: matplotlib)."
 from vg_drake.tasks.buzzwire.route import PHASES, buzzwire_route
 from vg_drake.tasks.buzzwire.scenario import (
     CELL_SCENARIO,
-    DEFAULT_SCENARIO,
     BuzzWireOperatorConfig,
     BuzzWireScenario,
     WireConfig,
@@ -16,7 +15,6 @@ from vg_drake.tasks.buzzwire.zones import BuzzWirePolicy, Zone
 
 __all__ = [
     "CELL_SCENARIO",
-    "DEFAULT_SCENARIO",
     "PHASES",
     "BuzzWireOperatorConfig",
     "BuzzWirePolicy",

@@ -16,6 +16,7 @@ def buzzwire_cell(scenario: BuzzWireScenario) -> CellTask:
     return CellTask(
         control=setup.control_task(),
         driver=scenario.driver,
+        control_period_s=scenario.control_period_s,
         duration_s=scenario.duration_s,
         make_operator=lambda: HumanOperator(setup.route, scenario.operator, duration_s=scenario.duration_s),
     )

@@ -187,7 +187,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--figure", metavar="FILE", help="also draw the 5 ms stability maps to FILE")
     args = parser.parse_args(argv)
-    scenarios = {"default.yaml": load_scenario(arm="iiwa14"), "cell.yaml": load_scenario(CELL_SCENARIO)}
+    scenarios = {"default": load_scenario(arm="iiwa14"), "cell.yaml": load_scenario(CELL_SCENARIO)}
     print(margins_table(margin_rows(scenarios)))
     print()
     print(passivity_table(cell_passivity_rows()))

@@ -31,7 +31,8 @@ from vg_drake.tasks.buzzwire.recorder import BuzzWireRecorder
 from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
 from vg_drake.tasks.buzzwire.setup import BuzzWireSetup, buzzwire_setup
 
-CONTROL_PERIOD_S = 0.001
+# The hand port's loggers sample at the station's step (the plant's 1 ms) [s].
+PORT_LOG_PERIOD_S = StationConfig.time_step
 COMMANDED_MOTION_LOG = "commanded_motion"
 HAND_WRENCH_LOG, TOOL_VELOCITY_LOG = "hand_port_wrench", "hand_port_velocity"
 
@@ -46,12 +47,12 @@ def make_buzzwire(
 ) -> tuple[Diagram, BuzzWireSetup, BuzzWireRecorder]:
     """The Buzz-Wire Diagram, what it was built from, and its recorder: the controller
     (:func:`vg_drake.diagrams.controller.make_controller`, subsystem "controller", with ``controller_config``:
-    by default at CONTROL_PERIOD_S) wired to the simulated station ("station") and operator ("operator"). With
-    ``meshcat`` the scene is drawn there (see :mod:`vg_drake.diagrams.visualization`); with ``interactive`` a
-    person's :class:`InteractiveHand` (Meshcat sliders) replaces the simulated operator; with
-    ``sensor_faults`` a :class:`SensorFaults` system (named "sensor_faults") sits between the F/T sensor and
-    the controller, whose virtual robot's watchdog reads its sequence number. ``command_delay_s`` delays the
-    desired state on its way to the station (in the station's steps: a model of a link's delay). With a
+    by default at the scenario's ``control_period_s``) wired to the simulated station ("station") and operator
+    ("operator"). With ``meshcat`` the scene is drawn there (see :mod:`vg_drake.diagrams.visualization`); with
+    ``interactive`` a person's :class:`InteractiveHand` (Meshcat sliders) replaces the simulated operator;
+    with ``sensor_faults`` a :class:`SensorFaults` system (named "sensor_faults") sits between the F/T sensor
+    and the controller, whose virtual robot's watchdog reads its sequence number. ``command_delay_s`` delays
+    the desired state on its way to the station (in the station's steps: a model of a link's delay). With a
     ``controller_config`` of ``ft_compensation="gravity"`` the station's sensor reads raw, as a cell's
     does."""
     if interactive and meshcat is None:
@@ -59,7 +60,7 @@ def make_buzzwire(
     setup = buzzwire_setup(scenario)
     builder = DiagramBuilder()
     controller_config = (
-        controller_config if controller_config is not None else ControllerConfig(CONTROL_PERIOD_S)
+        controller_config if controller_config is not None else ControllerConfig(scenario.control_period_s)
     )
     station_config = StationConfig(arm=scenario.arm, q0=list(setup.q0))
     if controller_config.ft_compensation == "gravity":  # the controller removes the load: a raw sensor
@@ -101,9 +102,9 @@ def make_buzzwire(
         (human.GetOutputPort("applied_wrench"), HAND_WRENCH_LOG),
         (tool_parts.get_output_port(1), TOOL_VELOCITY_LOG),
     ):
-        LogVectorOutput(port, builder, period if name == COMMANDED_MOTION_LOG else CONTROL_PERIOD_S).set_name(
-            name
-        )
+        LogVectorOutput(
+            port, builder, period if name == COMMANDED_MOTION_LOG else PORT_LOG_PERIOD_S
+        ).set_name(name)
 
     if meshcat is not None:
         from vg_drake.tasks.buzzwire.visuals import add_buzzwire_visuals
@@ -185,11 +186,11 @@ def run_buzzwire(
     log = logs[COMMANDED_MOTION_LOG]
     record["commanded_t"] = log.sample_times().copy()
     record["commanded_V_WV"] = controller_part(diagram, "virtual_robot").tool_velocities(log.data().T)
-    energy = port_energy(logs[HAND_WRENCH_LOG].data().T, logs[TOOL_VELOCITY_LOG].data().T, CONTROL_PERIOD_S)
+    energy = port_energy(logs[HAND_WRENCH_LOG].data().T, logs[TOOL_VELOCITY_LOG].data().T, PORT_LOG_PERIOD_S)
     # At a record time t the energy holds the samples before t (as an observer's state at t would); the
     # half period keeps a sample at t itself out whatever its rounding.
     samples_before = np.searchsorted(
-        logs[HAND_WRENCH_LOG].sample_times(), record["t"] - 0.5 * CONTROL_PERIOD_S
+        logs[HAND_WRENCH_LOG].sample_times(), record["t"] - 0.5 * PORT_LOG_PERIOD_S
     )
     record["port_energy"] = energy[samples_before]
     sim_time = simulator.get_context().get_time()

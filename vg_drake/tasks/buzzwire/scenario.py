@@ -1,5 +1,7 @@
 """The Buzz-Wire scenario (paper Sec. 4) as documented dataclasses, read from YAML with Drake's
-``yaml_load_typed``; ``models/buzzwire/default.yaml`` holds the paper's values.
+``yaml_load_typed``. The dataclasses' defaults are the paper's values and the built-in scenario: each
+default is written once, here or in the block's own config (``AdmittanceSettings``, ``OperatorConfig``,
+``DriverConfig``); ``vg-drake scenario buzzwire`` prints the whole scenario as YAML, a file to start from.
 
 The wire is planar. Its CSV gives points in the wire frame F (x along the wire's start tangent, y across,
 z the plane normal); ``WireConfig`` places F in the world. The ring frame on the wire has its x axis
@@ -13,16 +15,15 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from vg_drake.diagrams.controller import AdmittanceSettings
+from vg_drake.diagrams.controller import AdmittanceSettings, ControllerConfig
 from vg_drake.diagrams.lcm_cell import DriverConfig
 from vg_drake.human.config import OperatorConfig
 from vg_drake.paths.rbf_path import END_KERNELS, RbfPath, tangent_frame_quaternions
-from vg_drake.scenarios import apply_overrides, read_overlay, resolve
+from vg_drake.scenarios import load_overlay, resolve
 from vg_drake.validation import require_positive_numbers
 
 GUIDE_MODES = ("none", "admittance", "proxy")
-DEFAULT_SCENARIO = "package://vg_drake/buzzwire/default.yaml"
-# The default for a cell (vg-drake controller / robot-sim): default.yaml with gains stable at 5 ms.
+# The default for a cell (vg-drake controller / robot-sim): the default scenario at 5 ms, gains stable there.
 CELL_SCENARIO = "package://vg_drake/buzzwire/cell.yaml"
 
 
@@ -207,12 +208,15 @@ class BuzzWireScenario:
             C with the on-wire task-frame guide) or "proxy" (zones A, B and the path proxy on the wire).
         duration_s: simulated time [s].
         arm: "lwr4" or "iiwa14".
+        control_period_s: the controller's period [s], in the simulation and on a cell alike (there the arm's
+            status period: ``vg-drake robot-sim`` publishes at it, ``vg-drake controller`` runs at it).
         wire, zones, admittance, operator, driver: see their classes (driver: only the LCM commands).
     """
 
     guides: str = "proxy"
     duration_s: float = 25.0
     arm: str = "lwr4"
+    control_period_s: float = ControllerConfig.control_period_s
     wire: WireConfig = field(default_factory=WireConfig)
     zones: ZoneConfig = field(default_factory=ZoneConfig)
     admittance: AdmittanceSettings = field(default_factory=AdmittanceSettings)
@@ -224,28 +228,27 @@ class BuzzWireScenario:
         if self.guides not in GUIDE_MODES:
             raise ValueError(f"guides must be one of {GUIDE_MODES}, got {self.guides!r}")
         require_positive_numbers(self, "scenario", "duration_s")
+        ControllerConfig(control_period_s=self.control_period_s).validate()
         self.wire.validate()
         self.zones.validate()
         self.admittance.validate()
         self.operator.validate()
         self.driver.validate()
+        self.driver.check_period(self.control_period_s)
 
 
 def load_scenario(file: str | None = None, **overrides) -> BuzzWireScenario:
-    """Reads a scenario YAML as an overlay on the default scenario and validates it.
+    """Reads a scenario YAML as an overlay on the default scenario (the dataclasses' defaults, the paper's
+    values) and validates it.
 
-    ``file`` (default: the built-in ``models/buzzwire/default.yaml``, the paper's values) may give any
-    subset of the fields; the rest keep the default's values. An unknown key is an error naming it. A
-    relative ``wire.csv`` in the file is taken from the file's folder. ``overrides`` replace top-level
-    fields (``guides="none"``); :func:`vg_drake.scenarios.apply_setting` changes nested ones.
+    ``file`` may give any subset of the fields; the rest keep the default's values. An unknown key is an
+    error naming it. A relative ``wire.csv`` in the file is taken from the file's folder. ``overrides``
+    replace top-level fields (``guides="none"``); :func:`vg_drake.scenarios.apply_setting` changes nested
+    ones.
     """
-    scenario = read_overlay(BuzzWireScenario, DEFAULT_SCENARIO)
-    if file is not None and resolve(file) != resolve(DEFAULT_SCENARIO):
-        default_csv = scenario.wire.csv
-        scenario = read_overlay(BuzzWireScenario, file, scenario)
-        csv = scenario.wire.csv
-        if csv != default_csv and not csv.startswith("package://") and not Path(csv).is_absolute():
-            scenario.wire.csv = str((resolve(file).parent / csv).resolve())
-    apply_overrides(scenario, overrides)
+    scenario = load_overlay(BuzzWireScenario, None, file, **overrides)
+    csv = scenario.wire.csv
+    if file is not None and not csv.startswith("package://") and not Path(csv).is_absolute():
+        scenario.wire.csv = str((resolve(file).parent / csv).resolve())
     scenario.validate()
     return scenario
