@@ -15,6 +15,7 @@ from pydrake.geometry import Meshcat
 
 import vg_drake.tasks.approach as approach_module
 import vg_drake.tasks.buzzwire.diagram as buzzwire_module
+import vg_drake.tasks.buzzwire.play as play_module
 from vg_drake import __version__, cli
 from vg_drake.systems.interactive_hand import SLIDERS, InteractiveHand
 
@@ -68,6 +69,8 @@ def no_simulation(monkeypatch):
         (["buzzwire", "--set", "duration_s=-1"], "scenario.duration_s must be a positive number"),
         (["buzzwire", "--wire", "{csv}"], "row 3: expected three numbers"),
         (["buzzwire", "--interactive", "--compare"], "--interactive runs one mode"),
+        (["buzzwire", "--hand", "sliders"], "--hand chooses --interactive's hand"),
+        (["buzzwire", "--interactive", "--fault", "nan:1"], "--fault is for the simulated operator"),
         (["push", "--level", "acceleration", "--force-filter"], "--force-filter is Eq. 18 of the velocity"),
         (["run", "nosuch"], "unknown task 'nosuch': the tasks are buzzwire, approach"),
         (["run", "approach", "--set", "walls=[]"], "walls must be the three planes of Fig. 5, got 0"),
@@ -188,10 +191,10 @@ def test_until_complete_ends_the_run_when_the_task_is_done(tmp_path):
 
 
 def test_interactive_sliders_move_the_ring_through_the_cli(monkeypatch):
-    """`vg-drake buzzwire --interactive` with the hand's x slider set to +5 cm (as a person would drag it)
-    and the y slider to -2 cm: the ring follows the hand to within 5 mm of the offset in 1.5 s (zone A
-    leaves x and y free), paced at the requested 3x real time (the wall time is at least a third of the
-    simulated time)."""
+    """`vg-drake buzzwire --interactive --hand sliders` with the hand's x slider set to +5 cm (as a person
+    would drag it) and the y slider to -2 cm: the ring follows the hand to within 5 mm of the offset in 1.5 s
+    (zone A leaves x and y free), paced at the requested 3x real time (the wall time is at least a third of
+    the simulated time)."""
     captured = {}
 
     class DraggedHand(InteractiveHand):
@@ -200,7 +203,7 @@ def test_interactive_sliders_move_the_ring_through_the_cli(monkeypatch):
             meshcat.SetSliderValue(SLIDERS[0], 0.05)
             meshcat.SetSliderValue(SLIDERS[1], -0.02)
 
-    real = buzzwire_module.run_buzzwire
+    real = play_module.run_buzzwire
 
     def spy(scenario, **kwargs):
         captured["kwargs"] = kwargs
@@ -208,10 +211,11 @@ def test_interactive_sliders_move_the_ring_through_the_cli(monkeypatch):
         return captured["result"]
 
     monkeypatch.setattr(buzzwire_module, "InteractiveHand", DraggedHand)
-    monkeypatch.setattr(buzzwire_module, "run_buzzwire", spy)
-    argv = ["buzzwire", "--interactive", "--duration", "1.5", "--realtime-rate", "3"]
+    monkeypatch.setattr(play_module, "run_buzzwire", spy)
+    argv = ["buzzwire", "--interactive", "--hand", "sliders", "--duration", "1.5", "--realtime-rate", "3"]
     assert cli.main([*argv, "--browser-timeout", "0", "--no-keep-open"]) == 0
-    assert captured["kwargs"]["interactive"] and captured["kwargs"]["realtime_rate"] == 3.0
+    kwargs = captured["kwargs"]
+    assert kwargs["interactive"] and kwargs["realtime_rate"] == 3.0 and kwargs["hand"] == "sliders"
     metrics, record, setup = captured["result"]
     moved = record["p_T"][-1] - setup.p_start
     np.testing.assert_allclose(moved[:2], [0.05, -0.02], atol=0.005)

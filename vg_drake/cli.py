@@ -145,6 +145,8 @@ def run_buzzwire_command(args) -> int:
 
     if args.interactive and args.compare:
         raise CommandError("--interactive runs one mode: drop --compare")
+    if args.hand is not None and not args.interactive:
+        raise CommandError("--hand chooses --interactive's hand: give --interactive too")
     json_path = _writable_file("--json", args.json)
     html_path = _writable_file("--html", args.html)
     plot_dir = _writable_folder("--plot", args.plot)
@@ -152,8 +154,12 @@ def run_buzzwire_command(args) -> int:
     faults = [_sensor_fault(text) for text in args.fault or []]
     if args.guides is not None:
         scenario.guides = args.guides
+    if args.interactive:
+        if faults:
+            raise CommandError("--fault is for the simulated operator's runs: drop it with --interactive")
+        return run_play(args, scenario, json_path, html_path, plot_dir)
     modes = ["none", "admittance", "proxy"] if args.compare else [scenario.guides]
-    live = args.meshcat or args.interactive
+    live = args.meshcat
     meshcat = _start_meshcat(live) if (live or html_path) else None
     interactive_tty = sys.stdin.isatty() and sys.stderr.isatty()
     if live:
@@ -166,7 +172,7 @@ def run_buzzwire_command(args) -> int:
     try:
         for mode in modes:
             scenario.guides = mode
-            until = " (or until the task is done)" if args.until_complete and not args.interactive else ""
+            until = " (or until the task is done)" if args.until_complete else ""
             print(
                 f"vg-drake buzzwire: guides={mode}, seed={scenario.operator.seed}, "
                 f"{scenario.duration_s:g} s{until}",
@@ -178,8 +184,7 @@ def run_buzzwire_command(args) -> int:
                 scenario,
                 meshcat=meshcat,
                 progress=_progress(scenario.duration_s),
-                interactive=args.interactive,
-                until_complete=args.until_complete and not args.interactive,
+                until_complete=args.until_complete,
                 realtime_rate=realtime_rate,
                 sensor_faults=faults,
             )
@@ -208,14 +213,56 @@ def run_buzzwire_command(args) -> int:
     if json_path is not None:
         write_atomically(json_path, json.dumps(results, indent=2))
     keep_open = args.keep_open if args.keep_open is not None else (live and interactive_tty)
-    if live and keep_open:
-        print(f"  Meshcat stays at {meshcat.web_url()}: Ctrl-C to end", file=sys.stderr, flush=True)
-        try:
-            while True:
-                time.sleep(0.5)
-        except KeyboardInterrupt:
-            print(file=sys.stderr)
+    if live:
+        _keep_open(meshcat, keep_open)
     return 0
+
+
+PLAY_LIMIT_S = 3600.0  # a person's run lasts at most this long unless --duration says otherwise [s]
+
+
+def run_play(args, scenario, json_path: Path | None, html_path: Path | None, plot_dir: Path | None) -> int:
+    """`vg-drake buzzwire --interactive`: a person's run at the Meshcat page (vg_drake.tasks.buzzwire.play),
+    until the task is done, Finish or Ctrl-C; its metrics printed and written as a simulated run's."""
+    from vg_drake.tasks.buzzwire.play import HOW_TO_PLAY, SLIDERS_HOW_TO_PLAY, play_buzzwire
+
+    if args.duration is None:
+        scenario.duration_s = PLAY_LIMIT_S
+    hand = args.hand or "gamepad"
+    meshcat = _start_meshcat(True)
+    print(HOW_TO_PLAY if hand == "gamepad" else SLIDERS_HOW_TO_PLAY, file=sys.stderr)
+    interactive_tty = sys.stdin.isatty() and sys.stderr.isatty()
+    timeout = args.browser_timeout if args.browser_timeout is not None else (None if interactive_tty else 0)
+    _wait_for_browser(meshcat, timeout)
+    print(f"vg-drake buzzwire: you are the operator; guides={scenario.guides}", file=sys.stderr)
+    metrics, record, setup = play_buzzwire(scenario, meshcat, hand=hand, realtime_rate=args.realtime_rate)
+    results = [run_record(metrics, scenario)]
+    print(f"vg-drake buzzwire: the run ended ({metrics['ended_by']})", file=sys.stderr)
+    _print_metrics(results)
+    if json_path is not None:
+        write_atomically(json_path, json.dumps(results, indent=2))
+    if html_path is not None:
+        write_atomically(html_path, meshcat.StaticHtml())
+        print(f"wrote {html_path}", file=sys.stderr)
+    if plot_dir is not None:
+        from vg_drake.tasks.buzzwire.figures import save_buzzwire_figures
+
+        for path in save_buzzwire_figures(record, setup, plot_dir):
+            print(f"wrote {path}", file=sys.stderr)
+    _keep_open(meshcat, args.keep_open if args.keep_open is not None else interactive_tty)
+    return 0
+
+
+def _keep_open(meshcat, keep_open: bool) -> None:
+    """Keeps Meshcat up until Ctrl-C when asked."""
+    if not keep_open:
+        return
+    print(f"  Meshcat stays at {meshcat.web_url()}: Ctrl-C to end", file=sys.stderr, flush=True)
+    try:
+        while True:
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        print(file=sys.stderr)
 
 
 def _print_metrics(results: list[dict]) -> None:
@@ -297,7 +344,7 @@ EXAMPLES = """examples:
   vg-drake buzzwire --set operator.preferred_speed_m_per_s=0.3 --guides admittance
   vg-drake buzzwire --scenario my.yaml --html replay.html --plot figures/
   vg-drake buzzwire --meshcat                         watch it live (paced at real time)
-  vg-drake buzzwire --interactive                     be the operator: Meshcat's sliders move the hand
+  vg-drake buzzwire --interactive                     be the operator: a gamepad or the keyboard pushes
   vg-drake run approach                               the paper's Sec. 3.2 task: three walls, then the path
   vg-drake scenario buzzwire > my.yaml                every field of the scenario, to edit and pass back
   vg-drake push --arm iiwa14 --level acceleration
@@ -395,7 +442,14 @@ def _add_buzzwire_outputs(parser) -> None:
     parser.add_argument(
         "--interactive",
         action="store_true",
-        help="you are the operator: Meshcat's sliders move the hand (paced at real time)",
+        help="you are the operator: push the ring with a gamepad or the keyboard at the Meshcat page (paced "
+        "at real time; until the task is done, Finish or Ctrl-C)",
+    )
+    parser.add_argument(
+        "--hand",
+        choices=("gamepad", "sliders"),
+        help="--interactive's hand: gamepad (a gamepad or the keyboard: a force; the default) or sliders "
+        "(Meshcat's sliders move a hand that pulls the ring through a hand impedance)",
     )
     parser.add_argument(
         "--realtime-rate",

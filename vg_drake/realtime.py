@@ -1,4 +1,6 @@
-"""Process settings for running controllers in real time."""
+"""Process settings for running controllers in real time, and clean stops of a run (:class:`Stop`)."""
+
+import signal
 
 from threadpoolctl import threadpool_limits
 
@@ -12,3 +14,31 @@ def use_single_threaded_blas() -> None:
     a program that embeds the controllers may call it too, or set ``OPENBLAS_NUM_THREADS=1``.
     """
     threadpool_limits(limits=1, user_api="blas")
+
+
+class Stop:
+    """While it is installed, SIGINT (Ctrl-C) and SIGTERM only set ``requested``, so a run that checks it
+    between its chunks ends cleanly (its results kept) instead of being cut inside a simulator step. Use it
+    as a context manager (or call :meth:`restore`): the previous handlers come back on exit. Only the main
+    thread can install it."""
+
+    def __init__(self):
+        self.requested = False
+        self._previous = {}
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self._previous[sig] = signal.signal(sig, self._handle)
+
+    def _handle(self, signum, frame) -> None:
+        self.requested = True
+
+    def restore(self) -> None:
+        """Puts the previous signal handlers back."""
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        self._previous = {}
+
+    def __enter__(self) -> "Stop":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.restore()

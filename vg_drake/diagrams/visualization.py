@@ -1,6 +1,8 @@
 """Meshcat drawing of a task's scene: the arm (MeshcatVisualizer) and the hand force as an arrow at the tool
-(:func:`add_arm_visuals`), a path as a tube (:func:`draw_path`), and the camera framed on a point of the task
-(:func:`frame_the_task`). A task adds its own objects (Buzz-Wire: :mod:`vg_drake.tasks.buzzwire.visuals`).
+(:func:`add_arm_visuals`), a path as a tube (:func:`draw_path`), a frame's axes (:func:`draw_frame`), and the
+camera framed on a point of the task (:func:`frame_the_task`). A task adds its own objects (Buzz-Wire:
+:mod:`vg_drake.tasks.buzzwire.visuals`). :class:`PlayPage` is the page's side for a person: lines of status
+and a Finish button.
 
 Everything set here with a time goes into Meshcat's recording, so ``Meshcat.StaticHtml()`` after
 ``PublishRecording()`` is a self-contained replay.
@@ -20,6 +22,8 @@ PATH_COLOR = Rgba(0.85, 0.15, 0.65, 1.0)  # magenta: apart from the brass ring a
 FORCE_COLOR = Rgba(0.1, 0.8, 0.2, 1.0)
 FORCE_SCALE_M_PER_N = 0.02
 PUBLISH_PERIOD_S = 1.0 / 30.0
+AXIS_COLORS = (Rgba(0.9, 0.1, 0.1, 1.0), Rgba(0.1, 0.75, 0.1, 1.0), Rgba(0.15, 0.3, 0.95, 1.0))  # x, y, z
+FINISH_BUTTON = "Finish (F)"
 
 
 class HandForceArrow(LeafSystem):
@@ -82,3 +86,44 @@ def frame_the_task(meshcat, target_W: np.ndarray) -> None:
     target = np.array(target_W, dtype=float)  # a fresh array: see docs/design.md (Meshcat is framed)
     meshcat.SetProperty("/Axes", "visible", False)
     meshcat.SetCameraPose(target + CAMERA_OFFSET_M, target)
+
+
+def draw_frame(meshcat, name: str, X_WF: RigidTransform, length_m: float = 0.05, radius_m: float = 0.0015):
+    """A frame's axes as three cylinders from its origin: x red, y green, z blue (Meshcat objects
+    ``<name>/x``, ``<name>/y``, ``<name>/z``)."""
+    R, p = X_WF.rotation().matrix(), X_WF.translation()
+    for axis, (label, color) in enumerate(zip("xyz", AXIS_COLORS, strict=True)):
+        direction = R[:, axis]
+        X = RigidTransform(rotation_with_axis_along(direction, 2), p + 0.5 * length_m * direction)
+        meshcat.SetObject(f"{name}/{label}", Cylinder(radius_m, length_m), color)
+        meshcat.SetTransform(f"{name}/{label}", X)
+
+
+class PlayPage:
+    """The Meshcat page's side of a run a person does: a "Finish (F)" button (bound to the key F) and lines
+    of status in the control panel (Meshcat has no text objects: each line is a button labelled with it,
+    which does nothing when clicked). :meth:`show` replaces the lines when they change."""
+
+    def __init__(self, meshcat):
+        self._meshcat, self._lines = meshcat, []
+        meshcat.AddButton(FINISH_BUTTON, "KeyF")
+
+    def finish_requested(self) -> bool:
+        """Whether the person pressed Finish (or its key F)."""
+        return self._meshcat.GetButtonClicks(FINISH_BUTTON) > 0
+
+    def show(self, lines: list[str]) -> None:
+        """Shows ``lines`` (in order; a repeated line once) in place of the last ones."""
+        unique = list(dict.fromkeys(lines))
+        if unique == self._lines:
+            return
+        for line in self._lines:
+            self._meshcat.DeleteButton(line, strict=False)
+        for line in unique:
+            self._meshcat.AddButton(line)
+        self._lines = unique
+
+    @property
+    def lines(self) -> list[str]:
+        """The lines shown now."""
+        return list(self._lines)

@@ -6,7 +6,7 @@ from vg_drake.systems.cell_watchdog import CellWatchdog, WatchdogConfig
 from vg_drake.systems.ft_sensor import ForceTorqueSensor, ToolLoadCompensation
 from vg_drake.systems.guide_selector import GuideSelector
 from vg_drake.systems.human import HumanOperator
-from vg_drake.systems.interactive_hand import InteractiveHand, SliderHand
+from vg_drake.systems.interactive_hand import InteractiveHand, SliderHand, TeleopHand
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
 from vg_drake.systems.sensor_faults import SensorFault, SensorFaults
 from vg_drake.systems.tool_kinematics import FrameKinematics
@@ -25,6 +25,7 @@ __all__ = [
     "SensorFault",
     "SensorFaults",
     "SliderHand",
+    "TeleopHand",
     "ToolLoadCompensation",
     "VirtualRobotConfig",
     "WatchdogConfig",

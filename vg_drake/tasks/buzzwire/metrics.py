@@ -3,6 +3,7 @@ and the commanded tool acceleration over the run and around the zone switches.""
 
 import numpy as np
 
+from vg_drake.diagrams.simulation import END_TOLERANCE_M
 from vg_drake.tasks.buzzwire.recorder import RECORD_PERIOD_S
 from vg_drake.tasks.buzzwire.setup import BuzzWireSetup
 from vg_drake.tasks.buzzwire.zones import Zone
@@ -59,6 +60,14 @@ def switch_energies(record: dict) -> list[float]:
     ]
 
 
+def count_contacts(zone, distance, clearance_m: float) -> int:
+    """How many times the ring touched the wire: the runs of samples on the wire (zone C) with the ring's
+    centre farther than the clearance from the wire's axis."""
+    zone, distance = np.asarray(zone), np.asarray(distance)
+    touching = (zone == int(Zone.C)) & (distance > clearance_m)
+    return int(np.sum(touching[1:] & ~touching[:-1]) + (touching[0] if len(touching) else 0))
+
+
 def entry_windows(record: dict) -> np.ndarray:
     """Per record sample, whether it lies within ENTRY_TRANSIENT_S after the ring last came onto the wire
     (the zone turned C): the entry transient, reported apart from the tracking on the wire."""
@@ -70,18 +79,20 @@ def entry_windows(record: dict) -> np.ndarray:
     return on_wire & (t >= last_entry) & (t - last_entry < ENTRY_TRANSIENT_S - 1e-9)
 
 
-def buzzwire_metrics(record: dict, setup: BuzzWireSetup, sim_time_s: float, wall_time_s: float) -> dict:
+def buzzwire_metrics(
+    record: dict, setup: BuzzWireSetup, sim_time_s: float, wall_time_s: float, by_ring: bool = False
+) -> dict:
     """The metrics of a recorded run (the README's metrics table), and the commanded tool acceleration over
-    the run and around the zone switches."""
+    the run and around the zone switches. The run is complete when the simulated operator's route is
+    (:func:`task_done`), or, ``by_ring`` (a person's run: no route), when the ring went along the whole wire
+    and is back in zone A (:func:`ring_done`)."""
     t, zone, distance = record["t"], record["zone"], record["distance"]
     dt = RECORD_PERIOD_S
     on_wire = zone == int(Zone.C)
     entering = entry_windows(record)
     tracking = on_wire & ~entering
-    clearance = setup.scenario.wire.clearance_m()
-    touching = on_wire & (distance > clearance)
-    contacts = int(np.sum(touching[1:] & ~touching[:-1]) + (touching[0] if len(touching) else 0))
-    finished = task_done(record["progress"], zone, setup)
+    contacts = count_contacts(zone, distance, setup.scenario.wire.clearance_m())
+    finished = ring_done(zone, record["s"], setup) if by_ring else task_done(record["progress"], zone, setup)
     completed = bool(np.any(finished))
     sequence = [Zone(int(zone[0])).name] if len(zone) else []
     for z in zone[1:]:
@@ -122,6 +133,15 @@ def buzzwire_metrics(record: dict, setup: BuzzWireSetup, sim_time_s: float, wall
         "wall_time_s": wall_time_s,
         "realtime_factor": sim_time_s / wall_time_s if wall_time_s > 0 else None,
     }
+
+
+def ring_done(zone: np.ndarray, s: np.ndarray, setup: BuzzWireSetup) -> np.ndarray:
+    """Per sample, whether a person's run is done: the ring has been on the wire within END_TOLERANCE_M of
+    its end and is back in zone A since."""
+    zone, s = np.asarray(zone), np.asarray(s)
+    at_end = (zone == int(Zone.C)) & (s >= setup.path.length - END_TOLERANCE_M)
+    reached = np.maximum.accumulate(at_end) if at_end.size else at_end
+    return reached & (zone == int(Zone.A))
 
 
 def task_done(progress: np.ndarray, zone: np.ndarray, setup: BuzzWireSetup) -> np.ndarray:
