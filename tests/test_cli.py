@@ -8,6 +8,7 @@ import shutil
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +19,8 @@ import vg_drake.tasks.buzzwire.diagram as buzzwire_module
 import vg_drake.tasks.buzzwire.play as play_module
 from vg_drake import __version__, cli
 from vg_drake.systems.interactive_hand import SLIDERS, InteractiveHand
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_help_describes_options_with_defaults_and_examples(capsys):
@@ -53,6 +56,7 @@ def no_simulation(monkeypatch):
         raise AssertionError("simulated although the input was bad")
 
     monkeypatch.setattr(buzzwire_module, "run_buzzwire", refuse)
+    monkeypatch.setattr(play_module, "run_buzzwire", refuse)
     monkeypatch.setattr(approach_module, "run_approach", refuse)
     monkeypatch.setattr(cli, "run_push", refuse)
 
@@ -79,6 +83,28 @@ def no_simulation(monkeypatch):
             "Eq. 50 needs damping_towards < damping_across",
         ),
         (["run", "approach", "--scenario", "nowhere.yaml"], "scenario file 'nowhere.yaml' does not exist"),
+        (["buzzwire", "--scenario", "{yaml:operator: 5}"], r"operator is a section of fields, got 5"),
+        (["buzzwire", "--scenario", "{yaml:duration_s: fast}"], r"duration_s must be a number, got 'fast'"),
+        (["buzzwire", "--scenario", "{yaml:operator: {seed: abc}}"], r"operator\.seed must be an integer"),
+        (["buzzwire", "--scenario", "{yaml:guides: proxy\n  x: [1}"], r"YAML syntax error \(line 2, column"),
+        (["buzzwire", "--scenario", "{yaml:}"], r"is empty: give the fields to change"),
+        (
+            ["buzzwire", "--scenario", "{yaml:arm: kuka}"],
+            r"arm must be one of \['iiwa14', 'lwr4'\], got 'kuka'",
+        ),
+        (["run", "approach", "--scenario", "{yaml:arm: kuka}"], r"arm must be one of"),
+        (["buzzwire", "--set", "operator=3"], r"setting 'operator' is a section: set one of its fields"),
+        (["buzzwire", "--wire", "{csv:2}"], r"has 2 points, too few for num_kernels=40"),
+        (["buzzwire", "--wire", "{csv:repeat}"], r"row 11 repeats the point of row 10"),
+        (
+            ["buzzwire", "--wire", "{csv:mm}"],
+            r"the wire reaches .* m from the arm's base .* must be in metres",
+        ),
+        (["buzzwire", "--json", "/proc/x.json"], r"--json '/proc/x\.json': cannot write in '/proc'"),
+        (
+            ["buzzwire", "--fault", "nan:5", "--duration", "0.5"],
+            r"--fault 'nan:5' starts at 5 s, at or after",
+        ),
         (
             ["run", "approach", "--json", "/no/such/folder/x.json"],
             "--json '/no/such/folder/x.json': the folder",
@@ -88,6 +114,17 @@ def no_simulation(monkeypatch):
 def test_bad_inputs_are_one_line_errors_before_any_run(argv, message, tmp_path, capsys, no_simulation):
     """Each bad input exits with status 2 and one line on stderr naming the option, field, file or row."""
     (tmp_path / "bad.yaml").write_text("guides: [proxy\n")
+    wire = (ROOT / "models" / "buzzwire" / "wire_default.csv").read_text().splitlines()
+    (tmp_path / "2.csv").write_text("\n".join(wire[:3]) + "\n")
+    (tmp_path / "repeat.csv").write_text("\n".join([*wire[:10], wire[9], *wire[10:]]) + "\n")
+    in_mm = [",".join(str(1000 * float(v)) for v in line.split(",")) for line in wire[1:]]
+    (tmp_path / "mm.csv").write_text("\n".join([wire[0], *in_mm]) + "\n")
+    for k, arg in enumerate(argv):
+        if arg.startswith("{yaml:"):
+            (tmp_path / f"s{k}.yaml").write_text(arg[len("{yaml:") : -1].replace("\\n", "\n"))
+            argv[k] = str(tmp_path / f"s{k}.yaml")
+        elif arg.startswith("{csv:"):
+            argv[k] = str(tmp_path / f"{arg[len('{csv:') : -1]}.csv")
     (tmp_path / "w.csv").write_text("x,y,z\n0,0,0\n0.1,zero,0\n")
     (tmp_path / "f.txt").write_text("")
     values = {"{bad}": tmp_path / "bad.yaml", "{dir}": tmp_path, "{file}": tmp_path / "f.txt"}
@@ -99,6 +136,32 @@ def test_bad_inputs_are_one_line_errors_before_any_run(argv, message, tmp_path, 
     error = capsys.readouterr().err.strip()
     assert len(error.splitlines()) == 1, error
     assert re.search(message, error), error
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["buzzwire", "--seed", "-1"], "argument --seed: must be an integer >= 0, got '-1'"),
+        (["buzzwire", "--duration", "-1"], "argument --duration: must be a positive number, got '-1'"),
+        (["buzzwire", "--realtime-rate", "nan"], "argument --realtime-rate: must be a finite number"),
+        (["run", "approach", "--seed", "x"], "argument --seed: must be an integer >= 0, got 'x'"),
+        (["study", "x.yaml", "--workers", "0"], "argument --workers: must be an integer >= 1, got '0'"),
+        (
+            ["buzzwire", "--duraton", "3"],
+            r"unrecognized arguments: --duraton 3 \(did you mean --duration\?\)",
+        ),
+        (["push", "--lvl", "velocity"], r"unrecognized arguments: --lvl velocity \(did you mean --level\?\)"),
+    ],
+)
+def test_option_errors_name_the_option_with_the_subcommands_usage(argv, message, capsys, no_simulation):
+    """A bad option value or a misspelt option: exit 2, the subcommand's usage (not the top level's), the
+    option named, and the option meant suggested."""
+    with pytest.raises(SystemExit) as leave:
+        cli.main(argv)
+    assert leave.value.code == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert error[0].startswith(f"usage: vg-drake {argv[0]} "), error
+    assert error[-1].startswith(f"vg-drake {argv[0]}: error: ") and re.search(message, error[-1]), error
 
 
 def test_json_is_a_list_of_runs_with_scenario_and_version_and_compare_names_files(tmp_path, capsys):

@@ -67,9 +67,11 @@ def test_settings_change_nested_fields_with_their_types():
     assert scenario.wire.start_W == [0.5, -0.1, 0.3] and scenario.guides == "admittance"
     with pytest.raises(ValueError, match=r"unknown scenario field 'operator\.speed': operator has"):
         apply_setting(scenario, "operator.speed=1")
-    with pytest.raises(ValueError, match=r"setting 'operator\.seed' must be a int like 0, got 'fast'"):
+    with pytest.raises(ValueError, match=r"setting 'operator\.seed' must be an integer like 0, got 'fast'"):
         apply_setting(scenario, "operator.seed=fast")
-    with pytest.raises(ValueError, match="setting 'operator' must be a BuzzWireOperatorConfig"):
+    with pytest.raises(
+        ValueError, match=r"setting 'operator' is a section: set one of its fields \(operator\.seed"
+    ):
         apply_setting(scenario, "operator=1")
     with pytest.raises(ValueError, match="a setting must be FIELD=VALUE, got 'seed'"):
         apply_setting(scenario, "seed")
@@ -145,3 +147,23 @@ def test_the_control_period_is_one_field_the_simulation_and_the_cell_read():
     assert period(controller.diagram.GetSubsystemByName("virtual_robot")) == 0.004
     with pytest.raises(ValueError, match=r"driver.max_status_age_s must be at least the control period 0.1"):
         load_scenario(control_period_s=0.1)
+
+
+def test_output_files_get_the_users_umask(tmp_path):
+    """A file written whole (replaced_atomically: JSON, HTML, Parquet rows, factors.json) gets the mode of
+    any new file of the user's, 0666 less the umask, not the temporary file's 0600."""
+    import os
+    import stat
+
+    from vg_drake.files import replaced_atomically
+
+    previous = os.umask(0o022)
+    try:
+        for mask, mode in ((0o022, 0o644), (0o077, 0o600), (0o002, 0o664)):
+            os.umask(mask)
+            target = tmp_path / f"out{mask:o}.json"
+            with replaced_atomically(target) as temporary:
+                temporary.write_text("{}")
+            assert stat.S_IMODE(target.stat().st_mode) == mode
+    finally:
+        os.umask(previous)

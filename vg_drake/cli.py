@@ -2,11 +2,14 @@
 
 import argparse
 import dataclasses
+import difflib
 import json
+import logging
 import math
 import os
 import socket
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -62,6 +65,11 @@ def _writable_file(option: str, name: str | None) -> Path | None:
         raise CommandError(f"{option} {name!r}: the folder {str(folder)!r} does not exist")
     if not os.access(folder, os.W_OK):
         raise CommandError(f"{option} {name!r}: the folder {str(folder)!r} is not writable")
+    try:  # a folder that says it is writable may still refuse a file (/proc, a read-only mount)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".vg-drake-check-"):
+            pass
+    except OSError as error:
+        raise CommandError(f"{option} {name!r}: cannot write in {str(folder)!r}: {error.strerror}") from error
     return path
 
 
@@ -106,11 +114,18 @@ def _start_meshcat(live: bool, host: str = "localhost"):
 
     params = MeshcatParams()
     params.host = host
-    if not live:
-        with socket.socket() as probe:
-            probe.bind(("localhost", 0))
-            params.port = probe.getsockname()[1]
-    return Meshcat(params)
+    if live:
+        return Meshcat(params)
+    with socket.socket() as probe:
+        probe.bind(("localhost", 0))
+        params.port = probe.getsockname()[1]
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    drake_log.setLevel(logging.WARNING)  # no "Meshcat listening at ...": nothing live was asked for
+    try:
+        return Meshcat(params)
+    finally:
+        drake_log.setLevel(level)
 
 
 def _wait_for_browser(meshcat, timeout_s: float | None) -> None:
@@ -154,6 +169,12 @@ def run_buzzwire_command(args) -> int:
     faults = [_sensor_fault(text) for text in args.fault or []]
     if args.guides is not None:
         scenario.guides = args.guides
+    for text, fault in zip(args.fault or [], faults, strict=True):
+        if fault.start_s >= scenario.duration_s:
+            raise CommandError(
+                f"--fault {text!r} starts at {fault.start_s:g} s, at or after the run's end "
+                f"({scenario.duration_s:g} s): it would never act"
+            )
     if args.interactive:
         if faults:
             raise CommandError("--fault is for the simulated operator's runs: drop it with --interactive")
@@ -323,19 +344,76 @@ def run_task_command(args) -> int:
 
 
 def run_passivity_command(args) -> int:
-    from vg_drake.tasks.buzzwire.passivity_report import (
-        markdown_table,
-        passivity_rows,
-        plain_table,
-        standard_models,
-    )
+    """`vg-drake passivity`: the passivity table, a progress line per model on stderr; the analysis runs in
+    a child process, so that Ctrl-C ends it at once even inside a solver (exit 130)."""
+    from vg_drake.tasks.buzzwire.passivity_report import markdown_table, plain_table
 
-    rows = passivity_rows(standard_models(include_arm=not args.no_arm))
+    json_path = _writable_file("--json", args.json)
+    print("vg-drake passivity: linearising and testing each model (a few minutes)", file=sys.stderr)
+    rows = in_child_process(_passivity_rows, not args.no_arm, args.verbose)
     print(markdown_table(rows) if args.markdown else plain_table(rows))
-    if args.json:
-        with open(args.json, "w") as stream:
-            json.dump([row.as_dict() for row in rows], stream, indent=2)
+    if json_path is not None:
+        write_atomically(json_path, json.dumps([row.as_dict() for row in rows], indent=2))
     return 0
+
+
+def _passivity_rows(include_arm: bool, verbose: bool) -> list:
+    """The table's rows (in the child process), a line per model on stderr; the solvers' own messages
+    (Clarabel's NumericalError, SCS's inaccurate solutions: answers the certificate check then verifies
+    or refuses) only when ``verbose``."""
+    from vg_drake.tasks.buzzwire.passivity_report import table_rows
+
+    if not verbose:
+        logging.getLogger("drake").setLevel(logging.WARNING)
+    start, count = time.monotonic(), [0]
+
+    def progress(name: str, rows: list) -> None:
+        count[0] += 1
+        verdicts = ", ".join(f"{row.port} {row.report.verdict}" for row in rows)
+        elapsed = time.monotonic() - start
+        print(f"  [{count[0]}] {name}: {verdicts} ({elapsed:.0f} s)", file=sys.stderr, flush=True)
+
+    return table_rows(include_arm, progress)
+
+
+def in_child_process(function, *args):
+    """``function(*args)`` run in a forked child process, its result returned. A Ctrl-C here kills the
+    child at once and raises KeyboardInterrupt: a solver deep in C++ sees Python's KeyboardInterrupt only
+    when it returns (and Drake then logs it as an error and goes on), so the parent, which only waits,
+    takes the signal instead (the child ignores it). An exception in the child is raised here as a
+    CommandError with its message."""
+    import multiprocessing
+
+    from vg_drake.realtime import ignoring_interrupts
+
+    context = multiprocessing.get_context("fork")
+    receiver, sender = context.Pipe(duplex=False)
+    child = context.Process(target=_child, args=(sender, function, args), daemon=True)
+    with ignoring_interrupts():
+        child.start()
+    sender.close()
+    try:
+        while not receiver.poll(0.1):
+            if not child.is_alive():
+                break
+        ok, value = (
+            receiver.recv() if receiver.poll() else (False, f"the child process ended ({child.exitcode})")
+        )
+    except KeyboardInterrupt:
+        child.kill()
+        child.join()
+        raise
+    child.join()
+    if not ok:
+        raise CommandError(value)
+    return value
+
+
+def _child(sender, function, args) -> None:
+    try:
+        sender.send((True, function(*args)))
+    except Exception as error:  # (any error: the parent reports it)
+        sender.send((False, f"{type(error).__name__}: {error}"))
 
 
 EXAMPLES = """examples:
@@ -354,6 +432,62 @@ EXAMPLES = """examples:
 """
 
 
+def positive_number(text: str) -> float:
+    """An option's value that must be a finite positive number (argparse names the option)."""
+    value = _number(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def non_negative_number(text: str) -> float:
+    value = _number(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text!r}")
+    return value
+
+
+def non_negative_integer(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
+    return value
+
+
+def positive_integer(text: str) -> int:
+    value = non_negative_integer(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
+def _number(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser that suggests the option meant when one is misspelt (Python 3.11's does not)."""
+
+    def error(self, message: str):
+        if message.startswith("unrecognized arguments:"):
+            known = [option for action in self._actions for option in action.option_strings]
+            for word in message.split(":", 1)[1].split():
+                close = difflib.get_close_matches(word.split("=")[0], known, n=1, cutoff=0.6)
+                if close:
+                    message += f" (did you mean {close[0]}?)"
+                    break
+        super().error(message)
+
+
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
     """Shows an option's default where it has one worth showing (not None, not a plain flag's False)."""
 
@@ -364,14 +498,15 @@ class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="vg-drake",
         description="Unified virtual guides (Zlajpah & Petric, Robotica 2020) as Drake systems.",
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"vg-drake {__version__}")
-    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
+    parser.subcommands = commands.choices
     adders = (
         _add_buzzwire,
         _add_run,
@@ -388,11 +523,13 @@ def _parser() -> argparse.ArgumentParser:
 
 def _add_scenario_options(parser) -> None:
     """A task run's scenario options: --seed, --scenario, --duration, --set, --until-complete."""
-    parser.add_argument("--seed", type=int, help="the operator's seed (default: the scenario's)")
+    parser.add_argument(
+        "--seed", type=non_negative_integer, help="the operator's seed (default: the scenario's)"
+    )
     parser.add_argument(
         "--scenario", metavar="FILE", help="scenario YAML: any subset of fields, over the built-in scenario"
     )
-    parser.add_argument("--duration", type=float, metavar="S", help="longest simulated time [s]")
+    parser.add_argument("--duration", type=positive_number, metavar="S", help="longest simulated time [s]")
     parser.add_argument(
         "--set",
         action="append",
@@ -453,14 +590,14 @@ def _add_buzzwire_outputs(parser) -> None:
     )
     parser.add_argument(
         "--realtime-rate",
-        type=float,
+        type=positive_number,
         metavar="R",
         help="pace the simulation at R x real time (default: 1 with --meshcat or --interactive, else "
         "as fast as it goes)",
     )
     parser.add_argument(
         "--browser-timeout",
-        type=float,
+        type=non_negative_number,
         metavar="S",
         help="with --meshcat / --interactive, wait this long for a browser (default: until one connects "
         "when run from a terminal, else not at all)",
@@ -498,9 +635,9 @@ def _add_scenario(commands, formatter) -> None:
         formatter_class=formatter,
     )
     scenario.add_argument("task", help=f"the task: {', '.join(TASK_NAMES)}")
-    scenario.add_argument("--seed", type=int, help="the operator's seed")
+    scenario.add_argument("--seed", type=non_negative_integer, help="the operator's seed")
     scenario.add_argument("--scenario", metavar="FILE", help="scenario YAML over the built-in scenario")
-    scenario.add_argument("--duration", type=float, metavar="S", help="the scenario's duration [s]")
+    scenario.add_argument("--duration", type=positive_number, metavar="S", help="the scenario's duration [s]")
     scenario.add_argument("--set", action="append", metavar="FIELD=VALUE", help="set one field (repeatable)")
 
 
@@ -516,7 +653,7 @@ def _add_push(commands, formatter) -> None:
     push.add_argument("--arm", choices=sorted(ARM_URLS), default="lwr4", help="the arm model")
     push.add_argument("--level", choices=LEVELS, default="velocity", help="admittance level")
     push.add_argument("--force-filter", action="store_true", help="Eq. 18 (velocity level only)")
-    push.add_argument("--duration", type=float, default=3.5, metavar="S", help="simulated time [s]")
+    push.add_argument("--duration", type=positive_number, default=3.5, metavar="S", help="simulated time [s]")
     push.add_argument("--json", metavar="FILE", help="also write the metrics to FILE")
 
 
@@ -533,6 +670,9 @@ def _add_passivity(commands, formatter) -> None:
         "--no-arm", action="store_true", help="leave out the 1 kHz loops with the arm (the slowest models)"
     )
     passivity.add_argument("--json", metavar="FILE", help="also write the rows to FILE")
+    passivity.add_argument(
+        "--verbose", action="store_true", help="also print the solvers' own messages (Drake's INFO log)"
+    )
 
 
 def _add_cell_commands(commands, formatter) -> None:
@@ -567,7 +707,7 @@ def _add_cell_commands(commands, formatter) -> None:
         )
         cell.add_argument(
             "--duration",
-            type=float,
+            type=positive_number,
             metavar="S",
             help="run this long [s] (the scenario's duration_s: the operator's imperfections are drawn for "
             "it)",
@@ -614,7 +754,7 @@ def _add_study(commands, formatter) -> None:
     study.add_argument("file", nargs="?", metavar="FILE", help="the study YAML")
     study.add_argument("--out", metavar="DIR", help="where the results and the summary go")
     study.add_argument(
-        "--workers", type=int, metavar="N", help="LocalCluster worker processes (default: cores)"
+        "--workers", type=positive_integer, metavar="N", help="LocalCluster worker processes (default: cores)"
     )
     study.add_argument("--scheduler", metavar="ADDRESS", help="use this Dask scheduler (tcp://host:8786)")
     study.add_argument("--summary", metavar="DIR", help="only redraw the summary of the results in DIR")
@@ -685,8 +825,6 @@ def _cell_scenario(args):
 
 def run_cell_command(args) -> int:
     """`vg-drake controller` / `vg-drake robot-sim`: one end of the LCM link at real time."""
-    import logging
-
     from vg_drake.diagrams.lcm_cell import NoStatusError, StartPostureError, run_controller, run_robot_sim
 
     logging.basicConfig(level=logging.WARNING if args.quiet else logging.INFO, format="%(message)s")
@@ -742,14 +880,10 @@ COMMANDS = {
 
 def main(argv: list[str] | None = None) -> int:
     parser = _parser()
-    args = parser.parse_args(argv)
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:  # the subcommand's parser says it, with its usage and the option meant
+        parser.subcommands[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
     use_single_threaded_blas()
-    for option in ("duration", "realtime_rate"):
-        value = getattr(args, option, None)
-        if value is not None and not (math.isfinite(value) and value > 0):
-            parser.error(f"--{option.replace('_', '-')} must be positive, got {value!r}")
-    if getattr(args, "browser_timeout", None) is not None and not args.browser_timeout >= 0:
-        parser.error(f"--browser-timeout must be >= 0, got {args.browser_timeout!r}")
     try:
         return COMMANDS[args.command](args)
     except (CommandError, ValueError, OSError) as error:

@@ -1,6 +1,8 @@
 """Process settings for running controllers in real time, and clean stops of a run (:class:`Stop`)."""
 
+import contextlib
 import signal
+import threading
 
 from threadpoolctl import threadpool_limits
 
@@ -42,3 +44,18 @@ class Stop:
 
     def __exit__(self, *exc) -> None:
         self.restore()
+
+
+@contextlib.contextmanager
+def ignoring_interrupts():
+    """Ignores SIGINT while the block runs: child processes started in it (a Dask cluster's workers) inherit
+    the ignored Ctrl-C (a Python started with SIGINT ignored keeps it so), so a Ctrl-C at the terminal reaches
+    only this process, which ends them itself, instead of every worker printing its own traceback."""
+    if threading.current_thread() is not threading.main_thread():  # (only the main thread sets handlers)
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -3,6 +3,8 @@ config dataclasses), read from YAML with Drake's ``yaml_load_typed`` as an overl
 file (:func:`load_overlay`), and changed one dotted field at a time from the command line or a study
 (:func:`apply_setting`). ``package://vg_drake/...`` URLs name the shipped models (:func:`resolve`)."""
 
+import dataclasses
+import typing
 from pathlib import Path
 
 import yaml
@@ -54,6 +56,7 @@ def read_overlay(schema: type, file: str, defaults=None):
     path = resolve(file)
     if not path.is_file():
         raise ValueError(f"scenario file {file!r} does not exist")
+    check_fields(schema, _parsed(file, path), f"scenario file {file!r}")
     try:
         return yaml_load_typed(
             schema=schema,
@@ -64,6 +67,70 @@ def read_overlay(schema: type, file: str, defaults=None):
         )
     except (RuntimeError, ValueError, TypeError, yaml.YAMLError) as error:
         raise ValueError(f"scenario file {file!r}: {first_line(error)}") from error
+
+
+def _parsed(file: str, path: Path) -> dict:
+    """The YAML file's mapping (a syntax error named with its line and column; an empty file or one that
+    is not a mapping of fields refused)."""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+        problem = getattr(error, "problem", None) or first_line(error)
+        raise ValueError(f"scenario file {file!r}: YAML syntax error{where}: {problem}") from error
+    if data is None:
+        raise ValueError(f"scenario file {file!r} is empty: give the fields to change (or no --scenario)")
+    if not isinstance(data, dict):
+        raise ValueError(f"scenario file {file!r} must be a mapping of scenario fields, got {data!r}")
+    return data
+
+
+def check_fields(schema: type, data: dict, where: str, prefix: str = "") -> None:
+    """Raises ValueError naming the first field of ``data`` (a YAML mapping for the ``schema`` dataclass)
+    that the schema does not have or whose value is not of its type (a number, an integer, a string, a
+    boolean, a list, a section of fields), with the value: the errors ``yaml_load_typed`` gives without
+    the field's name. ``where`` starts the message (the file); ``prefix`` is the section's dotted path."""
+    hints = typing.get_type_hints(schema)
+    for name, value in data.items():
+        if name not in hints:
+            section = prefix.rstrip(".") or "the scenario"
+            known = ", ".join(sorted(hints))
+            raise ValueError(f"{where}: unknown field {prefix + name!r} ({section} has {known})")
+        _check_value(hints[name], value, where, f"{prefix}{name}")
+
+
+_KINDS = {float: ((int, float), "a number"), int: ((int,), "an integer"), str: ((str,), "a string")}
+
+
+def _check_value(expected, value, where: str, field: str) -> None:
+    """``value`` of a field of type ``expected`` (see :func:`check_fields`)."""
+    if dataclasses.is_dataclass(expected):
+        if not isinstance(value, dict):
+            raise ValueError(f"{where}: {field} is a section of fields, got {value!r}")
+        check_fields(expected, value, where, f"{field}.")
+    elif typing.get_origin(expected) is list:
+        if not isinstance(value, list):
+            raise ValueError(f"{where}: {field} must be a list, got {value!r}")
+        (item,) = typing.get_args(expected)
+        for k, element in enumerate(value):
+            _check_value(item, element, where, f"{field}[{k}]")
+    elif expected is bool and not isinstance(value, bool):
+        raise ValueError(f"{where}: {field} must be true or false, got {value!r}")
+    elif expected in _KINDS:
+        kinds, name = _KINDS[expected]
+        if expected is float and isinstance(value, str) and _is_number(value):
+            return  # (YAML 1.1 reads 1e-3 as a string; Drake's loader reads it as the number)
+        if isinstance(value, bool) or not isinstance(value, kinds):
+            raise ValueError(f"{where}: {field} must be {name}, got {value!r}")
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def apply_setting(scenario, setting: str) -> None:
@@ -96,9 +163,13 @@ def apply_setting(scenario, setting: str) -> None:
             value = float(value)
         except ValueError:
             pass
+    if dataclasses.is_dataclass(current):
+        fields = ", ".join(f"{dotted.strip()}.{name}" for name in type(current).__dataclass_fields__)
+        raise ValueError(f"setting {dotted.strip()!r} is a section: set one of its fields ({fields})")
     expected = list if isinstance(current, list) else type(current)
-    if hasattr(type(current), "__dataclass_fields__") or not isinstance(value, expected):
-        raise ValueError(
-            f"setting {dotted.strip()!r} must be a {type(current).__name__} like {current!r}, got {text!r}"
-        )
+    if not isinstance(value, expected) or (isinstance(value, bool) and expected is not bool):
+        kind = {list: "a list", bool: "true or false"}.get(expected) or _KINDS.get(expected, ((), "a value"))[
+            1
+        ]
+        raise ValueError(f"setting {dotted.strip()!r} must be {kind} like {current!r}, got {text!r}")
     setattr(owner, names[-1], value)

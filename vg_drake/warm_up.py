@@ -30,7 +30,12 @@ def warm_up() -> float:
 
 def main() -> None:
     use_single_threaded_blas()
-    print(f"vg_drake.warm_up: compiled kernels ready in {warm_up():.1f} s")
+    print(
+        "vg_drake.warm_up: compiling the 1 kHz kernels into numba's cache (the first time on a fresh "
+        "machine: one to three minutes on 2 cores; seconds once cached)",
+        flush=True,
+    )
+    print(f"vg_drake.warm_up: compiled kernels ready in {warm_up():.1f} s", flush=True)
 
 
 if __name__ == "__main__":

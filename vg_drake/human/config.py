@@ -50,8 +50,8 @@ class OperatorConfig:
 
     def validate(self, owner: str = "operator") -> None:
         """Raises ValueError naming the first bad field (as ``<owner>.<field>``) and its value."""
-        if not isinstance(self.seed, int) or isinstance(self.seed, bool):
-            raise ValueError(f"{owner}.seed must be an integer, got {self.seed!r}")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            raise ValueError(f"{owner}.seed must be a non-negative integer, got {self.seed!r}")
         require_positive_numbers(self, owner, *_POSITIVE)
         for name in ("tracking_error_m", "tracking_error_time_s", "tremor_amplitude_m"):
             value = getattr(self.imperfections, name)

@@ -25,6 +25,7 @@ import pandas as pd
 
 from vg_drake import __version__
 from vg_drake.files import replaced_atomically
+from vg_drake.realtime import ignoring_interrupts
 from vg_drake.scenarios import scenario_yaml
 from vg_drake.study.spec import Study, StudyRun, scenario_json
 
@@ -103,7 +104,7 @@ def run_study(
     processes of a LocalCluster (default: one per core); ``scheduler``: the address of an existing Dask
     scheduler instead (``tcp://host:8786``). ``progress(done, failed, total, eta_s)`` is called after each
     finished run. ``cell`` is the function a worker runs (``run_cell``)."""
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     out = Path(out_dir)
     folder = out / "runs"
@@ -116,14 +117,8 @@ def run_study(
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=workers or os.cpu_count() or 1,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            env=WORKER_ENVIRONMENT,
-            silence_logs=logging.ERROR,
-        )
+        with ignoring_interrupts():  # a Ctrl-C ends this process (and so the workers), not each worker
+            cluster = _local_cluster(workers)
     client = Client(cluster if cluster is not None else scheduler)
     started = time.monotonic()
     try:
@@ -155,6 +150,19 @@ def run_study(
         if cluster is not None:
             cluster.close()
     return read_results(out)
+
+
+def _local_cluster(workers: int | None):
+    from distributed import LocalCluster
+
+    return LocalCluster(
+        n_workers=workers or os.cpu_count() or 1,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=":0",
+        env=WORKER_ENVIRONMENT,
+        silence_logs=logging.ERROR,
+    )
 
 
 def print_progress(done: int, failed: int, total: int, eta_s: float) -> None:

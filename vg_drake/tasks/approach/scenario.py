@@ -8,6 +8,7 @@ import numpy as np
 
 from vg_drake.diagrams import AdmittanceSettings, ControllerConfig
 from vg_drake.human import OperatorConfig
+from vg_drake.robot import ARM_URLS
 from vg_drake.scenarios import load_overlay
 from vg_drake.validation import require_positive_numbers
 
@@ -90,6 +91,8 @@ class ApproachScenario:
         if self.guides not in GUIDE_MODES:
             raise ValueError(f"guides must be one of {GUIDE_MODES}, got {self.guides!r}")
         require_positive_numbers(self, "scenario", "duration_s")
+        if self.arm not in ARM_URLS:
+            raise ValueError(f"arm must be one of {sorted(ARM_URLS)}, got {self.arm!r}")
         ControllerConfig(control_period_s=self.control_period_s).validate()
         points = np.asarray(self.path_points_W, dtype=float)
         if points.ndim != 2 or points.shape[1] != 3 or len(points) < 3 or not np.isfinite(points).all():

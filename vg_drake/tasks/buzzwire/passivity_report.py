@@ -3,7 +3,9 @@ translational port (force in, linear velocity out) and for the whole 6-port (wre
 out), with the joint verdict of both tests, the onset (lowest frequency where ``He G < 0``) and every band
 where it is negative. ``vg-drake passivity`` prints it (``--markdown`` as docs/analysis.md's table)."""
 
+import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,11 +68,11 @@ class PassivityRow:
         ]
 
 
-def standard_models(include_arm: bool = True) -> dict[str, LinearModel]:
-    """The 6-port models of the table: the virtual robot (continuous and at 1 kHz, each level, with and
-    without the force filter), the 1 kHz loop with the stiff arm (with and without the filter; skipped
-    without ``include_arm``), and each Buzz-Wire zone's command (continuous, velocity level with the
-    filter) in both on-wire modes."""
+def model_groups(include_arm: bool = True) -> list[Callable[[], dict[str, LinearModel]]]:
+    """The table's models in the groups they are built in, each built when called (building is the slow
+    part): the virtual robot (continuous and at 1 kHz, each level, with and without the force filter), the
+    1 kHz loop with the stiff arm (with and without the filter; left out without ``include_arm``), and
+    each Buzz-Wire zone's command (continuous, velocity level with the filter) in both on-wire modes."""
     command = GuideCommand(X_WD=tool_pose("lwr4", ANALYSIS_Q))
     robots = {
         "velocity level": VirtualRobotConfig(time_step=0.0),
@@ -80,29 +82,61 @@ def standard_models(include_arm: bool = True) -> dict[str, LinearModel]:
         "1 kHz velocity level + filter": VirtualRobotConfig(time_step=0.001, force_filter=True),
         "1 kHz acceleration level": VirtualRobotConfig(time_step=0.001, level="acceleration"),
     }
-    models = {
-        f"virtual robot, {name}": virtual_robot_model(config, ANALYSIS_Q, command)
-        for name, config in robots.items()
-    }
+    groups = [functools.partial(_robot_model, name, config, command) for name, config in robots.items()]
     if include_arm:
-        for name, force_filter in (("with the filter", True), ("without the filter", False)):
-            config = VirtualRobotConfig(force_filter=force_filter)
-            models[f"1 kHz loop with the stiff arm, {name}"] = closed_loop_model(config, StationConfig())
-    for mode in ("admittance", "proxy"):
-        for zone, model in buzzwire_zone_models(load_scenario(guides=mode)).items():
-            if zone == "C" or mode == "admittance":
-                label = f"Buzz-Wire zone {zone}" + (f" ({mode})" if zone == "C" else "")
-                models[label] = model
+        groups += [
+            functools.partial(_arm_loop_model, name, f) for name, f in (("with", True), ("without", False))
+        ]
+    groups += [functools.partial(_zone_models, mode) for mode in ("admittance", "proxy")]
+    return groups
+
+
+def _robot_model(name: str, config: VirtualRobotConfig, command: GuideCommand) -> dict[str, LinearModel]:
+    return {f"virtual robot, {name}": virtual_robot_model(config, ANALYSIS_Q, command)}
+
+
+def _arm_loop_model(name: str, force_filter: bool) -> dict[str, LinearModel]:
+    model = closed_loop_model(VirtualRobotConfig(force_filter=force_filter), StationConfig())
+    return {f"1 kHz loop with the stiff arm, {name} the filter": model}
+
+
+def _zone_models(mode: str) -> dict[str, LinearModel]:
+    """The Buzz-Wire zones' models of a guide mode (every zone with the admittance guides, the on-wire zone
+    C of the proxy)."""
+    models = {}
+    for zone, model in buzzwire_zone_models(load_scenario(guides=mode)).items():
+        if zone == "C" or mode == "admittance":
+            models["Buzz-Wire zone " + zone + (f" ({mode})" if zone == "C" else "")] = model
     return models
+
+
+def standard_models(include_arm: bool = True) -> dict[str, LinearModel]:
+    """The 6-port models of the table (:func:`model_groups`), built."""
+    return {name: model for build in model_groups(include_arm) for name, model in build().items()}
+
+
+def model_rows(name: str, model: LinearModel) -> list[PassivityRow]:
+    """One model at the translational port and as a whole 6-port."""
+    return [
+        PassivityRow(name, port, passivity_report(model.port(indices))) for port, indices in PORTS.items()
+    ]
 
 
 def passivity_rows(models: dict[str, LinearModel]) -> list[PassivityRow]:
     """Each model at the translational port and as a whole 6-port."""
-    return [
-        PassivityRow(name, port, passivity_report(model.port(indices)))
-        for name, model in models.items()
-        for port, indices in PORTS.items()
-    ]
+    return [row for name, model in models.items() for row in model_rows(name, model)]
+
+
+def table_rows(include_arm: bool = True, progress=None) -> list[PassivityRow]:
+    """The table's rows, each group of models built as it comes; ``progress(name, rows)`` is called after
+    each model's tests (``vg-drake passivity`` prints a line)."""
+    rows = []
+    for build in model_groups(include_arm):
+        for name, model in build().items():
+            rows += model_rows(name, model)
+            if progress is not None:
+                progress(name, rows[-len(PORTS) :])
+    return rows
 
 
 HEADER = [

@@ -19,10 +19,12 @@ from vg_drake.diagrams.controller import AdmittanceSettings, ControllerConfig
 from vg_drake.diagrams.lcm_cell import DriverConfig
 from vg_drake.human.config import OperatorConfig
 from vg_drake.paths.rbf_path import END_KERNELS, RbfPath, tangent_frame_quaternions
+from vg_drake.robot.models import ARM_URLS
 from vg_drake.scenarios import load_overlay, resolve
 from vg_drake.validation import require_positive_numbers
 
 GUIDE_MODES = ("none", "admittance", "proxy")
+WIRE_REACH_M = 1.0  # the LWR 4+ and the iiwa14 reach about 0.8 m from their base, with the ring tool 0.9
 # The default for a cell (vg-drake controller / robot-sim): the default scenario at 5 ms, gains stable there.
 CELL_SCENARIO = "package://vg_drake/buzzwire/cell.yaml"
 
@@ -99,6 +101,32 @@ class WireConfig:
             )
         if not (isinstance(self.num_kernels, int) and self.num_kernels >= 3):
             raise ValueError(f"wire.num_kernels must be an integer >= 3, got {self.num_kernels!r}")
+        self.points_W()
+
+    def points_W(self) -> np.ndarray:
+        """The wire's points in W [m], checked: enough for its kernels, no point repeating the one before
+        (each named by its CSV row), all within the arms' reach of their base at W's origin (a wire in
+        millimetres is far beyond it)."""
+        points_F = read_points_csv(self.csv)
+        if len(points_F) < self.num_kernels + 2 * END_KERNELS:
+            raise ValueError(
+                f"wire.csv {self.csv!r} has {len(points_F)} points, too few for "
+                f"num_kernels={self.num_kernels} (at least {self.num_kernels + 2 * END_KERNELS})"
+            )
+        steps = np.linalg.norm(np.diff(points_F, axis=0), axis=1)
+        if np.any(steps < 1e-9):
+            row = int(np.argmax(steps < 1e-9)) + 3  # (the header is row 1, the first point row 2)
+            raise ValueError(f"wire.csv {self.csv!r} row {row} repeats the point of row {row - 1}")
+        X_WF = self.X_WF()
+        points_W = (X_WF.rotation().matrix() @ points_F.T).T + X_WF.translation()
+        farthest = float(np.linalg.norm(points_W, axis=1).max())
+        if farthest > WIRE_REACH_M:
+            raise ValueError(
+                f"wire.csv {self.csv!r}: the wire reaches {farthest:.3g} m from the arm's base (W's origin), "
+                f"beyond the {WIRE_REACH_M:g} m the arms reach: its points must be in metres, the wire near "
+                "wire.start_W"
+            )
+        return points_W
 
     def clearance_m(self) -> float:
         """How far the ring centre may leave the wire's axis before they touch [m]."""
@@ -117,14 +145,7 @@ class WireConfig:
 
     def make_path(self) -> RbfPath:
         """The wire as an RbfPath in W, with the ring frame as its orientation."""
-        points_F = read_points_csv(self.csv)
-        if len(points_F) < self.num_kernels + 2 * END_KERNELS:
-            raise ValueError(
-                f"wire.csv {self.csv!r} has {len(points_F)} points, too few for "
-                f"num_kernels={self.num_kernels}"
-            )
-        X_WF = self.X_WF()
-        points_W = (X_WF.rotation().matrix() @ points_F.T).T + X_WF.translation()
+        points_W = self.points_W()
         quaternions = tangent_frame_quaternions(points_W, self.stem_direction_W)
         return RbfPath.fit(points_W, quaternions, num_kernels=self.num_kernels)
 
@@ -228,6 +249,8 @@ class BuzzWireScenario:
         if self.guides not in GUIDE_MODES:
             raise ValueError(f"guides must be one of {GUIDE_MODES}, got {self.guides!r}")
         require_positive_numbers(self, "scenario", "duration_s")
+        if self.arm not in ARM_URLS:
+            raise ValueError(f"arm must be one of {sorted(ARM_URLS)}, got {self.arm!r}")
         ControllerConfig(control_period_s=self.control_period_s).validate()
         self.wire.validate()
         self.zones.validate()
