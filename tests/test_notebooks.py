@@ -54,3 +54,25 @@ def test_notebook_runs_and_shows_its_figures(path, tmp_path, monkeypatch):
         assert len(image["data"]["image/png"]) > 5000  # a drawn figure, not an empty canvas
     for replay in replays:
         assert len(replay["data"]["text/html"]) > 100_000  # the scene and its recording inside
+    text = "".join(output.get("text", "") for output in outputs if output.output_type == "stream")
+    for noise in ("UserWarning", "Clarabel returns", "SCS solved", "LOG ERROR"):
+        assert noise not in text, f"{path.name} prints {noise!r}"
+    assert not {"study.yaml", "study_results"} & {item.name for item in tmp_path.iterdir()}
+    CLAIMS.get(path.stem, lambda text: None)(text)
+
+
+def _closed_forms_hold_with_the_bound_off(text: str) -> None:
+    """Notebook 01's claim: with the joint acceleration bound off, the sampled velocity level stays within
+    one step's motion of Eq. 17's closed form (F h / D = 0.1 mm for its 2 N, 20 N s/m, 1 ms), and with the
+    bound on it misses it by more (the kink it explains)."""
+    deviation = {
+        line.split(":")[0]: float(line.rsplit("form ", 1)[1].split(" mm")[0])
+        for line in text.splitlines()
+        if "largest deviation from the closed form" in line
+    }
+    one_step_mm = 1e3 * 2.0 * 0.001 / 20.0
+    assert deviation["velocity (Eq. 17), acceleration bound off"] <= one_step_mm + 1e-3
+    assert deviation["velocity (Eq. 17)"] > 3 * one_step_mm
+
+
+CLAIMS = {"01_admittance_virtual_robot": _closed_forms_hold_with_the_bound_off}

@@ -28,3 +28,15 @@ def _umask() -> int:
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+def save_figure(figure, path: Path, dpi: int = 110) -> Path:
+    """Writes a matplotlib figure as a PNG whole (or not at all: a killed run leaves no 0-byte file), laid
+    out tight, and closes it; returns the path."""
+    import matplotlib.pyplot as plt
+
+    figure.tight_layout()
+    with replaced_atomically(path) as temporary:
+        figure.savefig(temporary, dpi=dpi, format="png")
+    plt.close(figure)
+    return Path(path)

@@ -18,6 +18,8 @@ import numpy as np
 import pandas as pd
 import scipy.stats
 
+from vg_drake.files import save_figure
+
 # The guide modes in the order the tables show them (a task's other modes follow, sorted).
 MODES = ("none", "admittance", "proxy", "guided")
 METRICS = (
@@ -34,6 +36,21 @@ METRICS = (
     "capture_time_s",
     "completion_time_s",
 )
+# How a metric is shown on a figure: its name for a reader, its unit, and the factor from its stored SI value.
+METRIC_LABELS = {
+    "contacts": ("contacts", "per run", 1.0),
+    "max_path_error_m": ("largest tracking error", "mm", 1e3),
+    "rms_path_error_m": ("rms tracking error", "mm", 1e3),
+    "entry_path_error_m": ("largest error entering the path", "mm", 1e3),
+    "operator_effort_Ns": ("operator's effort (integral of |F|)", "N s", 1.0),
+    "operator_work_J": ("operator's work at the hand port", "J", 1.0),
+    "max_path_speed_ratio": ("largest path speed / Eq. 42 bound", "-", 1.0),
+    "max_joint_speed_rad_s": ("largest joint speed", "rad/s", 1.0),
+    "max_switch_acceleration_mps2": ("largest commanded acceleration at a switch", "m/s²", 1.0),
+    "max_wall_penetration_m": ("deepest wall penetration (negative: inside)", "mm", 1e3),
+    "capture_time_s": ("time to reach the path", "s", 1.0),
+    "completion_time_s": ("completion time", "s", 1.0),
+}
 
 
 def modes_of(table: pd.DataFrame) -> list[str]:
@@ -115,7 +132,21 @@ def compare_modes(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def _mm(value: float) -> str:
-    return f"{1e3 * value:.2f}"
+    return f"{1e3 * value:.2f}" if np.isfinite(value) else UNDEFINED
+
+
+UNDEFINED = "undefined"  # a metric no run of the mode defines (its ring never reached the path)
+
+
+def _over_defined(rows: pd.DataFrame, metric: str, how: str) -> float:
+    """The ``how`` ("max" or "mean") of a metric over the runs that define it (NaN: none does); a run whose
+    ring never reached the path has no tracking error, which is not 0."""
+    values = pd.to_numeric(rows[metric], errors="coerce").dropna()
+    return float(getattr(values, how)()) if len(values) else float("nan")
+
+
+def _number(value: float, digits: int) -> str:
+    return f"{value:.{digits}f}" if np.isfinite(value) else UNDEFINED
 
 
 # The per-mode table's columns: header, the metric it needs, and its cell from the mode's rows (n of them).
@@ -126,22 +157,22 @@ MODE_COLUMNS = (
     (
         "max tracking error [mm]",
         "max_path_error_m",
-        lambda rows, n: _mm(rows["max_path_error_m"].fillna(0).max()),
+        lambda rows, n: _mm(_over_defined(rows, "max_path_error_m", "max")),
     ),
     (
         "mean rms tracking error [mm]",
         "rms_path_error_m",
-        lambda rows, n: _mm(rows["rms_path_error_m"].fillna(0).mean()),
+        lambda rows, n: _mm(_over_defined(rows, "rms_path_error_m", "mean")),
     ),
     (
         "max entry error [mm]",
         "entry_path_error_m",
-        lambda rows, n: _mm(rows["entry_path_error_m"].fillna(0).max()),
+        lambda rows, n: _mm(_over_defined(rows, "entry_path_error_m", "max")),
     ),
     (
         "max wall penetration [mm]",
         "max_wall_penetration_m",
-        lambda rows, n: _mm(rows["max_wall_penetration_m"].max()),
+        lambda rows, n: _mm(_over_defined(rows, "max_wall_penetration_m", "max")),
     ),
     ("mean effort [N s]", "operator_effort_Ns", lambda rows, n: f"{rows['operator_effort_Ns'].mean():.1f}"),
     (
@@ -152,7 +183,7 @@ MODE_COLUMNS = (
     (
         "max path-speed ratio",
         "max_path_speed_ratio",
-        lambda rows, n: f"{rows['max_path_speed_ratio'].fillna(0).max():.2f}",
+        lambda rows, n: _number(_over_defined(rows, "max_path_speed_ratio", "max"), 2),
     ),
     (
         "max accel. at switches [m/s²]",
@@ -193,22 +224,22 @@ def save_figures(table: pd.DataFrame, factors: list[str], directory: str | Path)
     for metric in METRICS:
         if metric not in ok or ok[metric].dropna().empty:
             continue
+        name, unit, scale = METRIC_LABELS[metric]
         figure, axis = plt.subplots(figsize=(7, 3.5))
         groups, labels = [], []
         for mode in modes:
             rows = ok[ok["guides"] == mode]
             for value in sorted(rows[hue].unique(), key=str) if hue else [None]:
                 selected = rows if value is None else rows[rows[hue] == value]
-                groups.append(pd.to_numeric(selected[metric], errors="coerce").dropna().to_numpy(float))
+                values = pd.to_numeric(selected[metric], errors="coerce").dropna().to_numpy(float)
+                groups.append(values * scale)
                 labels.append(mode if value is None else f"{mode}\n{hue}={value}")
         axis.boxplot(groups, tick_labels=labels, showmeans=True)
-        axis.set_title(f"{metric} by guide mode" + (f" and {hue}" if hue else ""))
+        axis.set_title(f"{name} by guide mode" + (f" and {hue}" if hue else "") + " (triangle: mean)")
+        axis.set_ylabel(f"{name} [{unit}]")
+        axis.set_xlabel("guide mode")
         axis.tick_params(axis="x", labelsize=7)
-        figure.tight_layout()
-        path = out / f"box_{metric}.png"
-        figure.savefig(path, dpi=110)
-        plt.close(figure)
-        paths.append(path)
+        paths.append(save_figure(figure, out / f"box_{metric}.png"))
     speed = "operator.preferred_speed_m_per_s"
     if speed in ok and ok[speed].nunique() > 1:
         figure, axis = plt.subplots(figsize=(6, 3.5))
@@ -223,13 +254,10 @@ def save_figures(table: pd.DataFrame, factors: list[str], directory: str | Path)
                 label=mode,
             )
         axis.set_xlabel("operator's preferred speed [m/s]")
-        axis.set_ylabel("contacts per run")
-        axis.legend()
-        figure.tight_layout()
-        path = out / "contacts_by_speed.png"
-        figure.savefig(path, dpi=110)
-        plt.close(figure)
-        paths.append(path)
+        axis.set_ylabel("contacts per run (mean ± sd)")
+        axis.set_title("contacts by the operator's speed")
+        axis.legend(title="guides")
+        paths.append(save_figure(figure, out / "contacts_by_speed.png"))
     return paths
 
 
