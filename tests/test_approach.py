@@ -49,7 +49,7 @@ def code_lines(source: str) -> int:
 def test_the_task_uses_only_the_framework_public_api_and_is_short():
     """Every import of the task from vg_drake is a framework subpackage's public names (its __init__) or
     the task's own modules; the task itself (its scenario, policy, run and metrics) is under 200 lines of
-    code (192 as written, formatted by ruff; docstrings, comments and blank lines not counted)."""
+    code (190 as written, formatted by ruff; docstrings, comments and blank lines not counted)."""
     lines = 0
     for module in TASK_DIR.glob("*.py"):
         source = module.read_text()

@@ -154,16 +154,18 @@ def test_a_killed_worker_s_run_is_retried(tmp_path):
 
 
 def test_a_failing_run_is_recorded_and_the_study_goes_on(tmp_path):
-    """A wire whose points all coincide passes the file check but cannot be fitted: its runs are rows with
-    the error and no metrics; the other runs complete."""
+    """A wire placed where the arm cannot reach its start passes the scenario's checks but no joint
+    configuration reaches it: its run is a row with the error and no metrics; the other run completes. (A
+    wire whose points coincide no longer gets that far: the study refuses it when loading.)"""
     (tmp_path / "dot.csv").write_text("x,y,z\n" + "0,0,0\n" * 60)
-    study = load_study(
-        write(tmp_path, "base: {duration_s: 0.3}\nruns: [{wire.csv: dot.csv}, {guides: none}]\n")
-    )
+    with pytest.raises(ValueError, match=r"study run .*dot\.csv.* row 3 repeats the point of row 2"):
+        load_study(write(tmp_path, "runs: [{wire.csv: dot.csv}]\n", "dot.yaml"))
+    runs = "runs: [{wire.start_W: [0.0, -0.2, 0.85]}, {guides: none}]"
+    study = load_study(write(tmp_path, f"base: {{duration_s: 0.3}}\n{runs}\n"))
     table = run_study(study, tmp_path / "out", workers=2)
     failed = table[table["error"] != ""]
     assert len(table) == 2 and len(failed) == 1
-    assert failed.iloc[0]["wire.csv"].endswith("dot.csv") and "Error" in failed.iloc[0]["error"]
+    assert "no joint configuration of 'lwr4' reaches" in failed.iloc[0]["error"]
     assert table[table["error"] == ""].iloc[0]["sim_time_s"] == pytest.approx(0.3)
 
 

@@ -521,8 +521,9 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _add_scenario_options(parser) -> None:
-    """A task run's scenario options: --seed, --scenario, --duration, --set, --until-complete."""
+def _add_scenario_options(parser, until_complete: bool = True) -> None:
+    """A task run's scenario options: --seed, --scenario, --duration, --set and, for a run,
+    --until-complete."""
     parser.add_argument(
         "--seed", type=non_negative_integer, help="the operator's seed (default: the scenario's)"
     )
@@ -536,6 +537,8 @@ def _add_scenario_options(parser) -> None:
         metavar="FIELD=VALUE",
         help="set one scenario field, e.g. operator.preferred_speed_m_per_s=0.3 (repeatable)",
     )
+    if not until_complete:
+        return
     parser.add_argument(
         "--until-complete",
         action=argparse.BooleanOptionalAction,
@@ -549,7 +552,7 @@ def _add_buzzwire(commands, formatter) -> None:
         "buzzwire",
         help="the paper's Buzz-Wire experiment (Sec. 4) with a simulated operator; prints its metrics",
         description="Runs the Buzz-Wire experiment (the paper's Sec. 4) and prints the metrics that the "
-        "README's metrics table defines. The scenario is the built-in one (the paper's values), "
+        "metrics table of docs/buzzwire.md defines. The scenario is the built-in one (the paper's values), "
         "overlaid by --scenario, then --seed, --wire, --duration and --set.",
         formatter_class=formatter,
     )
@@ -635,10 +638,7 @@ def _add_scenario(commands, formatter) -> None:
         formatter_class=formatter,
     )
     scenario.add_argument("task", help=f"the task: {', '.join(TASK_NAMES)}")
-    scenario.add_argument("--seed", type=non_negative_integer, help="the operator's seed")
-    scenario.add_argument("--scenario", metavar="FILE", help="scenario YAML over the built-in scenario")
-    scenario.add_argument("--duration", type=positive_number, metavar="S", help="the scenario's duration [s]")
-    scenario.add_argument("--set", action="append", metavar="FIELD=VALUE", help="set one field (repeatable)")
+    _add_scenario_options(scenario, until_complete=False)
 
 
 def _add_push(commands, formatter) -> None:

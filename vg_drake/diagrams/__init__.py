@@ -25,6 +25,7 @@ from vg_drake.diagrams.simulation import (
     task_metrics,
 )
 from vg_drake.diagrams.station import StationConfig, make_arm_station
+from vg_drake.diagrams.task_scenario import TaskScenario
 from vg_drake.diagrams.visualization import add_arm_visuals, draw_path, frame_the_task
 from vg_drake.diagrams.wiring import connect_operator, connect_station
 
@@ -36,6 +37,7 @@ __all__ = [
     "ControllerConfig",
     "DriverConfig",
     "StationConfig",
+    "TaskScenario",
     "TaskSimulation",
     "add_arm_visuals",
     "check_gains",

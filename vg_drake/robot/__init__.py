@@ -3,7 +3,15 @@ inverse kinematics and the tool's load on the F/T sensor."""
 
 from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.robot.kinematics import DampedInverse, JointLimits, damped_inverse
-from vg_drake.robot.models import ARM_URLS, ArmModel, add_arm_with_tool, make_parser, models_dir, tool_pose
+from vg_drake.robot.models import (
+    ARM_URLS,
+    ArmModel,
+    add_arm_with_tool,
+    check_arm,
+    make_parser,
+    models_dir,
+    tool_pose,
+)
 from vg_drake.robot.spatial import pose_error, rotation_error, rotation_matrix_log, rotation_with_axis_along
 from vg_drake.robot.tool_load import ToolInertia, tool_load_wrench_S
 
@@ -14,6 +22,7 @@ __all__ = [
     "JointLimits",
     "ToolInertia",
     "add_arm_with_tool",
+    "check_arm",
     "damped_inverse",
     "make_parser",
     "models_dir",

@@ -48,13 +48,18 @@ class ArmModel:
     tool_frame: Frame
 
 
+def check_arm(arm: str) -> None:
+    """Raises ValueError naming the known arms unless ``arm`` is one of them."""
+    if arm not in ARM_URLS:
+        raise ValueError(f"arm must be one of {sorted(ARM_URLS)}, got {arm!r}")
+
+
 def add_arm_with_tool(
     plant: MultibodyPlant, arm: str = "lwr4", X_WBase: RigidTransform | None = None
 ) -> ArmModel:
     """Adds the arm named ``arm`` ("lwr4" or "iiwa14") welded to the world, with the ring tool welded to
     its flange. The plant must not be finalized yet."""
-    if arm not in ARM_URLS:
-        raise ValueError(f"arm must be one of {sorted(ARM_URLS)}, got {arm!r}")
+    check_arm(arm)
     parser = make_parser(plant)
     (arm_instance,) = parser.AddModels(url=ARM_URLS[arm])
     plant.RenameModelInstance(arm_instance, arm)

@@ -8,7 +8,7 @@ its run started again by Dask (``retries``).
 
 A row holds: ``key``, ``study``, every setting of the study's factors (dotted field names), ``repetition``,
 ``task``, ``guides`` (the scenario's guide mode), ``seed``, every metric of the task (for Buzz-Wire, the
-README's metrics table; ``zone_sequence`` joined by commas),
+metrics table of docs/buzzwire.md; ``zone_sequence`` joined by commas),
 ``error`` (empty when the run succeeded), ``worker_wall_time_s``, ``vg_drake_version`` and the full
 scenario as JSON (``scenario_json``).
 """

@@ -11,7 +11,6 @@ from pydrake.math import RigidTransform
 
 from vg_drake.diagrams import (
     END_TOLERANCE_M,
-    ControllerConfig,
     ControlTask,
     make_task_simulation,
     run_task_simulation,
@@ -69,7 +68,7 @@ def run_approach(scenario: ApproachScenario, *, route: Route | None = None, unti
         return logs["zone"][-1] == TRACK and s_tool >= path.length - END_TOLERANCE_M
 
     logs = run_task_simulation(
-        make_task_simulation(setup.task, hand, controller_config=ControllerConfig(scenario.control_period_s)),
+        make_task_simulation(setup.task, hand, controller_config=scenario.controller_config()),
         scenario.duration_s,
         done=done if until_complete else None,
     )

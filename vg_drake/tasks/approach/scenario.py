@@ -3,12 +3,11 @@ gains, and the framework's own configs (admittance, operator); read from YAML as
 ``models/approach/default.yaml``."""
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
-from vg_drake.diagrams import AdmittanceSettings, ControllerConfig
-from vg_drake.human import OperatorConfig
-from vg_drake.robot import ARM_URLS
+from vg_drake.diagrams import TaskScenario
 from vg_drake.scenarios import load_overlay
 from vg_drake.validation import require_positive_numbers
 
@@ -60,40 +59,32 @@ class ApproachZones:
 
 
 @dataclass
-class ApproachScenario:
-    """One approach-then-track run.
+class ApproachScenario(TaskScenario):
+    """One approach-then-track run: the framework's shared fields (:class:`~vg_drake.diagrams.TaskScenario`)
+    and the path, the walls and the zones' guides.
 
     Attributes:
         guides: "guided" (the guides of Sec. 3.2) or "none" (free motion, the orientation held at the path's
             start: the zones are still tracked, for the metrics).
-        arm: "lwr4" or "iiwa14". duration_s: simulated time [s]. control_period_s: the controller's [s].
         path_points_W: the path's waypoints [m] (at least three), from its start p_0; the path is a smooth
             curve through them, the tool's x axis along it, its z axis along ``stem_direction_W``.
         stem_direction_W: see ``path_points_W``. start_W: where the operator starts the tool [m].
-        walls: the three planes bounding the allowed workspace (Fig. 5).
-        zones, admittance, operator: see their classes.
+        walls: the three planes bounding the allowed workspace (Fig. 5). zones: see its class.
     """
 
+    GUIDE_MODES: ClassVar[tuple[str, ...]] = GUIDE_MODES
+
     guides: str = "guided"
-    arm: str = "lwr4"
     duration_s: float = 12.0
-    control_period_s: float = ControllerConfig.control_period_s
     path_points_W: list[list[float]] = field(default_factory=list)
     stem_direction_W: list[float] = field(default_factory=lambda: [0.0, 0.0, -1.0])
     start_W: list[float] = field(default_factory=list)
     walls: list[Wall] = field(default_factory=list)
     zones: ApproachZones = field(default_factory=ApproachZones)
-    admittance: AdmittanceSettings = field(default_factory=AdmittanceSettings)
-    operator: OperatorConfig = field(default_factory=OperatorConfig)
 
     def validate(self) -> None:
         """Raises ValueError naming the first bad field and its value."""
-        if self.guides not in GUIDE_MODES:
-            raise ValueError(f"guides must be one of {GUIDE_MODES}, got {self.guides!r}")
-        require_positive_numbers(self, "scenario", "duration_s")
-        if self.arm not in ARM_URLS:
-            raise ValueError(f"arm must be one of {sorted(ARM_URLS)}, got {self.arm!r}")
-        ControllerConfig(control_period_s=self.control_period_s).validate()
+        super().validate()
         points = np.asarray(self.path_points_W, dtype=float)
         if points.ndim != 2 or points.shape[1] != 3 or len(points) < 3 or not np.isfinite(points).all():
             raise ValueError(
@@ -107,8 +98,6 @@ class ApproachScenario:
                 if not inside < -self.zones.wall_margin_m:
                     raise ValueError(f"{name} {list(point)!r} is not inside walls[{k}] (by the wall margin)")
         self.zones.validate()
-        self.admittance.validate()
-        self.operator.validate()
 
 
 def unit(vector, name: str) -> np.ndarray:

@@ -66,9 +66,7 @@ def make_buzzwire(
         raise ValueError(f"hand must be one of {PERSON_HANDS}, got {hand!r}")
     setup = buzzwire_setup(scenario)
     builder = DiagramBuilder()
-    controller_config = (
-        controller_config if controller_config is not None else ControllerConfig(scenario.control_period_s)
-    )
+    controller_config = controller_config if controller_config is not None else scenario.controller_config()
     station_config = StationConfig(arm=scenario.arm, q0=list(setup.q0))
     if controller_config.ft_compensation == "gravity":  # the controller removes the load: a raw sensor
         station_config.ft_compensation = "none"

@@ -1,5 +1,5 @@
-"""The Buzz-Wire run's metrics (:func:`buzzwire_metrics`, the README's metrics table) from a recorded run,
-and the commanded tool acceleration over the run and around the zone switches."""
+"""The Buzz-Wire run's metrics (:func:`buzzwire_metrics`, the metrics table of docs/buzzwire.md) from a
+recorded run, and the commanded tool acceleration over the run and around the zone switches."""
 
 import numpy as np
 
@@ -82,10 +82,10 @@ def entry_windows(record: dict) -> np.ndarray:
 def buzzwire_metrics(
     record: dict, setup: BuzzWireSetup, sim_time_s: float, wall_time_s: float, by_ring: bool = False
 ) -> dict:
-    """The metrics of a recorded run (the README's metrics table), and the commanded tool acceleration over
-    the run and around the zone switches. The run is complete when the simulated operator's route is
-    (:func:`task_done`), or, ``by_ring`` (a person's run: no route), when the ring went along the whole wire
-    and is back in zone A (:func:`ring_done`)."""
+    """The metrics of a recorded run (the metrics table of docs/buzzwire.md), and the commanded tool
+    acceleration over the run and around the zone switches. The run is complete when the simulated operator's
+    route is (:func:`task_done`), or, ``by_ring`` (a person's run: no route), when the ring went along the
+    whole wire and is back in zone A (:func:`ring_done`)."""
     t, zone, distance = record["t"], record["zone"], record["distance"]
     dt = RECORD_PERIOD_S
     on_wire = zone == int(Zone.C)

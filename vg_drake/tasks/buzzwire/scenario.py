@@ -11,15 +11,15 @@ along the tangent and its z axis along ``stem_direction_W`` (the ring hangs from
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from vg_drake.diagrams.controller import AdmittanceSettings, ControllerConfig
 from vg_drake.diagrams.lcm_cell import DriverConfig
+from vg_drake.diagrams.task_scenario import TaskScenario
 from vg_drake.human.config import OperatorConfig
 from vg_drake.paths.rbf_path import END_KERNELS, RbfPath, tangent_frame_quaternions
-from vg_drake.robot.models import ARM_URLS
 from vg_drake.scenarios import load_overlay, resolve
 from vg_drake.validation import require_positive_numbers
 
@@ -221,41 +221,31 @@ class BuzzWireOperatorConfig(OperatorConfig):
 
 
 @dataclass
-class BuzzWireScenario:
-    """One Buzz-Wire run.
+class BuzzWireScenario(TaskScenario):
+    """One Buzz-Wire run: the framework's shared fields (:class:`~vg_drake.diagrams.TaskScenario`: guides,
+    duration_s, arm, control_period_s, admittance, operator) and the wire, the zones and the cell's driver.
 
     Attributes:
         guides: "none" (free motion; the ring's orientation kept along the wire), "admittance" (zones A, B,
             C with the on-wire task-frame guide) or "proxy" (zones A, B and the path proxy on the wire).
-        duration_s: simulated time [s].
-        arm: "lwr4" or "iiwa14".
-        control_period_s: the controller's period [s], in the simulation and on a cell alike (there the arm's
-            status period: ``vg-drake robot-sim`` publishes at it, ``vg-drake controller`` runs at it).
-        wire, zones, admittance, operator, driver: see their classes (driver: only the LCM commands).
+        control_period_s: on a cell, the arm's status period: ``vg-drake robot-sim`` publishes at it,
+            ``vg-drake controller`` runs at it.
+        wire, zones, operator, driver: see their classes (driver: only the LCM commands).
     """
 
+    GUIDE_MODES: ClassVar[tuple[str, ...]] = GUIDE_MODES
+
     guides: str = "proxy"
-    duration_s: float = 25.0
-    arm: str = "lwr4"
-    control_period_s: float = ControllerConfig.control_period_s
+    operator: BuzzWireOperatorConfig = field(default_factory=BuzzWireOperatorConfig)
     wire: WireConfig = field(default_factory=WireConfig)
     zones: ZoneConfig = field(default_factory=ZoneConfig)
-    admittance: AdmittanceSettings = field(default_factory=AdmittanceSettings)
-    operator: BuzzWireOperatorConfig = field(default_factory=BuzzWireOperatorConfig)
     driver: DriverConfig = field(default_factory=DriverConfig)
 
     def validate(self) -> None:
         """Raises ValueError naming the first bad field and its value."""
-        if self.guides not in GUIDE_MODES:
-            raise ValueError(f"guides must be one of {GUIDE_MODES}, got {self.guides!r}")
-        require_positive_numbers(self, "scenario", "duration_s")
-        if self.arm not in ARM_URLS:
-            raise ValueError(f"arm must be one of {sorted(ARM_URLS)}, got {self.arm!r}")
-        ControllerConfig(control_period_s=self.control_period_s).validate()
+        super().validate()
         self.wire.validate()
         self.zones.validate()
-        self.admittance.validate()
-        self.operator.validate()
         self.driver.validate()
         self.driver.check_period(self.control_period_s)
 
