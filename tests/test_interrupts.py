@@ -60,3 +60,23 @@ def test_ctrl_c_stops_the_passivity_analysis_at_once(tmp_path):
     assert "Traceback" not in err and "LOG ERROR" not in err and "Clarabel" not in err
     assert err.strip().splitlines()[-1] == "vg-drake passivity: interrupted"
     assert json_file.read_text() == "kept"
+
+
+def test_ctrl_c_ends_a_persons_run_and_keeps_it(tmp_path):
+    """Ctrl-C during `vg-drake buzzwire --interactive` ends the person's run at the next 0.1 s chunk: exit
+    130, and the run is written (ended_by "interrupted") as Finish would write it."""
+    import json
+
+    out = tmp_path / "run.json"
+    argv = ["buzzwire", "--interactive", "--browser-timeout", "0", "--no-keep-open", "--json", str(out)]
+    started = []
+
+    def playing(text: str) -> bool:  # a second into the run
+        if "the run is on" in text and not started:
+            started.append(time.monotonic())
+        return bool(started) and time.monotonic() - started[0] > 1.0
+
+    code, err, took = interrupt(argv, playing, tmp_path / "err.log")
+    assert code == 130 and took < 5.0 and "Traceback" not in err
+    (run,) = json.loads(out.read_text())
+    assert run["ended_by"] == "interrupted" and not run["completed"] and run["sim_time_s"] > 0.5

@@ -169,12 +169,7 @@ def run_buzzwire_command(args) -> int:
     faults = [_sensor_fault(text) for text in args.fault or []]
     if args.guides is not None:
         scenario.guides = args.guides
-    for text, fault in zip(args.fault or [], faults, strict=True):
-        if fault.start_s >= scenario.duration_s:
-            raise CommandError(
-                f"--fault {text!r} starts at {fault.start_s:g} s, at or after the run's end "
-                f"({scenario.duration_s:g} s): it would never act"
-            )
+    _check_fault_times(args.fault or [], faults, scenario.duration_s)
     if args.interactive:
         if faults:
             raise CommandError("--fault is for the simulated operator's runs: drop it with --interactive")
@@ -212,16 +207,8 @@ def run_buzzwire_command(args) -> int:
             if sys.stderr.isatty():
                 print(file=sys.stderr)
             results.append(run_record(metrics, scenario, faults))
-            if html_path is not None:
-                html = per_mode(html_path, mode, modes)
-                write_atomically(html, meshcat.StaticHtml())
-                print(f"wrote {html}", file=sys.stderr)
-            if plot_dir is not None:
-                from vg_drake.tasks.buzzwire.figures import save_buzzwire_figures
-
-                suffix = f"_{mode}" if len(modes) > 1 else ""
-                for path in save_buzzwire_figures(record, setup, plot_dir, suffix=suffix):
-                    print(f"wrote {path}", file=sys.stderr)
+            html = per_mode(html_path, mode, modes) if html_path is not None else None
+            _write_run_outputs(meshcat, record, setup, html, plot_dir, f"_{mode}" if len(modes) > 1 else "")
     except KeyboardInterrupt:
         print(
             f"\nvg-drake buzzwire: interrupted; {len(results)} of {len(modes)} runs finished", file=sys.stderr
@@ -256,22 +243,48 @@ def run_play(args, scenario, json_path: Path | None, html_path: Path | None, plo
     timeout = args.browser_timeout if args.browser_timeout is not None else (None if interactive_tty else 0)
     _wait_for_browser(meshcat, timeout)
     print(f"vg-drake buzzwire: you are the operator; guides={scenario.guides}", file=sys.stderr)
-    metrics, record, setup = play_buzzwire(scenario, meshcat, hand=hand, realtime_rate=args.realtime_rate)
+    announced = []
+
+    def announce(t: float, record) -> None:  # the first chunk: the simulation runs, the controls act
+        if not announced:
+            announced.append(t)
+            print("vg-drake buzzwire: the run is on: push the ring", file=sys.stderr, flush=True)
+
+    metrics, record, setup = play_buzzwire(
+        scenario, meshcat, hand=hand, realtime_rate=args.realtime_rate, person=announce
+    )
     results = [run_record(metrics, scenario)]
     print(f"vg-drake buzzwire: the run ended ({metrics['ended_by']})", file=sys.stderr)
     _print_metrics(results)
     if json_path is not None:
         write_atomically(json_path, json.dumps(results, indent=2))
-    if html_path is not None:
-        write_atomically(html_path, meshcat.StaticHtml())
-        print(f"wrote {html_path}", file=sys.stderr)
+    _write_run_outputs(meshcat, record, setup, html_path, plot_dir)
+    if metrics["ended_by"] == "interrupted":
+        return 130
+    _keep_open(meshcat, args.keep_open if args.keep_open is not None else interactive_tty)
+    return 0
+
+
+def _write_run_outputs(meshcat, record, setup, html: Path | None, plot_dir: Path | None, suffix: str = ""):
+    """A run's --html replay and --plot figures, where asked for."""
+    if html is not None:
+        write_atomically(html, meshcat.StaticHtml())
+        print(f"wrote {html}", file=sys.stderr)
     if plot_dir is not None:
         from vg_drake.tasks.buzzwire.figures import save_buzzwire_figures
 
-        for path in save_buzzwire_figures(record, setup, plot_dir):
+        for path in save_buzzwire_figures(record, setup, plot_dir, suffix=suffix):
             print(f"wrote {path}", file=sys.stderr)
-    _keep_open(meshcat, args.keep_open if args.keep_open is not None else interactive_tty)
-    return 0
+
+
+def _check_fault_times(texts: list[str], faults: list[SensorFault], duration_s: float) -> None:
+    """Refuses a --fault that starts at or after the run's end (it would never act)."""
+    for text, fault in zip(texts, faults, strict=True):
+        if fault.start_s >= duration_s:
+            raise CommandError(
+                f"--fault {text!r} starts at {fault.start_s:g} s, at or after the run's end "
+                f"({duration_s:g} s): it would never act"
+            )
 
 
 def _keep_open(meshcat, keep_open: bool) -> None:
