@@ -261,3 +261,33 @@ def test_csv_errors_name_the_file_and_the_problem(tmp_path):
     garbled.write_text("x,y,z\n0,1,abc\n")
     with pytest.raises(ValueError, match=r"garbled\.csv: a value is not a number"):
         RbfPath.from_csv(garbled)
+
+
+def test_a_closed_path_is_periodic_and_smooth_through_its_seam():
+    """A loop fitted with closed=True (a 0.1 m circle, its tangent frame turning once about the normal):
+    its length is the circle's to 1e-6, s is arc length (|dp/ds| = 1 to 1e-5), it is evaluated at any s as
+    at s mod length, the pose and J_s are continuous through the seam, and a point near the seam projects
+    onto it from either side."""
+    from vg_drake.paths.rbf_path import tangent_frame_quaternions
+
+    angle = np.linspace(0.0, 2 * np.pi, 300, endpoint=False)
+    points = np.c_[0.5 + 0.1 * np.cos(angle), 0.1 * np.sin(angle), np.full(300, 0.3)]
+    path = RbfPath.fit(points, tangent_frame_quaternions(points, [0, 0, 1]), num_kernels=30, closed=True)
+    length = path.length
+    assert path.closed and length == pytest.approx(2 * np.pi * 0.1, rel=1e-6)
+    assert path.speed_error() < 1e-5
+    for s in (0.05, 0.3):
+        for laps in (-1, 1, 3):
+            np.testing.assert_allclose(path.positions([s + laps * length]), path.positions([s]), atol=1e-12)
+    before, after = path.point(length - 1e-6), path.point(1e-6)
+    # (2e-6 m of arc apart: the frame turns by 2e-5 rad between them)
+    np.testing.assert_allclose(before.X_WP.GetAsMatrix4(), after.X_WP.GetAsMatrix4(), atol=5e-5)
+    np.testing.assert_allclose(before.J_s, after.J_s, atol=1e-4)
+    near_seam = np.array([0.6 + 0.002, 0.0005, 0.3])
+    for guess in (0.001, length - 0.001, None):
+        projection = path.project(near_seam, guess)
+        assert projection.s == pytest.approx(0.0005, abs=2e-5) and projection.distance_m == pytest.approx(
+            0.002, abs=1e-5
+        )
+    with pytest.raises(ValueError, match="a closed path needs four or more rows"):
+        RbfPath.fit(points[:3], closed=True)

@@ -202,3 +202,29 @@ def test_path_must_be_an_rbf_path():
     """Anything but an RbfPath is refused."""
     with pytest.raises(ValueError, match=r"path must be an RbfPath, got 'wire\.csv'"):
         PathProxy("wire.csv")
+
+
+CIRCLE_A = np.linspace(0.0, 2 * np.pi, 240, endpoint=False)
+CIRCLE = RbfPath.fit(
+    np.c_[0.55 + 0.1 * np.cos(CIRCLE_A), 0.1 * np.sin(CIRCLE_A), np.full(240, 0.4)],
+    num_kernels=24,
+    closed=True,
+)
+
+
+@pytest.mark.parametrize("name", sorted(CONFIGS))
+def test_a_proxy_runs_laps_on_a_closed_path(name):
+    """On a closed path (a 0.1 m circle) the proxy has no ends: driven at s_dot_d = 0.1 m/s it runs 2.4
+    laps, s unwrapped (it counts the laps), at the terminal speed through every seam (no braking), and its
+    pose is the path's at s mod length."""
+    config = replace(CONFIGS[name], desired_speed=0.1)
+    data, proxy, context = run(CIRCLE, config, [0.0] * 6, duration=15.0)
+    s = data["s"]
+    assert s[-1] == pytest.approx(1.5 - 0.1 * config.mass / config.damping, rel=1e-3)
+    assert s[-1] > 2 * CIRCLE.length and np.all(np.diff(s) >= 0)
+    steady = data["t"] > 0.5
+    np.testing.assert_allclose(data["s_dot"][steady], 0.1, rtol=1e-3)  # (continuous: the integrator's error)
+    X_WP = proxy.GetOutputPort("X_WP").Eval(context)
+    expected = CIRCLE.point(s[-1] % CIRCLE.length).X_WP
+    np.testing.assert_allclose(X_WP.GetAsMatrix4(), expected.GetAsMatrix4(), atol=1e-9)
+    assert int(s[-1] // CIRCLE.length) == 2  # what a policy reads as the laps done

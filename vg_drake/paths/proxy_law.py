@@ -28,6 +28,7 @@ PROXY_SETTINGS = Layout(
         ("end_gain", 1, "the speed cap towards a path end per metre left [1/s]"),
         ("length", 1, "the path's length s_max [m]"),
         ("end_deceleration", 1, "the braking deceleration into a path end [m/s^2]"),
+        ("closed", 1, "1: a closed path (a lap): no ends, s unwrapped, the path evaluated at s mod length"),
     ],
 )
 (
@@ -41,6 +42,7 @@ PROXY_SETTINGS = Layout(
     SET_END_GAIN,
     SET_LENGTH,
     SET_END_DECELERATION,
+    SET_CLOSED,
 ) = (PROXY_SETTINGS.offset(field) for field in PROXY_SETTINGS.offsets)
 PROXY_STATE = Layout(
     "path proxy state",
@@ -95,18 +97,19 @@ def proxy_law(settings, s, s_dot, J_s, F, J_pinv, joint_speed, has_pinv, inactiv
         s_ddot = -damping * s_dot / mass
     else:
         s_ddot = (damping * (desired_speed - s_dot) + force_gain * push) / mass
+    closed = settings[SET_CLOSED] > 0.5
     limited = np.empty(1)
     limit_velocity_into(
         np.array([s]),
         np.array([s_dot + step * s_ddot]),
-        np.zeros(1),
-        np.array([length]),
+        np.full(1, -np.inf) if closed else np.zeros(1),
+        np.full(1, np.inf) if closed else np.array([length]),
         np.array([bound]),
         end_gain,
         limited,
     )
     s_dot_next = limited[0]
-    if np.isfinite(end_deceleration):
+    if np.isfinite(end_deceleration) and not closed:
         towards_start = braking_speed(max(s, 0.0), end_deceleration, step)
         towards_end = braking_speed(max(length - s, 0.0), end_deceleration, step)
         s_dot_next = min(max(s_dot_next, -towards_start), towards_end)
@@ -132,14 +135,18 @@ def proxy_update(
 ) -> None:
     """One periodic step of the proxy: the path point at s (into ``point``, :func:`path_point_into`), the
     law (:func:`proxy_law`) and ``out = [s + h s_dot', s_dot' = s_dot + h s_ddot, s_ddot]`` with s kept in
-    [0, length]."""
+    [0, length] (on a closed path s runs on unwrapped, the path evaluated at ``s mod length``)."""
     s, s_dot = state[0], state[1]
-    path_point_into(centers, inverse_widths, weights, s, point)
+    closed, length = settings[SET_CLOSED] > 0.5, settings[SET_LENGTH]
+    path_point_into(
+        centers, inverse_widths, weights, s - length * math.floor(s / length) if closed else s, point
+    )
     control = np.empty(2)
     J_s = point[POINT_J : POINT_J + 6]
     proxy_law(settings, s, s_dot, J_s, F, J_pinv, joint_speed, has_pinv, inactive, control)
     s_dot_next = s_dot + time_step * control[1]
-    out[0] = min(max(s + time_step * s_dot_next, 0.0), settings[SET_LENGTH])
+    s_next = s + time_step * s_dot_next
+    out[0] = s_next if closed else min(max(s_next, 0.0), length)
     out[1] = s_dot_next
     out[2] = control[1]
 

@@ -68,6 +68,31 @@ def _kernels(length: float, num_kernels: int, width_factor: float) -> tuple[np.n
     return centers, np.full(len(centers), (width_factor * spacing) ** 2)
 
 
+def _periodic_kernels(length: float, num_kernels: int, width_factor: float) -> tuple[np.ndarray, np.ndarray]:
+    """A closed path's kernels: num_kernels centres evenly on [0, length) and their images one period
+    before and after (3 num_kernels in all, the images' weights tied to the centres'), so that the
+    normalized sum is periodic on [0, length) where a closed path is evaluated."""
+    spacing = length / num_kernels
+    base = np.arange(num_kernels) * spacing
+    centers = np.concatenate([base - length, base, base + length])
+    return centers, np.full(len(centers), (width_factor * spacing) ** 2)
+
+
+def _tiled(weights: np.ndarray, sign: float) -> np.ndarray:
+    """A closed path's weights for its kernels with images (:func:`_periodic_kernels`): the images carry
+    ``sign`` times the centres' weights (-1: an antiperiodic quaternion, ``q(s + L) = -q(s)``)."""
+    return np.concatenate([sign * weights, weights, sign * weights])
+
+
+def _fit_periodic(parameter: np.ndarray, values: np.ndarray, centers, widths, sign: float) -> np.ndarray:
+    """Eq. 36 for a closed path: the weights of the centres, with the images' tied to them (``sign``)."""
+    (phi,) = _basis(parameter, centers, widths)
+    m = len(centers) // 3
+    folded = sign * phi[:, :m] + phi[:, m : 2 * m] + sign * phi[:, 2 * m :]
+    weights, *_ = np.linalg.lstsq(folded, values, rcond=None)
+    return weights
+
+
 def _basis(s: np.ndarray, centers: np.ndarray, widths: np.ndarray, derivatives: int = 0):
     """Phi (k x m) and, on request, its first and second derivatives in s (Eq. 33-34)."""
     d = s[:, None] - centers[None, :]
@@ -134,13 +159,18 @@ def tangent_frame_quaternions(positions: np.ndarray, normal_W: np.ndarray) -> np
 @dataclass(frozen=True)
 class RbfPath:
     """A path ``{p, Q} = f(s)``, s in [0, length] metres of arc (Eq. 29-36). Build it with :meth:`fit` or
-    :meth:`from_csv`; evaluate with :meth:`point`, project with :meth:`project`."""
+    :meth:`from_csv`; evaluate with :meth:`point`, project with :meth:`project`.
+
+    A ``closed`` path (a lap: ``fit(..., closed=True)``) is periodic: it is evaluated at any s, as at
+    ``s mod length``, so a proxy running on it keeps an unwrapped s that counts the laps (``s // length``)
+    and has no ends to brake at."""
 
     centers: np.ndarray
     widths: np.ndarray
     position_weights: np.ndarray
     quaternion_weights: np.ndarray
     length: float
+    closed: bool = False
 
     @staticmethod
     def fit(
@@ -150,6 +180,7 @@ class RbfPath:
         parameter=None,
         num_kernels: int = 40,
         width_factor: float = 1.0,
+        closed: bool = False,
     ) -> "RbfPath":
         """Fits a path to one demonstration (an r x 3 array of positions [m] and optional r x 4 unit
         quaternions [w, x, y, z]) or to several (lists of such arrays; each is parametrized by its own
@@ -159,7 +190,14 @@ class RbfPath:
         demonstration, e.g. time stamps) for the first fit instead of the chord length.
         Without quaternions the orientation is constant (identity). ``num_kernels`` is m of Eq. 32 (two
         more kernels sit beyond each end) and ``h = (width_factor * spacing)^2``.
+
+        ``closed``: the demonstration is a loop (one demonstration, its last sample followed by its first;
+        a last sample equal to the first is dropped): the path is periodic, its length the loop's, with
+        num_kernels kernels around it and no ends (see the class doc). Its orientation may turn once around
+        the loop's normal (a planar loop's tangent frame does): then the quaternion is fitted antiperiodic.
         """
+        if closed:
+            return _fit_closed(positions, quaternions, num_kernels, width_factor)
         demos = _per_demonstration("positions", positions, None)
         quaternion_demos = _per_demonstration("quaternions", quaternions, len(demos))
         parameter_demos = _per_demonstration("parameter", parameter, len(demos))
@@ -258,13 +296,16 @@ class RbfPath:
 
     def _check(self, s: float) -> float:
         s = float(s)
+        if self.closed and math.isfinite(s):
+            return s % self.length
         if not (-1e-9 <= s <= self.length + 1e-9):
             raise ValueError(f"s must lie on the path, in [0, {self.length!r}] m, got {s!r}")
         return min(max(s, 0.0), self.length)
 
     def positions(self, s: np.ndarray) -> np.ndarray:
         """p(s) for an array of s (k x 3)."""
-        (phi,) = _basis(np.asarray(s, dtype=float), self.centers, self.widths)
+        s = np.asarray(s, dtype=float)
+        (phi,) = _basis(s % self.length if self.closed else s, self.centers, self.widths)
         return phi @ self.position_weights
 
     def __post_init__(self):
@@ -364,9 +405,63 @@ class RbfPath:
         return cached
 
     def _newton(self, p_W: np.ndarray, s: float, max_step: float) -> float:
-        return closest_point_newton(
+        found = closest_point_newton(
             self.centers, self._inverse_widths, self._weights, p_W, s, max_step, self.length
         )
+        if self.closed and (found <= 0.0 or found >= self.length):  # stopped at the seam: go on past it
+            other = closest_point_newton(
+                self.centers,
+                self._inverse_widths,
+                self._weights,
+                p_W,
+                self.length - found,
+                max_step,
+                self.length,
+            )
+            distances = [norm(self._derivatives_at(x)[0, :3] - p_W) for x in (found, other)]
+            found = (found, other)[int(np.argmin(distances))]
+        return found % self.length if self.closed else found
+
+
+def _fit_closed(positions, quaternions, num_kernels: int, width_factor: float) -> RbfPath:
+    """:meth:`RbfPath.fit` of a loop (``closed=True``): chord-length parameter around the loop, a periodic
+    fit in it, the loop's arc length, and the periodic refit in s."""
+    p = np.asarray(positions, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 3 or len(p) < 4 or not np.all(np.isfinite(p)):
+        raise ValueError(f"a closed path needs four or more rows of three finite numbers, got {p.shape}")
+    q = None if quaternions is None else _continuous_quaternions(quaternions, "quaternions")
+    if q is not None and len(q) != len(p):
+        raise ValueError(f"quaternions has {len(q)} rows for {len(p)} positions")
+    if np.linalg.norm(p[-1] - p[0]) < 1e-9:
+        p, q = p[:-1], (None if q is None else q[:-1])
+    steps = np.linalg.norm(np.diff(np.vstack([p, p[:1]]), axis=0), axis=1)
+    if np.any(steps <= 0):
+        raise ValueError(
+            f"positions[{int(np.argmin(steps))}] repeats a sample: the chord length must increase"
+        )
+    tau = np.r_[0.0, np.cumsum(steps)[:-1]] / steps.sum()
+    if q is None:
+        q = np.tile([1.0, 0.0, 0.0, 0.0], (len(p), 1))
+    sign = -1.0 if q[-1] @ q[0] < 0 else 1.0  # a frame that turns once about the loop's normal flips q
+    centers_tau, widths_tau = _periodic_kernels(1.0, num_kernels, width_factor)
+    w_p = _tiled(_fit_periodic(tau, p, centers_tau, widths_tau, 1.0), 1.0)
+    w_q = _tiled(_fit_periodic(tau, q, centers_tau, widths_tau, sign), sign)
+    dense = np.linspace(0.0, 1.0, _ARC_SAMPLES_PER_KERNEL * num_kernels)
+    _, dphi = _basis(dense, centers_tau, widths_tau, derivatives=1)
+    speed = np.linalg.norm(dphi @ w_p, axis=1)
+    arc = np.r_[0.0, np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(dense))]
+    length = float(arc[-1])
+    s_samples = np.linspace(0.0, length, _REFIT_SAMPLES_PER_KERNEL * num_kernels, endpoint=False)
+    (phi_tau,) = _basis(np.interp(s_samples, arc, dense), centers_tau, widths_tau)
+    centers, widths = _periodic_kernels(length, num_kernels, width_factor)
+    return RbfPath(
+        centers=centers,
+        widths=widths,
+        position_weights=_tiled(_fit_periodic(s_samples, phi_tau @ w_p, centers, widths, 1.0), 1.0),
+        quaternion_weights=_tiled(_fit_periodic(s_samples, phi_tau @ w_q, centers, widths, sign), sign),
+        length=length,
+        closed=True,
+    )
 
 
 def _normalized_parameter(index: int, p: np.ndarray, u, num_kernels: int) -> np.ndarray:

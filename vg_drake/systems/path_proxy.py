@@ -176,6 +176,7 @@ class PathProxy(LeafSystem):
             end_gain=config.end_gain,
             length=path.length,
             end_deceleration=config.end_deceleration,
+            closed=float(path.closed),
         )
         self._continuous = config.time_step == 0.0
         if self._continuous:
