@@ -230,10 +230,7 @@ class RbfPath:
         w_p = _fit(tau, np.concatenate(points), centers_tau, widths_tau)
         w_q = _fit(tau, np.concatenate(rotations), centers_tau, widths_tau)
         # Arc length of the first fit, then the refit in s.
-        dense = np.linspace(0.0, 1.0, _ARC_SAMPLES_PER_KERNEL * num_kernels)
-        _, dphi = _basis(dense, centers_tau, widths_tau, derivatives=1)
-        speed = np.linalg.norm(dphi @ w_p, axis=1)
-        arc = np.r_[0.0, np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(dense))]
+        dense, arc = _arc_table(centers_tau, widths_tau, w_p, num_kernels)
         length = float(arc[-1])
         s_samples = np.linspace(0.0, length, _REFIT_SAMPLES_PER_KERNEL * num_kernels)
         tau_samples = np.interp(s_samples, arc, dense)
@@ -423,6 +420,15 @@ class RbfPath:
         return found % self.length if self.closed else found
 
 
+def _arc_table(centers, widths, position_weights, num_kernels: int) -> tuple[np.ndarray, np.ndarray]:
+    """A first fit's arc length (trapezoids of |dp/dtau|) on a dense grid of its parameter tau in [0, 1]:
+    the grid and the arc length at each of its points."""
+    dense = np.linspace(0.0, 1.0, _ARC_SAMPLES_PER_KERNEL * num_kernels)
+    _, dphi = _basis(dense, centers, widths, derivatives=1)
+    speed = np.linalg.norm(dphi @ position_weights, axis=1)
+    return dense, np.r_[0.0, np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(dense))]
+
+
 def _fit_closed(positions, quaternions, num_kernels: int, width_factor: float) -> RbfPath:
     """:meth:`RbfPath.fit` of a loop (``closed=True``): chord-length parameter around the loop, a periodic
     fit in it, the loop's arc length, and the periodic refit in s."""
@@ -446,10 +452,7 @@ def _fit_closed(positions, quaternions, num_kernels: int, width_factor: float) -
     centers_tau, widths_tau = _periodic_kernels(1.0, num_kernels, width_factor)
     w_p = _tiled(_fit_periodic(tau, p, centers_tau, widths_tau, 1.0), 1.0)
     w_q = _tiled(_fit_periodic(tau, q, centers_tau, widths_tau, sign), sign)
-    dense = np.linspace(0.0, 1.0, _ARC_SAMPLES_PER_KERNEL * num_kernels)
-    _, dphi = _basis(dense, centers_tau, widths_tau, derivatives=1)
-    speed = np.linalg.norm(dphi @ w_p, axis=1)
-    arc = np.r_[0.0, np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(dense))]
+    dense, arc = _arc_table(centers_tau, widths_tau, w_p, num_kernels)
     length = float(arc[-1])
     s_samples = np.linspace(0.0, length, _REFIT_SAMPLES_PER_KERNEL * num_kernels, endpoint=False)
     (phi_tau,) = _basis(np.interp(s_samples, arc, dense), centers_tau, widths_tau)
