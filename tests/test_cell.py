@@ -31,6 +31,7 @@ from vg_drake.analysis.coupled import (
 )
 from vg_drake.diagrams.controller import ControllerConfig, make_controller
 from vg_drake.diagrams.lcm_cell import (
+    CellController,
     CellRun,
     NoStatusError,
     StartPostureError,
@@ -39,6 +40,7 @@ from vg_drake.diagrams.lcm_cell import (
     run_cell_in_process,
     run_controller,
     status_at_rest,
+    wrench_at_rest,
 )
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.guides.unified_law import (
@@ -230,6 +232,59 @@ def test_the_controller_refuses_a_cell_far_from_the_start_and_a_silent_one():
     with pytest.raises(NoStatusError, match=r"no IIWA_STATUS status on udpm://.* within 1\.0 s"):
         run_controller(buzzwire_cell(scenario), duration_s=1.0)
     assert 0.9 < time.monotonic() - start < 5.0
+
+
+def test_the_controller_waits_for_the_first_ft_reading_as_for_the_first_status():
+    """A cell that sends statuses at the start posture but no F/T reading (Drake's own iiwa driver parts,
+    no FT_SENSOR): the controller commands nothing and gives up after start_timeout_s, naming the F/T
+    channel and the URL (it used to start and read an all-zero reading less the tool's weight as a push)."""
+    scenario = load_scenario(CELL_SCENARIO)
+    scenario.driver.lcm_url = free_udpm_url()
+    scenario.driver.start_timeout_s = 1.0
+    stop = threading.Event()
+    commands = []
+    listener = DrakeLcm(scenario.driver.lcm_url)
+    listener.Subscribe("IIWA_COMMAND", lambda data: commands.append(data))
+    q0 = buzzwire_setup(scenario).q0
+    publisher = threading.Thread(target=_publish_status, args=(scenario.driver.lcm_url, q0, stop))
+    publisher.start()
+    start = time.monotonic()
+    try:
+        with pytest.raises(NoStatusError, match=r"no FT_SENSOR F/T reading on udpm://.* within 1\.0 s"):
+            run_controller(buzzwire_cell(scenario), duration_s=1.0)
+    finally:
+        stop.set()
+        publisher.join()
+    assert 0.9 < time.monotonic() - start < 5.0
+    listener.HandleSubscriptions(50)
+    assert commands == []
+
+
+def test_a_bad_status_is_named_and_held_for(caplog):
+    """A status whose joint positions are not finite is ignored with a warning naming the field (the
+    watchdog then holds for a stale status: ARM_STATUS_STALE, not "the measured wrench is not finite"), and
+    every command stays finite; a status for six joints ends the run naming the message and the counts."""
+    cell = buzzwire_cell(load_scenario(CELL_SCENARIO, duration_s=1.0))
+    q0 = cell.control.q0
+    controller = CellController(cell.control, cell.driver, DrakeLcm("memq://"), q0, cell.control_period_s)
+    controller.wrench = wrench_at_rest(cell.control.arm, q0)
+    good, bad = status_at_rest(q0), status_at_rest(np.full(7, np.nan))
+    for k in range(1, 60):
+        status = good if k <= 20 else bad
+        status.utime = controller.wrench.timestamp = 5000 * k
+        controller.status = status
+        assert np.all(np.isfinite(controller.tick()))
+    warnings = [record.getMessage() for record in caplog.records if record.levelname == "WARNING"]
+    assert sum("IIWA_STATUS joint_position_measured" in w and "not finite" in w for w in warnings) == 1
+    (start, _, cause), *_ = controller.holds()
+    assert cause == LAW_FAULTS[ARM_STATUS_STALE] and 0.1 < start <= 0.1 + 0.05 + 0.011
+    robot = controller.diagram.GetSubsystemByName("virtual_robot")
+    assert {cause for _, _, cause in robot.faults} == {LAW_FAULTS[ARM_STATUS_STALE]}  # no "wrench not finite"
+    controller.status = status_at_rest(q0[:6])
+    with pytest.raises(
+        ValueError, match=r"IIWA_STATUS \(lcmt_iiwa_status\) at utime 0 has \{'num_joints': 6"
+    ):
+        controller.tick()
 
 
 # -- the gains at the cell's rate ------------------------------------------------------------------------

@@ -49,6 +49,7 @@ from vg_drake.diagrams.lcm_cell.controller_end import (
     check_start_posture,
     run_controller,
     wait_for_status,
+    wait_for_wrench,
 )
 from vg_drake.diagrams.lcm_cell.figures import (
     command_peaks,
@@ -69,6 +70,7 @@ from vg_drake.diagrams.lcm_cell.robot_sim import (
     robot_sim_simulator,
     run_robot_sim,
     status_at_rest,
+    wrench_at_rest,
 )
 from vg_drake.diagrams.lcm_cell.stops import (
     CHUNK_S,
@@ -108,4 +110,6 @@ __all__ = [
     "run_robot_sim",
     "status_at_rest",
     "wait_for_status",
+    "wait_for_wrench",
+    "wrench_at_rest",
 ]

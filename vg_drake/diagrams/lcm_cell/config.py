@@ -101,7 +101,7 @@ class StartPostureError(RuntimeError):
 
 
 class NoStatusError(RuntimeError):
-    """No arm status arrived within the driver's start timeout."""
+    """No arm status (or no F/T reading) arrived within the driver's start timeout."""
 
 
 def require_cell_arm(arm: str) -> None:

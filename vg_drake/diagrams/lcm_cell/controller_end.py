@@ -83,6 +83,8 @@ class CellController:
         self.command_t: list[float] = []
         self.command_q: list[np.ndarray] = []
         self.tick_walls: list[float] = []  # the wall clock at each tick [s]
+        self._bad_status = False  # the last status had a field that is not finite
+        self._num_joints = n
         lcm.Subscribe(driver.status_channel, self._on_status)
         lcm.Subscribe(driver.ft_channel, self._on_wrench)
 
@@ -99,6 +101,8 @@ class CellController:
     def tick(self) -> np.ndarray:
         """One control period on the latest messages; publishes and returns the position command."""
         status, wrench = self.status, self.wrench
+        if status is not None and not self._usable(status):
+            status = None  # its time is not set: the status stands still and the watchdog holds
         if status is not None:
             self._set("position_measured", status.joint_position_measured)
             self._set("velocity_estimated", status.joint_velocity_estimated)
@@ -120,13 +124,37 @@ class CellController:
         self.simulator.AdvanceTo(self.ticks * self.period)
         q = np.array(self._command_port.Eval(self.simulator.get_context()))
         command = lcmt_iiwa_command()
-        command.utime = status.utime if status is not None else 0
+        command.utime = self.status.utime if self.status is not None else 0
         command.num_joints, command.joint_position = len(q), list(q)
         command.num_torques, command.joint_torque = 0, []
         self._lcm.Publish(self.driver.command_channel, command.encode())
         self.command_t.append(self.simulator.get_context().get_time())
         self.command_q.append(q)
         return q
+
+    def _usable(self, status: lcmt_iiwa_status) -> bool:
+        """Whether a status can be read: ValueError naming the message and the count if it is for another
+        number of joints; False (and a warning, once a run of them) if a field is not finite."""
+        n = self._num_joints
+        fields = ("joint_position_measured", "joint_velocity_estimated", "joint_torque_external")
+        counts = {"num_joints": status.num_joints, **{name: len(getattr(status, name)) for name in fields}}
+        wrong = {name: count for name, count in counts.items() if count != n}
+        if wrong:
+            raise ValueError(
+                f"{self.driver.status_channel} (lcmt_iiwa_status) at utime {status.utime} has {wrong} "
+                f"where the controller drives {n} joints: is the driver for another arm?"
+            )
+        bad = [name for name in fields if not np.all(np.isfinite(getattr(status, name)))]
+        if bad and not self._bad_status:
+            _LOG.warning(
+                "controller: %s %s not finite at utime %d: ignored (the arm's status counts as stale, the "
+                "watchdog holds)",
+                self.driver.status_channel,
+                " and ".join(bad),
+                status.utime,
+            )
+        self._bad_status = bool(bad)
+        return not bad
 
     def serve(self, duration_s: float, stop) -> None:
         """Ticks at the status's pace until ``duration_s`` of ticks or a stop. Without a status within
@@ -156,18 +184,42 @@ class CellController:
 
 def wait_for_status(lcm: DrakeLcm, driver: DriverConfig, stop: Stop | None = None) -> lcmt_iiwa_status:
     """The first status on the driver's channel; :class:`NoStatusError` after ``start_timeout_s``."""
-    received = []
-    subscription = lcm.Subscribe(
-        driver.status_channel, lambda data: received.append(lcmt_iiwa_status.decode(data))
+    return _first_message(
+        lcm,
+        driver,
+        driver.status_channel,
+        lcmt_iiwa_status,
+        stop,
+        "status",
+        "the driver (or vg-drake robot-sim)",
     )
+
+
+def wait_for_wrench(lcm: DrakeLcm, driver: DriverConfig, stop: Stop | None = None) -> lcmt_force_torque:
+    """The first F/T reading on the driver's F/T channel; :class:`NoStatusError` after ``start_timeout_s``
+    (without it the controller would read an all-zero reading, less the tool's weight: a push)."""
+    return _first_message(
+        lcm,
+        driver,
+        driver.ft_channel,
+        lcmt_force_torque,
+        stop,
+        "F/T reading",
+        "the F/T sensor's driver (or vg-drake robot-sim) publishing lcmt_force_torque",
+    )
+
+
+def _first_message(lcm, driver: DriverConfig, channel: str, message_type, stop, what: str, who: str):
+    received = []
+    subscription = lcm.Subscribe(channel, lambda data: received.append(message_type.decode(data)))
     deadline = time.monotonic() + driver.start_timeout_s
     while not received and time.monotonic() < deadline and not (stop and stop.requested):
         lcm.HandleSubscriptions(10)
     del subscription
     if not received:
         raise NoStatusError(
-            f"no {driver.status_channel} status on {driver.lcm_url} within {driver.start_timeout_s} s: "
-            "is the driver (or vg-drake robot-sim) running with the same LCM URL?"
+            f"no {channel} {what} on {driver.lcm_url} within {driver.start_timeout_s} s: is {who} running "
+            "with the same LCM URL?"
         )
     return received[-1]
 
@@ -224,7 +276,9 @@ def run_controller(
         status = wait_for_status(lcm, driver, stop)
         q_measured = np.asarray(status.joint_position_measured, dtype=float)
         check_start_posture(q_measured, task.q0, driver.start_tolerance_rad)
+        first_wrench = wait_for_wrench(lcm, driver, stop)
         controller = CellController(task, driver, lcm, q_measured, cell.control_period_s, slider_hand)
+        controller.wrench = first_wrench  # a reading from the first tick on
         _LOG.info("controller: started at the measured posture, %.1f ms period", 1e3 * controller.period)
         controller.serve(duration_s if duration_s is not None else cell.duration_s, stop)
         return ControllerRun(

@@ -14,6 +14,7 @@ from pydrake.manipulation import (
     IiwaControlMode,
     IiwaStatusSender,
 )
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
@@ -31,7 +32,8 @@ from vg_drake.diagrams.lcm_cell.stops import Stop, advance
 from vg_drake.diagrams.station import StationConfig, make_arm_station
 from vg_drake.diagrams.warm import load_compiled_kernels
 from vg_drake.diagrams.wiring import connect_operator
-from vg_drake.robot.models import tool_poses
+from vg_drake.robot.models import add_arm_with_tool, tool_poses
+from vg_drake.systems.ft_sensor import ToolLoadCompensation
 from vg_drake.systems.lcm_wrench import ForceTorqueSender
 
 _LOG = logging.getLogger(__name__)
@@ -277,17 +279,34 @@ def status_at_rest(q) -> lcmt_iiwa_status:
     return message
 
 
+def wrench_at_rest(arm: str, q) -> lcmt_force_torque:
+    """The raw F/T reading of the arm's tool held still at ``q``: the tool's weight in the sensor frame S
+    (what the controller's ToolLoadCompensation removes), timestamp 0."""
+    plant = MultibodyPlant(time_step=0.0)
+    model = add_arm_with_tool(plant, arm)
+    plant.Finalize()
+    compensation = ToolLoadCompensation(plant, model.sensor)
+    context = compensation.CreateDefaultContext()
+    compensation.GetInputPort("position_measured").FixValue(context, np.asarray(q, dtype=float))
+    compensation.GetInputPort("raw_wrench").FixValue(context, np.zeros(6))
+    load = -compensation.GetOutputPort("wrench").Eval(context)
+    message = lcmt_force_torque()
+    message.tx, message.ty, message.tz, message.fx, message.fy, message.fz = (float(v) for v in load)
+    return message
+
+
 def _publish_at_rest_until_commanded(lcm: DrakeLcm, cell: CellTask, stop: Stop) -> bool:
-    """Publishes the arm's status at rest at the task's start every control period until a command arrives
-    (True) or a stop is requested (False)."""
+    """Publishes the arm's status and the F/T reading at rest at the task's start every control period
+    until a command arrives (True) or a stop is requested (False), as a driver and an F/T sensor do."""
     driver, q0 = cell.driver, cell.control.q0
     commanded = []
     subscription = lcm.Subscribe(driver.command_channel, lambda data: commanded.append(True))
-    message = status_at_rest(q0)
+    message, reading = status_at_rest(q0), wrench_at_rest(cell.control.arm, q0)
     start = time.monotonic()
     while not commanded and not stop.requested:
-        message.utime = int((time.monotonic() - start) * 1e6)
+        message.utime = reading.timestamp = int((time.monotonic() - start) * 1e6)
         lcm.Publish(driver.status_channel, message.encode())
+        lcm.Publish(driver.ft_channel, reading.encode())
         lcm.HandleSubscriptions(int(cell.control_period_s * 1000))
     del subscription
     return bool(commanded)
