@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 import scipy.stats
 
-from vg_drake.files import save_figure
+from vg_drake.files import replaced_atomically, save_figure
 
 # The guide modes in the order the tables show them (a task's other modes follow, sorted).
 MODES = ("none", "admittance", "proxy", "guided")
@@ -272,9 +272,12 @@ def write_summary(table: pd.DataFrame, factors: list[str], directory: str | Path
         "comparisons": out / "comparisons.csv",
         "modes": out / "modes.md",
     }
-    group_statistics(table, by).to_csv(written["groups"], index=False)
-    compare_modes(table).to_csv(written["comparisons"], index=False)
-    written["modes"].write_text(mode_table(table) + "\n")
+    with replaced_atomically(written["groups"]) as temporary:  # each file whole or not at all
+        group_statistics(table, by).to_csv(temporary, index=False)
+    with replaced_atomically(written["comparisons"]) as temporary:
+        compare_modes(table).to_csv(temporary, index=False)
+    with replaced_atomically(written["modes"]) as temporary:
+        temporary.write_text(mode_table(table) + "\n")
     for path in save_figures(table, factors, out / "figures"):
         written[path.stem] = path
     return written

@@ -17,6 +17,7 @@ hand's stiffness and damping at 5 ms.
 
 import argparse
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -24,6 +25,7 @@ from vg_drake.analysis.coupled import CoupledAxis, HandImpedance, hand_grid, sta
 from vg_drake.analysis.figures import StabilityPanel, stability_maps_figure
 from vg_drake.analysis.passivity import passivity_report
 from vg_drake.analysis.subsystems import virtual_robot_model
+from vg_drake.files import save_figure
 from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.guides.stability import worst_cases
 from vg_drake.robot.models import tool_pose
@@ -193,7 +195,7 @@ def main(argv: list[str] | None = None) -> None:
     print(passivity_table(cell_passivity_rows()))
     if args.figure:
         figure = stability_maps_figure(cell_stability_maps(), columns=4)
-        figure.savefig(args.figure, dpi=110, bbox_inches="tight")
+        save_figure(figure, Path(args.figure))
 
 
 if __name__ == "__main__":
