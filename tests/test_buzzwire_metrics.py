@@ -108,3 +108,29 @@ def test_tracking_error_tells_the_on_wire_guides_apart():
         assert metrics["max_path_speed_ratio"] <= 1.0
         assert metrics["sim_time_s"] == 20.0
         assert metrics["max_commanded_acceleration_mps2"] < metrics["start_commanded_acceleration_mps2"]
+
+
+def test_the_live_ring_progress_agrees_with_the_whole_record():
+    """RingProgress fed a record in chunks of every size (as a person's run feeds it every 0.1 s) says at
+    each chunk's end what ring_done and count_contacts say of the record so far: random zones, path
+    positions and distances, seeded."""
+    from types import SimpleNamespace
+
+    from vg_drake.tasks.buzzwire.metrics import RingProgress, count_contacts, ring_done
+    from vg_drake.tasks.buzzwire.scenario import load_scenario
+    from vg_drake.tasks.buzzwire.setup import buzzwire_setup
+
+    setup = buzzwire_setup(load_scenario())
+    rng = np.random.default_rng(7)
+    n = 3000
+    zone = rng.choice([0, 1, 2], size=n, p=[0.3, 0.2, 0.5]).tolist()
+    s = rng.uniform(0.0, setup.path.length, size=n).tolist()
+    distance = rng.uniform(0.0, 2 * setup.scenario.wire.clearance_m(), size=n).tolist()
+    progress, end = RingProgress(setup), 0
+    for size in rng.integers(1, 60, size=200):
+        end = min(n, end + int(size))
+        progress.update(SimpleNamespace(zone=zone[:end], s=s[:end], distance=distance[:end]))
+        assert progress.done == bool(ring_done(zone[:end], s[:end], setup)[-1])
+        clearance = setup.scenario.wire.clearance_m()
+        assert progress.contacts == count_contacts(zone[:end], distance[:end], clearance)
+    assert end == n and progress.reached_end

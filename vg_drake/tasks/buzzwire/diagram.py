@@ -28,7 +28,7 @@ from vg_drake.guides.energy import port_energy
 from vg_drake.systems.human import HumanOperator
 from vg_drake.systems.interactive_hand import InteractiveHand, TeleopHand
 from vg_drake.systems.sensor_faults import SensorFault
-from vg_drake.tasks.buzzwire.metrics import buzzwire_metrics, ring_done, task_done
+from vg_drake.tasks.buzzwire.metrics import RingProgress, buzzwire_metrics, task_done
 from vg_drake.tasks.buzzwire.recorder import BuzzWireRecorder
 from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
 from vg_drake.tasks.buzzwire.setup import BuzzWireSetup, buzzwire_setup
@@ -155,14 +155,15 @@ def run_buzzwire(
     on_chunk=None,
 ) -> tuple[dict, dict, BuzzWireSetup]:
     """Simulates a scenario; returns its metrics, the recorded signals and the setup. ``progress(t)`` is
-    called every simulated second. ``interactive`` runs with a person's ``hand`` (see
-    :func:`make_buzzwire`), at real-time pace at most; its run is complete when the ring went along the whole
-    wire and is back in zone A (:func:`~vg_drake.tasks.buzzwire.metrics.ring_done`). ``until_complete`` ends
-    the run within CHUNK_S (0.1 s) after the first record sample where the task is done (else it runs for
-    ``scenario.duration_s``). ``on_chunk(t, record)``, called after every chunk with the live
-    :class:`~vg_drake.tasks.buzzwire.recorder.Record`, ends the run by returning True (a person's Finish).
-    ``realtime_rate`` paces the simulation (1.0: real time; default: as fast as it goes, or 1.0 when
-    interactive). ``controller_config`` and ``command_delay_s``: see :func:`make_buzzwire`."""
+    called every simulated second. ``interactive`` runs with a person's ``hand`` (see :func:`make_buzzwire`),
+    at real-time pace at most; its run is complete when the ring went along the whole wire and is back in zone
+    A (:func:`~vg_drake.tasks.buzzwire.metrics.ring_done`). ``until_complete`` ends the run within CHUNK_S
+    (0.1 s) after the first record sample where the task is done (else it runs for ``scenario.duration_s``).
+    ``on_chunk(t, record, ring)``, called after every chunk with the live
+    :class:`~vg_drake.tasks.buzzwire.recorder.Record` and, for a person's run, its
+    :class:`~vg_drake.tasks.buzzwire.metrics.RingProgress` (else None), ends the run by returning True (a
+    person's Finish). ``realtime_rate`` paces the simulation (1.0: real time; default: as fast as it goes, or
+    1.0 when interactive). ``controller_config`` and ``command_delay_s``: see :func:`make_buzzwire`."""
     if realtime_rate is not None and not (np.isfinite(realtime_rate) and realtime_rate > 0):
         raise ValueError(f"realtime_rate must be positive, got {realtime_rate!r}")
     diagram, setup, recorder = make_buzzwire(
@@ -176,14 +177,17 @@ def run_buzzwire(
     start = time.perf_counter()
     chunks = int(np.ceil(scenario.duration_s / CHUNK_S - 1e-9))
     per_second = round(1.0 / CHUNK_S)
+    ring = RingProgress(setup) if interactive else None
     for k in range(1, chunks + 1):
         simulator.AdvanceTo(min(k * CHUNK_S, scenario.duration_s))
         if progress is not None and (k % per_second == 0 or k == chunks):
             progress(simulator.get_context().get_time())
         samples = recorder.record
-        if until_complete and samples.zone and _done_now(samples, setup, interactive):
+        if ring is not None:
+            ring.update(samples)
+        if until_complete and samples.zone and _done_now(samples, setup, ring):
             break
-        if on_chunk is not None and on_chunk(simulator.get_context().get_time(), samples):
+        if on_chunk is not None and on_chunk(simulator.get_context().get_time(), samples, ring):
             break
     wall = time.perf_counter() - start
     if meshcat is not None:
@@ -195,10 +199,11 @@ def run_buzzwire(
     return metrics, record, setup
 
 
-def _done_now(samples, setup: BuzzWireSetup, by_ring: bool) -> bool:
-    """Whether the task is done at the record's last sample (a person's run: by the ring's own path)."""
-    if by_ring:
-        return bool(ring_done(samples.zone, samples.s, setup)[-1])
+def _done_now(samples, setup: BuzzWireSetup, ring: RingProgress | None) -> bool:
+    """Whether the task is done at the record's last sample (a person's run, with ``ring``: by the ring's
+    own path, kept up to date by the caller)."""
+    if ring is not None:
+        return ring.done
     return bool(task_done(samples.progress[-1], samples.zone[-1], setup))
 
 

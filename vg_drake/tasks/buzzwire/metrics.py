@@ -144,6 +144,30 @@ def ring_done(zone: np.ndarray, s: np.ndarray, setup: BuzzWireSetup) -> np.ndarr
     return reached & (zone == int(Zone.A))
 
 
+class RingProgress:
+    """A person's run as it goes: what :func:`ring_done` and :func:`count_contacts` say of the record's
+    last sample, kept up sample by sample (:meth:`update` reads only the samples added since its last call,
+    so a run of an hour is not read again at every chunk)."""
+
+    def __init__(self, setup: BuzzWireSetup):
+        self._end = setup.path.length - END_TOLERANCE_M
+        self._clearance = setup.scenario.wire.clearance_m()
+        self._seen, self._touching = 0, False
+        self.reached_end, self.contacts, self.done = False, 0, False
+
+    def update(self, record) -> None:
+        """Reads the samples the live :class:`~vg_drake.tasks.buzzwire.recorder.Record` gained."""
+        new = slice(self._seen, None)
+        for zone, s, distance in zip(record.zone[new], record.s[new], record.distance[new], strict=True):
+            on_wire = zone == int(Zone.C)
+            touching = on_wire and distance > self._clearance
+            self.contacts += touching and not self._touching
+            self._touching = touching
+            self.reached_end = self.reached_end or (on_wire and s >= self._end)
+            self.done = self.reached_end and zone == int(Zone.A)
+        self._seen = len(record.zone)
+
+
 def task_done(progress: np.ndarray, zone: np.ndarray, setup: BuzzWireSetup) -> np.ndarray:
     """Per sample, whether the task is done: the operator's route is complete and the ring is back in
     zone A."""

@@ -9,7 +9,7 @@ from vg_drake.diagrams.visualization import PlayPage
 from vg_drake.human.teleop import TeleopConfig
 from vg_drake.realtime import Stop
 from vg_drake.tasks.buzzwire.diagram import CHUNK_S, run_buzzwire
-from vg_drake.tasks.buzzwire.metrics import count_contacts
+from vg_drake.tasks.buzzwire.metrics import RingProgress
 from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
 from vg_drake.tasks.buzzwire.zones import Zone
 
@@ -35,14 +35,11 @@ ZONE_HINTS = {
 STATUS_PERIOD_S = 0.5  # how often the page's status lines are renewed [s of simulated time]
 
 
-def status_lines(t: float, record, clearance_m: float) -> list[str]:
-    """The page's status during a run: the zone, the time and the contacts so far."""
+def status_lines(t: float, record, progress: RingProgress) -> list[str]:
+    """The page's status during a run: the zone, the time and the contacts so far (``progress``, the run's,
+    at the record's last sample)."""
     zone = Zone(record.zone[-1]) if record.zone else Zone.A
-    return [
-        f"zone {ZONE_HINTS[zone]}",
-        f"time {t:.1f} s",
-        f"contacts {count_contacts(record.zone, record.distance, clearance_m)}",
-    ]
+    return [f"zone {ZONE_HINTS[zone]}", f"time {t:.1f} s", f"contacts {progress.contacts}"]
 
 
 def final_lines(metrics: dict, ended_by: str) -> list[str]:
@@ -74,12 +71,12 @@ def play_buzzwire(
     chunks = [0]
     with Stop() as stop:
 
-        def on_chunk(t: float, record) -> bool:
+        def on_chunk(t: float, record, progress) -> bool:
             if person is not None:
                 person(t, record)
             chunks[0] += 1
             if chunks[0] % every == 0:
-                page.show(status_lines(t, record, scenario.wire.clearance_m()))
+                page.show(status_lines(t, record, progress))
             return stop.requested or page.finish_requested()
 
         metrics, record, setup = run_buzzwire(
