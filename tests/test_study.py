@@ -72,13 +72,62 @@ def test_a_study_file_expands_into_its_grid_with_repetitions(tmp_path):
         ("grid: {operator.speed: [0.1]}\n", "unknown scenario field 'operator.speed'"),
         ("grid: {guides: [magnet]}\n", "guides must be one of"),
         ("repetitions: 0\n", "'repetitions' must be a positive integer"),
-        ("base: {admittance: {damping: -1.0}}\n", "admittance.damping must be a positive number"),
+        ("base: {admittance: {damping: -1.0}}\ngrid: {guides: [none]}\n", "damping must be a positive"),
         ("runs: [{guides: proxy}, {guides: proxy}]\n", "same scenario twice"),
+        ("", "defines no runs"),
+        ("name: nothing\nbase: {duration_s: 1.0}\n", "defines no runs"),
+        ("grid: {}\n", "'grid' is empty"),
+        ("runs: []\n", "'runs' is empty"),
     ],
 )
 def test_bad_study_files_name_the_field(tmp_path, text, message):
     with pytest.raises(ValueError, match=message):
         load_study(write(tmp_path, text))
+
+
+def wire_csv(points) -> str:
+    return "x,y,z\n" + "".join(f"{x:.9g},{y:.9g},{z:.9g}\n" for x, y, z in points)
+
+
+def straight(n: int, length: float = 0.3) -> np.ndarray:
+    return np.column_stack([np.linspace(0.0, length, n), np.zeros(n), np.zeros(n)])
+
+
+@pytest.mark.parametrize(
+    "points, message",
+    [
+        (straight(10), r"has 10 points, too few"),
+        (np.zeros((60, 3)), r"row 3 repeats the point of row 2"),
+        (np.vstack([straight(40, 0.2), straight(40, 0.2)[::-1][1:]]), r"cannot be fitted.*turns back"),
+        (straight(60) + np.array([500.0, 0.0, 0.0]), r"reaches 5\d\d m from the arm's base"),
+    ],
+    ids=["10 points", "all equal", "doubles back", "500 m away"],
+)
+def test_an_unfittable_wire_is_refused_when_the_study_is_loaded(tmp_path, points, message):
+    """Each wire that no run could use fails load_study (before any cluster), naming the run and the CSV."""
+    (tmp_path / "bad.csv").write_text(wire_csv(points))
+    path = write(tmp_path, "grid: {guides: [none, proxy]}\nruns: [{wire.csv: bad.csv}]\n")
+    with pytest.raises(ValueError, match=r"study run .*wire.csv '.*bad\.csv'.*" + message):
+        load_study(path)
+
+
+def test_a_run_s_key_covers_its_wire_s_content_and_the_package_version(tmp_path, monkeypatch):
+    """The same study file over a wire CSV changed in place (one point moved 1 mm) gives other keys; so does
+    another package version; the same content gives the same keys."""
+    csv = Path(load_scenario().wire.csv.replace("package://vg_drake", "models")).read_text()
+    (tmp_path / "wire.csv").write_text(csv)
+    path = write(tmp_path, "runs: [{wire.csv: wire.csv}]\ngrid: {guides: [none, proxy]}\n")
+    keys = [run.key for run in load_study(path).runs]
+    lines = csv.splitlines()
+    x, y, z = (float(value) for value in lines[50].split(","))
+    lines[50] = f"{x},{y + 1e-3},{z}"
+    (tmp_path / "wire.csv").write_text("\n".join(lines) + "\n")
+    moved = [run.key for run in load_study(path).runs]
+    assert not set(moved) & set(keys)
+    (tmp_path / "wire.csv").write_text(csv)
+    assert [run.key for run in load_study(path).runs] == keys
+    monkeypatch.setattr("vg_drake.study.spec.__version__", "99.0")
+    assert not set(run.key for run in load_study(path).runs) & set(keys)
 
 
 def test_runs_on_a_two_worker_cluster_are_bitwise_the_in_process_and_serial_runs(tmp_path):
@@ -151,6 +200,87 @@ def test_a_killed_worker_s_run_is_retried(tmp_path):
     table = run_study(study, tmp_path / "out", workers=2, cell=dying_once_cell(str(tmp_path)))
     assert (tmp_path / "died").exists()
     assert len(table) == 4 and set(table["error"]) == {""}
+
+
+def always_dying_cell(task: str, scenario_yaml: str, until_complete: bool) -> dict:
+    if "guides: proxy" in scenario_yaml and "seed: 0\n" in scenario_yaml:
+        os._exit(1)  # this run kills its worker every time (a segfault, the OOM killer)
+    return run_cell(task, scenario_yaml, until_complete)
+
+
+def test_a_run_that_kills_its_worker_every_time_is_a_failed_row_and_the_study_finishes(
+    tmp_path, monkeypatch, capsys
+):
+    """One of the four runs kills its worker process each time it starts: after Dask's allowed failures
+    (set to 1 here) it is a row whose error names KilledWorker and the deaths; the other three succeed;
+    `vg-drake study` writes the summary and exits 1, its last line counting the failure."""
+    import dask
+
+    import vg_drake.study.runner as runner
+
+    path = write(tmp_path, SMALL)
+    real_run_study = runner.run_study
+    monkeypatch.setattr(runner, "run_study", lambda *a, **k: real_run_study(*a, **k, cell=always_dying_cell))
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        code = cli.main(["study", str(path), "--out", str(tmp_path / "out"), "--workers", "2"])
+    assert code == 1
+    table = read_results(tmp_path / "out")
+    failed = table[table["error"] != ""]
+    assert len(table) == 4 and len(failed) == 1
+    assert failed.iloc[0]["guides"] == "proxy" and failed.iloc[0]["seed"] == 0
+    assert "KilledWorker: the run's worker process died 2 times" in failed.iloc[0]["error"]
+    assert (tmp_path / "out" / "summary" / "groups.csv").is_file()
+    assert "1 of 4 runs failed" in capsys.readouterr().err
+
+
+def failing_once_cell(marker_dir: str):
+    def cell(task: str, scenario_yaml: str, until_complete: bool) -> dict:
+        marker = Path(marker_dir, "failed")
+        if "guides: proxy" in scenario_yaml and not marker.exists():
+            marker.touch()
+            raise RuntimeError("a transient failure")
+        Path(marker_dir, f"ran-{abs(hash(scenario_yaml))}").touch()
+        return run_cell(task, scenario_yaml, until_complete)
+
+    return cell
+
+
+def test_a_rerun_retries_the_failed_rows_only(tmp_path):
+    """A run whose cell raised (a transient failure, no Dask retries) is a failed row; the rerun runs that
+    run again, alone, and it succeeds."""
+    study = load_study(write(tmp_path, "base: {duration_s: 0.3}\nruns: [{guides: none}, {guides: proxy}]\n"))
+    markers = tmp_path / "markers"
+    markers.mkdir()
+    first = run_study(study, tmp_path / "out", workers=1, cell=failing_once_cell(str(markers)), retries=0)
+    assert sorted(first["error"]) == ["", "RuntimeError: a transient failure"]
+    assert len(list(markers.glob("ran-*"))) == 1
+    second = run_study(study, tmp_path / "out", workers=1, cell=failing_once_cell(str(markers)), retries=0)
+    assert set(second["error"]) == {""} and len(second) == 2
+    assert len(list(markers.glob("ran-*"))) == 2  # the proxy run only
+
+
+def test_a_killed_study_s_leftovers_are_cleaned_and_a_cut_row_is_redone(tmp_path):
+    """After a study: an empty temporary file (a row write killed before its rename) and a row file cut to
+    half its bytes. The rerun removes the temporary file, moves the cut row into runs/damaged/ with a
+    warning naming it, runs that one run again and gives the whole table; a second study into the same
+    folder while the first holds it is refused."""
+    from vg_drake.study.runner import study_folder
+
+    study = load_study(write(tmp_path, SMALL))
+    out = tmp_path / "out"
+    run_study(study, out, workers=2)
+    (out / "runs" / "tmpkilled.tmp").write_bytes(b"")
+    cut = sorted((out / "runs").glob("*.parquet"))[1]
+    cut.write_bytes(cut.read_bytes()[: cut.stat().st_size // 2])
+    markers = tmp_path / "markers"
+    markers.mkdir()
+    with pytest.warns(UserWarning, match=f"study row .*{cut.name} cannot be read.*moved to"):
+        table = run_study(study, out, workers=2, cell=counting_cell(str(markers)))
+    assert len(os.listdir(markers)) == 1 and len(table) == 4 and set(table["error"]) == {""}
+    assert not list((out / "runs").glob("*.tmp")) and (out / "runs" / "damaged" / cut.name).is_file()
+    with study_folder(out / "runs"):
+        with pytest.raises(ValueError, match="another study is running into"):
+            run_study(study, out, workers=2)
 
 
 def test_a_failing_run_is_recorded_and_the_study_goes_on(tmp_path):

@@ -801,7 +801,13 @@ def run_study_command(args) -> int:
     print(mode_table(table))
     failed = int((table["error"].fillna("") != "").sum()) if "error" in table else 0
     print(f"\n{len(table)} runs ({failed} failed); summary in {written['groups'].parent}", file=sys.stderr)
-    return 0
+    if failed:
+        print(
+            f"vg-drake study: {failed} of {len(table)} runs failed (their rows hold the error; running the "
+            "study again retries them)",
+            file=sys.stderr,
+        )
+    return 1 if failed else 0
 
 
 def _simulated(t: float, duration_s: float) -> None:

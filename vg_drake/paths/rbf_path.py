@@ -142,8 +142,14 @@ def tangent_frame_quaternions(positions: np.ndarray, normal_W: np.ndarray) -> np
     p = np.asarray(positions, dtype=float)
     tangents = np.gradient(p, axis=0, edge_order=2)
     normal = np.asarray(normal_W, dtype=float)
+    scale = float(np.linalg.norm(tangents, axis=1).max(initial=0.0))
     rows = []
-    for t in tangents:
+    for sample, t in enumerate(tangents):
+        if not np.linalg.norm(t) > 1e-6 * scale:
+            raise ValueError(
+                f"the path turns back on itself at sample {sample} (point {p[sample]!r}): its tangent "
+                "vanishes there, so no frame can follow it"
+            )
         x = t / np.linalg.norm(t)
         z = normal - (normal @ x) * x
         norm = np.linalg.norm(z)

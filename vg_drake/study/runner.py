@@ -2,9 +2,15 @@
 
 Each finished run is written at once as its own Parquet file ``DIR/runs/<key>.parquet`` (a temporary
 file renamed, so a stopped study leaves only whole rows), and :func:`read_results` reads them all as one
-table. A rerun skips the keys already there, so a study that stopped resumes where it was. A run that raises
-is recorded with its error (and no metrics) and does not stop the study; a worker that dies is replaced and
-its run started again by Dask (``retries``).
+table. A rerun skips the keys that succeeded, so a study that stopped resumes where it was, and it runs the
+failed rows again (a row's key covers its scenario, the files it names and the package's version: a changed
+wire CSV or another version is a new run). A run that raises is recorded with its error (and no metrics) and
+does not stop the study; a worker that dies is replaced and its run started again by Dask (``retries``), and
+a run that kills its worker every time becomes a failed row naming that.
+
+A study holds a lock on its folder (``DIR/runs/.lock``) while it runs: a second study into the same folder is
+refused. At its start it removes the temporary files a killed study left, and a row file that cannot be read
+(a disk that filled, a copy cut short) is moved aside into ``DIR/runs/damaged/`` with a warning and run again.
 
 A row holds: ``key``, ``study``, every setting of the study's factors (dotted field names), ``repetition``,
 ``task``, ``guides`` (the scenario's guide mode), ``seed``, every metric of the task (for Buzz-Wire, the
@@ -13,12 +19,15 @@ metrics table of docs/buzzwire.md; ``zone_sequence`` joined by commas),
 scenario as JSON (``scenario_json``).
 """
 
+import fcntl
 import json
 import logging
 import os
 import sys
 import time
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pandas as pd
@@ -83,11 +92,60 @@ def _write_row(folder: Path, row: dict) -> None:
 
 
 def read_results(out_dir: str | Path) -> pd.DataFrame:
-    """All rows written so far under ``out_dir`` (empty table if none)."""
-    files = sorted((Path(out_dir) / "runs").glob("*.parquet"))
-    if not files:
-        return pd.DataFrame()
-    return pd.concat([pd.read_parquet(file) for file in files], ignore_index=True)
+    """All rows written so far under ``out_dir`` (empty table if none). A row file that cannot be read is
+    moved into ``runs/damaged/`` with a warning naming it (a rerun of the study runs it again)."""
+    rows = []
+    for file in sorted((Path(out_dir) / "runs").glob("*.parquet")):
+        try:
+            rows.append(pd.read_parquet(file))
+        except Exception as error:  # pyarrow raises several kinds for a cut or garbled file
+            damaged = file.parent / "damaged"
+            damaged.mkdir(exist_ok=True)
+            os.replace(file, damaged / file.name)
+            warnings.warn(
+                f"study row {file} cannot be read ({type(error).__name__}: {error}); moved to {damaged} "
+                "(run the study again to redo it)",
+                stacklevel=2,
+            )
+    return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame()
+
+
+def succeeded_keys(table: pd.DataFrame) -> set[str]:
+    """The keys of the rows of ``table`` whose run succeeded (an empty ``error``)."""
+    if table.empty:
+        return set()
+    return set(table.loc[table["error"].fillna("") == "", "key"])
+
+
+@contextmanager
+def study_folder(folder: Path) -> Iterator[Path]:
+    """Holds the lock of a study's ``runs`` folder (refusing a second study into it) and removes the
+    temporary files a killed study left there."""
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / ".lock", "w") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            message = f"another study is running into {folder.parent}: wait for it, or give another --out"
+            raise ValueError(message) from None
+        for stale in folder.glob("*.tmp"):
+            stale.unlink(missing_ok=True)
+        yield folder
+
+
+def _lost_run(error: BaseException) -> dict:
+    """The result of a run whose worker died every time (or that Dask could not run at all)."""
+    if type(error).__name__ == "KilledWorker":
+        import dask
+
+        deaths = int(dask.config.get("distributed.scheduler.allowed-failures")) + 1
+        cause = (
+            f"KilledWorker: the run's worker process died {deaths} times (a crash, or out of memory); Dask "
+            "gave up on it"
+        )
+    else:
+        cause = f"{type(error).__name__}: {error}"
+    return {"error": cause}
 
 
 def run_study(
@@ -103,18 +161,26 @@ def run_study(
     """Runs the runs of ``study`` not yet in ``out_dir`` and returns the whole table. ``workers``: worker
     processes of a LocalCluster (default: one per core); ``scheduler``: the address of an existing Dask
     scheduler instead (``tcp://host:8786``). ``progress(done, failed, total, eta_s)`` is called after each
-    finished run. ``cell`` is the function a worker runs (``run_cell``)."""
-    from distributed import Client, as_completed
-
-    out = Path(out_dir)
-    folder = out / "runs"
-    done = set(read_results(out)["key"]) if folder.is_dir() and any(folder.glob("*.parquet")) else set()
-    pending = [run for run in study.runs if run.key not in done]
-    total, finished, failed = len(study.runs), len(study.runs) - len(pending), 0
-    if not pending:
-        return read_results(out)
+    finished run. ``cell`` is the function a worker runs (``run_cell``). Rows that failed are run again;
+    a run whose worker dies more often than Dask allows (``distributed.scheduler.allowed-failures``, 3) is
+    a failed row; ``retries``: how often Dask runs again a run that raised in Dask itself."""
     if workers is not None and not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    out = Path(out_dir)
+    with study_folder(out / "runs") as folder:
+        done = succeeded_keys(read_results(out))
+        pending = [run for run in study.runs if run.key not in done]
+        if pending:
+            _run_pending(study, pending, folder, workers, scheduler, progress, cell, retries)
+    return read_results(out)
+
+
+def _run_pending(study, pending, folder, workers, scheduler, progress, cell, retries) -> None:
+    """Runs ``pending`` on a cluster, writing each row into ``folder`` as it finishes."""
+    from distributed import Client, as_completed
+
+    total = len(study.runs)
+    finished, failed = total - len(pending), 0
     cluster = None
     if scheduler is None:
         with ignoring_interrupts():  # a Ctrl-C ends this process (and so the workers), not each worker
@@ -136,7 +202,10 @@ def run_study(
         }
         for future in as_completed(futures):
             run = futures[future]
-            result = future.result()
+            try:
+                result = future.result()
+            except Exception as error:  # the worker died every time (KilledWorker), or Dask failed the run
+                result = _lost_run(error)
             failed += bool(result.get("error"))
             _write_row(folder, _row(study, run, result))
             finished += 1
@@ -149,7 +218,6 @@ def run_study(
         client.close()
         if cluster is not None:
             cluster.close()
-    return read_results(out)
 
 
 def _local_cluster(workers: int | None):

@@ -14,9 +14,14 @@ The YAML holds:
   seed, default stride 1000, so repetitions are other operators);
 - ``until_complete``: end each run when the task is done (default true).
 
-Every run's scenario is complete and validated when the study is loaded, so a bad field fails before any
-run, naming the field and the run. A run's key is a hash of its full scenario: the same run in another study
-or a rerun has the same key.
+A study file must define its runs: a non-empty ``grid``, a non-empty ``runs`` list or ``repetitions`` above
+one (an empty file, or an empty grid, is an error rather than one default run).
+
+Every run's scenario is complete and validated when the study is loaded (for Buzz-Wire that includes
+fitting its wire), so a bad field or an unfittable wire fails before any run starts, naming the field, the
+file and the run. A run's key is a hash of what determines its result: its full scenario, the content of
+every file the scenario names (a wire CSV changed in place is a new run) and the package's version. The same
+run in another study or a rerun has the same key.
 """
 
 import copy
@@ -29,8 +34,9 @@ from pathlib import Path
 
 import yaml
 
+from vg_drake import __version__
 from vg_drake.catalog import task
-from vg_drake.scenarios import apply_setting
+from vg_drake.scenarios import apply_setting, resolve
 
 STUDY_FIELDS = (
     "task",
@@ -73,8 +79,36 @@ def scenario_json(scenario) -> str:
 
 
 def scenario_key(scenario) -> str:
-    """A stable hash of :func:`scenario_json`: 16 hex digits."""
-    return hashlib.sha256(scenario_json(scenario).encode()).hexdigest()[:16]
+    """A stable hash (16 hex digits) of what determines a run's result: :func:`scenario_json`, the content
+    of every file the scenario names (:func:`files_named`) and the package's version."""
+    digest = hashlib.sha256(scenario_json(scenario).encode())
+    digest.update(__version__.encode())
+    for path in files_named(scenario):  # (their names are in the scenario; their place on disk is not)
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def files_named(scenario) -> list[Path]:
+    """The files a scenario names: every text field that is a ``package://vg_drake/`` URL or looks like a
+    path (a ``/`` or a file suffix) and names an existing file, resolved, in field order."""
+
+    def texts(value):
+        if isinstance(value, str):
+            yield value
+        elif isinstance(value, dict):
+            for item in value.values():
+                yield from texts(item)
+        elif isinstance(value, list | tuple):
+            for item in value:
+                yield from texts(item)
+
+    paths = []
+    for text in texts(dataclasses.asdict(scenario)):
+        if text.startswith("package://") or "/" in text or Path(text).suffix:
+            path = resolve(text)
+            if path.is_file() and path not in paths:
+                paths.append(path)
+    return paths
 
 
 def _values(name: str, spec) -> list:
@@ -114,8 +148,8 @@ def load_study(file: str | Path) -> Study:
     base_overlay = data.get("base") or {}
     if not isinstance(base_overlay, dict):
         raise ValueError(f"study field 'base' must be a scenario overlay (a mapping), got {base_overlay!r}")
-    grid = data.get("grid") or {}
-    explicit = data.get("runs") or [{}]
+    grid = data.get("grid", {})
+    explicit = data.get("runs", [{}])
     if not isinstance(grid, dict) or not isinstance(explicit, list):
         raise ValueError("study fields 'grid' (a mapping) and 'runs' (a list) have the wrong form")
     repetitions, stride = data.get("repetitions", 1), data.get("seed_stride", 1000)
@@ -136,6 +170,7 @@ def load_study(file: str | Path) -> Study:
             _apply(base, name, value, path.parent)
         except ValueError as error:
             raise ValueError(f"study base: {error}") from error
+    _require_runs(file, data, grid, explicit, repetitions)
     names = list(grid)
     cells = [
         dict(zip(names, combo, strict=True))
@@ -167,6 +202,18 @@ def load_study(file: str | Path) -> Study:
     if len(set(keys)) != len(keys):
         raise ValueError("study has runs with the same scenario twice: vary the seed or drop repetitions")
     return study
+
+
+def _require_runs(file, data: dict, grid: dict, explicit: list, repetitions: int) -> None:
+    """An empty grid or runs list, or a file that defines no runs, is an error (not one default run)."""
+    for label, given in (("grid", grid), ("runs", explicit)):
+        if label in data and not given:
+            raise ValueError(f"study file {str(file)!r}: {label!r} is empty: give it at least one entry")
+    if "grid" not in data and "runs" not in data and repetitions == 1:
+        raise ValueError(
+            f"study file {str(file)!r} defines no runs: give a 'grid' of factors, a list of 'runs' or "
+            "'repetitions' above 1"
+        )
 
 
 def _apply(scenario, name: str, value, folder: Path) -> None:

@@ -101,7 +101,7 @@ class WireConfig:
             )
         if not (isinstance(self.num_kernels, int) and self.num_kernels >= 3):
             raise ValueError(f"wire.num_kernels must be an integer >= 3, got {self.num_kernels!r}")
-        self.points_W()
+        _check_fit(self)
 
     def points_W(self) -> np.ndarray:
         """The wire's points in W [m], checked: enough for its kernels, no point repeating the one before
@@ -148,6 +148,30 @@ class WireConfig:
         points_W = self.points_W()
         quaternions = tangent_frame_quaternions(points_W, self.stem_direction_W)
         return RbfPath.fit(points_W, quaternions, num_kernels=self.num_kernels)
+
+
+def _check_fit(wire: "WireConfig") -> None:
+    """Fits the wire's path once per wire (its CSV's content and the fields that place and fit it), so a
+    wire that cannot be fitted fails validation naming its CSV; a study's runs on one wire fit it once."""
+    signature = (
+        resolve(wire.csv).read_bytes(),
+        tuple(wire.start_W),
+        tuple(wire.normal_W),
+        tuple(wire.stem_direction_W),
+        wire.yaw_rad,
+        wire.num_kernels,
+    )
+    if signature in _FITTED:
+        return
+    wire.points_W()
+    try:
+        wire.make_path()
+    except ValueError as error:
+        raise ValueError(f"wire.csv {wire.csv!r} cannot be fitted as a path: {error}") from None
+    _FITTED.add(signature)
+
+
+_FITTED: set = set()
 
 
 @dataclass
