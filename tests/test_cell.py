@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from drake import lcmt_iiwa_command
 from pydrake.lcm import DrakeLcm
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
@@ -31,6 +32,7 @@ from vg_drake.analysis.coupled import (
 )
 from vg_drake.diagrams.controller import ControllerConfig, make_controller
 from vg_drake.diagrams.lcm_cell import (
+    ArmRestartedError,
     CellController,
     CellRun,
     NoStatusError,
@@ -651,3 +653,220 @@ def test_the_controller_may_start_first_and_ctrl_c_stops_the_cell_cleanly(tmp_pa
     assert stale and stale[-1][1] is None  # held from the cell's stop to the end
     assert control["max_joint_speed_rad_s"] <= 1.0 + 1e-9
     assert control["max_joint_acceleration_rad_s2"] <= 30.0 * (1 + 1e-6)
+
+
+# -- a robot that restarts, a driver at another rate -------------------------------------------------------
+
+
+def _controller_at_rest(duration_s: float = 2.0):
+    """A CellController on memq:// at the start posture with an at-rest F/T reading, and a log of the
+    commands it publishes (their utimes)."""
+    cell = buzzwire_cell(load_scenario(CELL_SCENARIO, duration_s=duration_s))
+    lcm = DrakeLcm("memq://")
+    published = []
+    lcm.Subscribe("IIWA_COMMAND", lambda data: published.append(lcmt_iiwa_command.decode(data).utime))
+    controller = CellController(cell.control, cell.driver, lcm, cell.control.q0, cell.control_period_s)
+    controller.wrench = wrench_at_rest(cell.control.arm, cell.control.q0)
+    return cell, lcm, controller, published
+
+
+def _answer(controller: CellController, lcm, status, utime: int) -> np.ndarray:
+    status.utime = controller.wrench.timestamp = utime
+    controller.status, controller.new_status = status, True
+    q = controller.tick()
+    lcm.HandleSubscriptions(0)
+    return q
+
+
+@pytest.mark.parametrize("interval_us", [1000, 2500, 5000, 10000, 20000])
+def test_the_controller_runs_on_the_statuses_clock_at_any_status_rate(interval_us, caplog):
+    """Statuses at 1, 2.5, 5, 10 and 20 ms under the 5 ms controller for 0.6 s of the driver's time: the
+    controller's clock is the driver's (one tick per 5 ms of it, within one), every status is answered
+    with a command echoing its utime, a new command is computed only when the status clock reached the
+    next period (every fifth status at 1 ms; two periods per status at 10 ms), and a rate that is not the
+    control period's is said once."""
+    cell, lcm, controller, published = _controller_at_rest()
+    # the first status is the controller's first tick; from it on, one tick per 5 ms of the driver's time
+    status = status_at_rest(cell.control.q0)
+    statuses = round(0.6e6 / interval_us)
+    for k in range(1, statuses + 1):
+        _answer(controller, lcm, status, k * interval_us)
+    assert abs(controller.ticks - (1 + (statuses - 1) * interval_us / 5000)) <= 1
+    assert published == [k * interval_us for k in range(1, statuses + 1)]
+    assert len(controller.command_t) == min(statuses, controller.ticks)
+    assert controller.status_interval_s() == pytest.approx(interval_us * 1e-6)
+    told = [r.getMessage() for r in caplog.records if "runs on the statuses' clock" in r.getMessage()]
+    assert len(told) == (interval_us != 5000)
+
+
+def test_a_status_whose_utime_goes_back_or_that_finds_the_arm_moved_is_a_new_session():
+    """A status whose utime went back (a restarted driver) raises ArmRestartedError naming both times, and
+    nothing is published for it. After 0.1 s without a status (silent ticks), a status with the arm where
+    it was continues the session; one with joint 2 moved 0.3 rad (more than start_tolerance_rad) is a new
+    session, naming the silence and the distance."""
+    cell, lcm, controller, published = _controller_at_rest()
+    q0 = np.asarray(cell.control.q0)
+    status = status_at_rest(q0)
+    for k in range(1, 41):
+        _answer(controller, lcm, status, 5000 * k)
+    count = len(published)
+    with pytest.raises(ArmRestartedError, match=r"IIWA_STATUS utime went back from 0\.200 s to 0\.005 s"):
+        _answer(controller, lcm, status, 5000)
+    assert len(published) == count
+    for moved, raises in ((0.0, False), (0.3, True)):
+        cell, lcm, controller, published = _controller_at_rest()
+        for k in range(1, 21):
+            _answer(controller, lcm, status_at_rest(q0), 5000 * k)
+        for _ in range(20):  # 0.1 s of silent ticks
+            controller.tick()
+        back = status_at_rest(q0 + np.r_[0.0, moved, 0, 0, 0, 0, 0])
+        if raises:
+            with pytest.raises(
+                ArmRestartedError,
+                match=r"came back after 0\.10\d s without a status with the arm 0\.3\d\d rad",
+            ):
+                _answer(controller, lcm, back, 5000 * 21)
+        else:
+            _answer(controller, lcm, back, 5000 * 21)
+            assert controller.max_command_from_measured < 0.05  # (zone A's guide moves the ring a little)
+
+
+def _publish_phases(url: str, phases, stop: threading.Event) -> None:
+    """A driver and an F/T sensor at rest: for each (duration [s], q) a session whose utime starts at 0 (a
+    restart), statuses every 5 ms."""
+    lcm = DrakeLcm(url)
+    for duration_s, q in phases:
+        message, reading = status_at_rest(q), wrench_at_rest("iiwa14", q)
+        for k in range(round(duration_s / 0.005)):
+            if stop.is_set():
+                return
+            message.utime = reading.timestamp = 5000 * k
+            lcm.Publish("IIWA_STATUS", message.encode())
+            lcm.Publish("FT_SENSOR", reading.encode())
+            time.sleep(0.005)
+
+
+def _listen(lcm: DrakeLcm, stop: threading.Event) -> None:
+    while not stop.is_set():
+        lcm.HandleSubscriptions(10)
+
+
+def test_a_robot_that_restarts_away_from_the_start_ends_the_controller_saying_why():
+    """Over loopback udpm, a driver at the start posture for 4 s, then restarted (utime from 0) with joint
+    4 0.3 rad off the start: the controller stops its session at the restart, runs its start checks again
+    and ends with StartPostureError saying the arm came back as a new session and naming joint 4; no
+    command is published after the restart."""
+    scenario = load_scenario(CELL_SCENARIO)
+    scenario.driver.lcm_url = url = free_udpm_url()
+    q0 = buzzwire_setup(scenario).q0
+    far = q0 + np.r_[0.0, 0.0, 0.0, 0.3, 0.0, 0.0, 0.0]
+    commands = []
+    listener = DrakeLcm(url)
+    listener.Subscribe("IIWA_COMMAND", lambda data: commands.append(lcmt_iiwa_command.decode(data)))
+    stop = threading.Event()
+    publisher = threading.Thread(target=_publish_phases, args=(url, [(4.0, q0), (5.0, far)], stop))
+    listening = threading.Thread(target=_listen, args=(listener, stop))
+    publisher.start()
+    listening.start()
+    try:
+        with pytest.raises(
+            StartPostureError, match=r"came back as a new session, and the arm is not at .* joint 4"
+        ):
+            run_controller(buzzwire_cell(scenario), duration_s=8.0)
+        time.sleep(0.2)
+    finally:
+        stop.set()
+        publisher.join()
+        listening.join()
+    utimes = [command.utime for command in commands]
+    # none answers the restarted driver's statuses (their utimes start again from 0)
+    assert len(utimes) > 20 and utimes == sorted(utimes) and utimes[-1] <= 4.0e6
+
+
+def _wait_for_command(listener: DrakeLcm, commanded: list, process: subprocess.Popen, timeout_s: float = 120):
+    deadline = time.monotonic() + timeout_s
+    while not commanded and time.monotonic() < deadline and process.poll() is None:
+        listener.HandleSubscriptions(100)
+    assert commanded, f"no command came within {timeout_s} s"
+
+
+@pytest.mark.slow
+def test_a_robot_sim_killed_and_restarted_is_a_new_session_from_its_measured_posture(tmp_path):
+    """Two processes over loopback udpm: robot-sim runs 2 s under the controller and is SIGKILLed; a new
+    robot-sim starts (its utime from 0 again, the arm at the start). The controller holds through the
+    silence, takes the restart as a new session (sessions: the start and one restart saying the utime went
+    back), starts again from the measured posture, and drives the new cell: no command is ever more than
+    50 mrad from the latest measured posture (measured on both ends: the controller's own largest
+    distance, and the new cell's received-minus-measured), and the new cell's commands stay within the
+    joint speed bound. (Before: the new cell took the old session's command as its start, 0.76-0.83 rad
+    away.)"""
+    import signal
+
+    url = free_udpm_url()
+    listener, commanded = DrakeLcm(url), []
+    listener.Subscribe("IIWA_COMMAND", lambda data: commanded.append(time.monotonic()))
+    first = launch("robot-sim", url, 30.0, tmp_path / "a.json")
+    controller = launch("controller", url, 60.0, tmp_path / "c.json", *START_TIMEOUT)
+    second = None
+    try:
+        _wait_for_command(listener, commanded, first)
+        time.sleep(2.0)
+        first.send_signal(signal.SIGKILL)
+        first.wait(10)
+        time.sleep(0.3)
+        second = launch("robot-sim", url, 3.0, tmp_path / "b.json", "--record", str(tmp_path / "b.npz"))
+        cell = exit_figures(second, tmp_path / "b.json", 120)
+        controller.send_signal(signal.SIGINT)
+        control = exit_figures(controller, tmp_path / "c.json", 60)
+    finally:
+        for process in (first, second, controller):
+            if process is not None:
+                process.kill()
+    summary = {name: control[name] for name in ("sessions", "holds", "max_command_from_measured_rad")}
+    assert len(control["sessions"]) == 2 and "utime went back" in control["sessions"][1][1], summary
+    assert control["max_command_from_measured_rad"] < 0.05, summary
+    assert cell["commands"] > 0.5 * 3.0 / 0.005
+    assert cell["tracking_error_rad"]["max"] < 0.05, cell
+    recorded = np.load(tmp_path / "b.npz")
+    assert _wall_clock_joint_speed(recorded["t"], recorded["q"]) <= 1.1
+
+
+def _wall_clock_joint_speed(t: np.ndarray, q: np.ndarray, window_s: float = 0.05) -> float:
+    """The largest joint speed of a recorded arm over windows of ``window_s`` [rad/s]."""
+    later = np.searchsorted(t, t + window_s)
+    first = np.flatnonzero(later < len(t))
+    motion = np.abs(q[later[first]] - q[first]).max(axis=1)
+    return float((motion / (t[later[first]] - t[first])).max())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("status_period_s", [0.001, 0.01])
+def test_a_driver_at_1_khz_or_100_hz_moves_the_arm_within_the_speed_bound_in_wall_clock_time(
+    tmp_path, status_period_s
+):
+    """robot-sim publishing its status every 1 ms (FRI at 1 kHz) or every 10 ms, under the 5 ms controller,
+    for 5 s of the Buzz-Wire segment (the ring reaches about 1 rad/s on a joint): the controller runs on the
+    statuses' clock, so the commands the cell received (robot-sim at real time: its record is wall-clock)
+    move within the 1 rad/s bound over every 50 ms (with 10 % for the link's jitter), the controller's own
+    wall-clock figure agrees, and no command is more than 50 mrad from the latest measured posture, on
+    either end. (Before, at 1 kHz the controller took one 5 ms tick per status and commanded the arm at up
+    to 2.2 rad/s.) The simulated arm itself overshoots a little at 1 kHz (its driver differentiates the
+    5 ms staircase of commands at 1 ms: up to 1.5 rad/s over 50 ms measured), which the tracking bound
+    covers."""
+    url = free_udpm_url()
+    period = ("--set", f"control_period_s={status_period_s}")
+    robot = launch("robot-sim", url, 5.0, tmp_path / "r.json", "--record", str(tmp_path / "r.npz"), *period)
+    try:
+        controller = launch("controller", url, 5.5, tmp_path / "c.json", *START_TIMEOUT)
+        control = exit_figures(controller, tmp_path / "c.json", 120)
+        cell = exit_figures(robot, tmp_path / "r.json", 60)
+    finally:
+        robot.kill()
+        controller.kill()
+    recorded = np.load(tmp_path / "r.npz")
+    commanded = _wall_clock_joint_speed(recorded["t"], recorded["received_q"])
+    assert 0.5 < commanded <= 1.1, commanded
+    assert control["max_joint_speed_wall_clock_rad_s"] <= 1.1
+    assert control["max_joint_speed_rad_s"] <= 1.0 + 1e-9
+    assert control["max_command_from_measured_rad"] < 0.05
+    assert cell["tracking_error_rad"]["max"] < 0.05

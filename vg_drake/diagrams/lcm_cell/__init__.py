@@ -9,9 +9,11 @@ settings, the run's length and its simulated operator (Buzz-Wire: :func:`vg_drak
 buzzwire_cell`).
 
 - :class:`CellController` runs the controller (:func:`vg_drake.diagrams.controller.make_controller`, the
-  same Diagram the in-process simulation runs) in its own Simulator, one
-  tick per arriving status (or per period without one), its inputs from the latest status and F/T
-  messages, and publishes the position command after each tick, stamped with the status's utime. It
+  same Diagram the in-process simulation runs) in its own Simulator on the statuses' clock (each status
+  advances it by the control periods its utime moved on; a period without one ticks it anyway), its inputs
+  from the latest status and F/T messages, and answers each status with the position command, stamped
+  with the status's utime. A status whose utime went back (a restarted robot) is a new session: the start
+  checks run again (:class:`ArmRestartedError`). It
   removes the tool's weight from the raw reading at the measured posture and holds (its watchdogs) on a
   stale status or F/T reading or an arm that does not follow.
 - :func:`add_cell_robot_sim` is the simulated cell: the iiwa14 station (MultibodyPlant) with the simulated
@@ -35,6 +37,7 @@ The modules: :mod:`.config` (the settings, the task's view), :mod:`.controller_e
 from vg_drake.diagrams.lcm_cell.config import (
     CELL_ARM,
     DEFAULT_LCM_URL,
+    ArmRestartedError,
     CellTask,
     DriverConfig,
     NoStatusError,
@@ -54,6 +57,7 @@ from vg_drake.diagrams.lcm_cell.controller_end import (
 from vg_drake.diagrams.lcm_cell.figures import (
     command_peaks,
     link_stats,
+    wall_clock_speed,
 )
 from vg_drake.diagrams.lcm_cell.in_process import (
     run_cell_in_process,
@@ -86,6 +90,7 @@ __all__ = [
     "DEFAULT_LCM_URL",
     "RECEIVED_LOG",
     "SILENT_TICK_PERIODS",
+    "ArmRestartedError",
     "CellController",
     "CellRun",
     "CellTask",
@@ -111,5 +116,6 @@ __all__ = [
     "status_at_rest",
     "wait_for_status",
     "wait_for_wrench",
+    "wall_clock_speed",
     "wrench_at_rest",
 ]

@@ -100,6 +100,13 @@ class StartPostureError(RuntimeError):
     """The measured posture is too far from the scenario's start for the controller to take over."""
 
 
+class ArmRestartedError(RuntimeError):
+    """The arm's statuses say it is a new session: their utime went back (the driver, or the robot,
+    restarted), or they stopped and came back with the arm moved from the last command. The controller
+    publishes nothing more of the old session; :func:`~vg_drake.diagrams.lcm_cell.run_controller` runs its
+    start checks again."""
+
+
 class NoStatusError(RuntimeError):
     """No arm status (or no F/T reading) arrived within the driver's start timeout."""
 

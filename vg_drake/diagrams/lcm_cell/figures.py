@@ -29,3 +29,16 @@ def command_peaks(command_t: np.ndarray, command_q: np.ndarray) -> dict:
         "max_joint_speed_rad_s": float(np.abs(speed).max()),
         "max_joint_acceleration_rad_s2": float(np.abs(acceleration).max()),
     }
+
+
+def wall_clock_speed(walls: np.ndarray, command_q: np.ndarray, window_s: float = 0.05) -> float:
+    """The largest joint speed [rad/s] of the position commands in wall-clock time (``walls`` [s], when each
+    was published): the joint motion between commands at least ``window_s`` apart, over their wall-clock
+    interval (a window, so that a late command and the prompt one after it are not read as a burst)."""
+    walls = np.asarray(walls, dtype=float)
+    if len(walls) < 2 or walls[-1] - walls[0] < window_s:
+        return 0.0
+    later = np.searchsorted(walls, walls + window_s)
+    first = np.flatnonzero(later < len(walls))
+    motion = np.abs(command_q[later[first]] - command_q[first]).max(axis=1)
+    return float((motion / (walls[later[first]] - walls[first])).max())

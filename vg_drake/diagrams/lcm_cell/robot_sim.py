@@ -297,16 +297,16 @@ def wrench_at_rest(arm: str, q) -> lcmt_force_torque:
 
 def _publish_at_rest_until_commanded(lcm: DrakeLcm, cell: CellTask, stop: Stop) -> bool:
     """Publishes the arm's status and the F/T reading at rest at the task's start every control period
-    until a command arrives (True) or a stop is requested (False), as a driver and an F/T sensor do."""
+    until a command arrives (True) or a stop is requested (False), as a driver and an F/T sensor do. Their
+    utime is 0, the time the simulation's first status will have: the cell's clock starts with the
+    simulation, and never goes back (a controller takes a utime that goes back for a restarted robot)."""
     driver, q0 = cell.driver, cell.control.q0
     commanded = []
-    subscription = lcm.Subscribe(driver.command_channel, lambda data: commanded.append(True))
+    lcm.Subscribe(driver.command_channel, lambda data: commanded.append(True) if not commanded else None)
     message, reading = status_at_rest(q0), wrench_at_rest(cell.control.arm, q0)
-    start = time.monotonic()
+    message.utime = reading.timestamp = 0
     while not commanded and not stop.requested:
-        message.utime = reading.timestamp = int((time.monotonic() - start) * 1e6)
         lcm.Publish(driver.status_channel, message.encode())
         lcm.Publish(driver.ft_channel, reading.encode())
         lcm.HandleSubscriptions(int(cell.control_period_s * 1000))
-    del subscription
     return bool(commanded)
