@@ -581,7 +581,7 @@ def _add_buzzwire(commands, formatter) -> None:
         metavar="KIND[:START[:DURATION[:MAGNITUDE]]]",
         help="inject an F/T sensor fault between the sensor and the controller (repeatable): KIND one of "
         f"{', '.join(FAULT_KINDS)}; START and DURATION in s (default 1 and 0.2), MAGNITUDE per kind "
-        "(spike N, bias_drift N/s, saturation N, delay s)",
+        "(spike N, bias_drift N/s, saturation N, delay s, freeze: a push N held in the frozen reading)",
     )
     _add_buzzwire_outputs(buzzwire)
 

@@ -42,6 +42,7 @@ position command q_v, zero feed-forward torque (the virtual robot commands motio
 ``[q_v; v_v]`` for a station that tracks a state, and what a task's recorder samples.
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -52,6 +53,7 @@ from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer
 
 from vg_drake import paper
 from vg_drake.guides.coupled_loop import CoupledAxis, HandImpedance, check_coupled_stability
+from vg_drake.guides.plausibility import PlausibilityLimits
 from vg_drake.guides.policy import GuidePolicy
 from vg_drake.guides.stability import check_sampled_stability
 from vg_drake.human.config import OperatorConfig
@@ -84,6 +86,10 @@ class AdmittanceSettings:
             can exceed it).
         joint_acceleration_max_rad_per_s2: the bound on the virtual robot's commanded joint acceleration
             (ours, not the paper's: a safety limit; ``.inf`` for none).
+        max_frozen_s, max_drift_rate, max_drift_s: the slow-sensor-fault checks of the fail-safe (ours: a
+            reading that repeats exactly, holding a force, for longer than ``max_frozen_s`` [s]; a force
+            growing faster than ``max_drift_rate`` [N/s] for longer than ``max_drift_s`` [s]; 0 turns a
+            check off: :mod:`vg_drake.guides.plausibility`).
     """
 
     damping: float = paper.DAMPING_N_S_PER_M
@@ -95,6 +101,9 @@ class AdmittanceSettings:
     joint_speed_max_rad_per_s: float = paper.JOINT_SPEED_MAX_RAD_PER_S
     enforce_joint_speed: bool = True
     joint_acceleration_max_rad_per_s2: float = 30.0
+    max_frozen_s: float = PlausibilityLimits.max_frozen_s
+    max_drift_rate: float = PlausibilityLimits.max_drift_rate
+    max_drift_s: float = PlausibilityLimits.max_drift_s
 
     def validate(self) -> None:
         require_positive_numbers(
@@ -111,6 +120,10 @@ class AdmittanceSettings:
         value = self.joint_acceleration_max_rad_per_s2
         if not value > 0:  # (+inf allowed: no bound)
             raise ValueError(f"admittance.joint_acceleration_max_rad_per_s2 must be positive, got {value!r}")
+        for name in ("max_frozen_s", "max_drift_rate", "max_drift_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"admittance.{name} must be a non-negative number (0: off), got {value!r}")
 
 
 @dataclass
@@ -215,6 +228,9 @@ def controller_systems(
         else [],
         joint_acceleration_limit=[admittance.joint_acceleration_max_rad_per_s2] * 7,
         max_stale_steps=config.max_stale_steps,
+        max_frozen_s=admittance.max_frozen_s,
+        max_drift_rate=admittance.max_drift_rate,
+        max_drift_s=admittance.max_drift_s,
         allow_unstable_gains=config.allow_unstable_gains,
     )
     proxy_config = PathProxyConfig(

@@ -76,6 +76,7 @@ from vg_drake.robot.spatial import pose_error_from_parts, sensor_wrench_in_world
 LAW_OK, VELOCITY_NOT_FINITE, ACCELERATION_NOT_FINITE = 0, 1, 2
 WRENCH_NOT_FINITE, TORQUE_NOT_FINITE, GUIDE_NOT_FINITE, STATE_NOT_FINITE = 3, 4, 5, 6
 WRENCH_IMPLAUSIBLE, WRENCH_STALE, ARM_STATUS_STALE, ARM_NOT_FOLLOWING = 7, 8, 9, 10
+WRENCH_FROZEN, WRENCH_DRIFTING = 11, 12
 LAW_FAULTS = {
     VELOCITY_NOT_FINITE: "the velocity-level law is not finite",
     ACCELERATION_NOT_FINITE: "the acceleration-level law is not finite",
@@ -87,6 +88,8 @@ LAW_FAULTS = {
     WRENCH_STALE: "the F/T reading is stale (its sequence number stopped)",
     ARM_STATUS_STALE: "the arm's status is stale (its time stopped)",
     ARM_NOT_FOLLOWING: "the arm does not follow the command (tracking error or joint speed above the limits)",
+    WRENCH_FROZEN: "the F/T reading is frozen (it repeats exactly, holding a force, its sequence counting)",
+    WRENCH_DRIFTING: "the F/T reading drifts (a force growing steadily for longer than a hand pushes)",
 }
 
 

@@ -8,7 +8,10 @@ Each :class:`SensorFault` acts from ``start_s`` for ``duration_s`` on the readin
 - ``spike``: ``magnitude`` [N] added to every force component (a glitch; 1e6 N for a wild one);
 - ``bias_drift``: a force bias growing at ``magnitude`` [N/s] along every force axis (thermal drift);
 - ``saturation``: every component clipped to ``+-magnitude`` [N, N m] (a sensor at its range);
-- ``delay``: the reading of ``magnitude`` [s] earlier (a late driver thread).
+- ``delay``: the reading of ``magnitude`` [s] earlier (a late driver thread);
+- ``freeze``: the driver repeats the reading it had at ``start_s``, with ``magnitude`` [N] added to every
+  force component (a push held in it), while its sequence number goes on counting (a driver thread that
+  resends a stale buffer: no staleness check sees it).
 
 Outside the windows the reading passes unchanged. ``sequence`` counts the readings (1 at t = 0, one more
 per ``time_step``) and freezes during a dropout: the virtual robot's watchdog reads it.
@@ -28,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-FAULT_KINDS = ("dropout", "nan", "spike", "bias_drift", "saturation", "delay")
+FAULT_KINDS = ("dropout", "nan", "spike", "bias_drift", "saturation", "delay", "freeze")
 DEFAULT_MAGNITUDES = {
     "dropout": 0.0,
     "nan": 0.0,
@@ -36,6 +39,7 @@ DEFAULT_MAGNITUDES = {
     "bias_drift": 50.0,
     "saturation": 5.0,
     "delay": 0.02,
+    "freeze": 5.0,
 }
 
 
@@ -106,7 +110,9 @@ class SensorFaults(LeafSystem):
         history[1:] = history[:-1].copy()
         history[0] = reading
         if self._active(t, "dropout") is None:
-            x[:6], x[6] = reading, self._tick(t) + 1
+            x[6] = self._tick(t) + 1
+            if self._active(t, "freeze") is None:
+                x[:6] = reading
         discrete_state.set_value(self._state, x)
 
     def _calc_sequence(self, context, output) -> None:
@@ -124,6 +130,9 @@ class SensorFaults(LeafSystem):
                 F = x[7:].reshape(self._history, 6)[steps - 1].copy()
         if self._active(t, "dropout") is not None:
             F = x[:6].copy()
+        if (fault := self._active(t, "freeze")) is not None:
+            F = x[:6].copy()
+            F[3:] += fault.magnitude
         if (fault := self._active(t, "spike")) is not None:
             F[3:] += fault.magnitude
         if (fault := self._active(t, "bias_drift")) is not None:

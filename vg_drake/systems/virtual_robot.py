@@ -85,6 +85,7 @@ inverse J^# of the tool Jacobian at q_v that the law uses (n x 6, row-major; the
 """
 
 import logging
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -95,6 +96,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from vg_drake.guides.command import GuideCommand
 from vg_drake.guides.packing import BODY_GAIN, COMMAND_SIZE, PackedGuide, pack_guide
+from vg_drake.guides.plausibility import PlausibilityLimits, ReadingPlausibility
 from vg_drake.guides.stability import check_sampled_stability
 from vg_drake.guides.unified_law import (
     LAW_FAULTS,
@@ -199,6 +201,10 @@ class VirtualRobotConfig:
         plausible_torque: the same for the measured torque at the tool [N m].
         max_stale_steps: with ``wrench_sequence`` connected, how many control steps in a row the F/T
             sequence number may stand still before the robot holds (a stalled sensor).
+        max_frozen_s, max_drift_rate, max_drift_s: in discrete time, the robot holds on a reading that
+            repeats exactly, holding a force, for longer than ``max_frozen_s`` [s], and on a force component
+            that grows faster than ``max_drift_rate`` [N/s] for longer than ``max_drift_s`` [s] (a drifting
+            bias); 0 turns a check off (:mod:`vg_drake.guides.plausibility`).
     """
 
     arm: str = "lwr4"
@@ -218,6 +224,9 @@ class VirtualRobotConfig:
     plausible_force: float = 1000.0
     plausible_torque: float = 100.0
     max_stale_steps: int = 5
+    max_frozen_s: float = PlausibilityLimits.max_frozen_s
+    max_drift_rate: float = PlausibilityLimits.max_drift_rate
+    max_drift_s: float = PlausibilityLimits.max_drift_s
 
     def validate(self) -> None:
         """Raises ValueError naming the first bad field and its value."""
@@ -245,6 +254,10 @@ class VirtualRobotConfig:
             "plausible_force",
             "plausible_torque",
         )
+        for name in ("max_frozen_s", "max_drift_rate", "max_drift_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a non-negative number (0: off), got {value!r}")
         if not (isinstance(self.max_stale_steps, int) and self.max_stale_steps >= 0):
             raise ValueError(f"max_stale_steps must be a non-negative integer, got {self.max_stale_steps!r}")
         if self.time_step * self.joint_limit_gain > 1.0:
@@ -369,6 +382,13 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._sequence_port = self.DeclareVectorInputPort("wrench_sequence", 1)
         self._hold_port = self.DeclareVectorInputPort("hold", 1)
         self._last_sequence, self._stale_steps = None, 0
+        config = self._config
+        limits = PlausibilityLimits(config.max_frozen_s, config.max_drift_rate, config.max_drift_s)
+        self._plausibility = (
+            ReadingPlausibility(limits, config.time_step, config.plausible_force)
+            if config.time_step > 0
+            else None
+        )
         self._kinematics_cache = self.DeclareCacheEntry(
             "tool kinematics at q_v",
             ValueProducer(allocate=lambda: AbstractValue.Make(_Kinematics(n)), calc=self._calc_kinematics),
@@ -542,7 +562,8 @@ class AdmittanceVirtualRobot(LeafSystem):
     def _watchdog(self, context) -> int:
         """The ``hold`` input's fault code when it is not 0; else WRENCH_STALE when the F/T sequence number
         has stood still for more than ``max_stale_steps`` control steps (called once per periodic step),
-        else LAW_OK (LAW_OK without ``wrench_sequence``)."""
+        else WRENCH_FROZEN or WRENCH_DRIFTING when the reading is implausible for a hand
+        (:class:`ReadingPlausibility`), else LAW_OK."""
         status = LAW_OK
         if self._sequence_port.HasValue(context):
             sequence = float(self._sequence_port.Eval(context)[0])
@@ -550,6 +571,9 @@ class AdmittanceVirtualRobot(LeafSystem):
             if not is_warming_up():
                 self._stale_steps, self._last_sequence = stale, sequence
             status = WRENCH_STALE if stale > self._config.max_stale_steps else LAW_OK
+        if self._plausibility is not None and not is_warming_up():
+            code = self._plausibility.check(self._wrench_port.Eval(context))
+            status = code if status == LAW_OK else status
         if self._hold_port.HasValue(context):
             code = int(self._hold_port.Eval(context)[0])
             if code != LAW_OK and code not in LAW_FAULTS:

@@ -155,7 +155,7 @@ class CellController:
             self.last_q = np.array(self._command_port.Eval(self.simulator.get_context()))
             self.command_t.append(self.simulator.get_context().get_time())
             self.command_q.append(self.last_q)
-        if status is not None:
+        if status is not None and fresh:  # (a silent tick's status is an old measurement)
             measured = np.asarray(status.joint_position_measured, dtype=float)
             self.max_command_from_measured = max(
                 self.max_command_from_measured, float(np.abs(self.last_q - measured).max())
