@@ -30,6 +30,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+import dask
 import pandas as pd
 
 from vg_drake import __version__
@@ -37,6 +38,10 @@ from vg_drake.files import replaced_atomically
 from vg_drake.realtime import ignoring_interrupts
 from vg_drake.scenarios import scenario_yaml
 from vg_drake.study.spec import Study, StudyRun, scenario_json
+
+# The scheduler sends a worker a run only when it is free: a run that kills its worker then takes no other
+# run queued there with it (Dask counts every run on a dead worker as suspect).
+ONE_RUN_PER_WORKER = {"distributed.scheduler.worker-saturation": 1.0}
 
 # The environment of every worker process: one BLAS thread (a 6x7 product is slower with two).
 WORKER_ENVIRONMENT = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -183,8 +188,8 @@ def _run_pending(study, pending, folder, workers, scheduler, progress, cell, ret
     finished, failed = total - len(pending), 0
     cluster = None
     if scheduler is None:
-        with ignoring_interrupts():  # a Ctrl-C ends this process (and so the workers), not each worker
-            cluster = _local_cluster(workers)
+        with ignoring_interrupts(), dask.config.set(ONE_RUN_PER_WORKER):
+            cluster = _local_cluster(workers)  # (a Ctrl-C ends this process, and so the workers)
     client = Client(cluster if cluster is not None else scheduler)
     started = time.monotonic()
     try:

@@ -201,7 +201,9 @@ class VirtualRobotConfig:
         plausible_torque: the same for the measured torque at the tool [N m].
         max_stale_steps: with ``wrench_sequence`` connected, how many control steps in a row the F/T
             sequence number may stand still before the robot holds (a stalled sensor).
-        max_frozen_s, max_drift_rate, max_drift_s: in discrete time, the robot holds on a reading that
+        max_frozen_s, max_drift_rate, max_drift_s: in discrete time, on a sensor's readings (with
+            ``wrench_sequence`` connected: a wrench set by hand, as the closed-form tests do, is the law's
+            input as it is), the robot holds on a reading that
             repeats exactly, holding a force, for longer than ``max_frozen_s`` [s], and on a force component
             that grows faster than ``max_drift_rate`` [N/s] for longer than ``max_drift_s`` [s] (a drifting
             bias); 0 turns a check off (:mod:`vg_drake.guides.plausibility`).
@@ -571,9 +573,9 @@ class AdmittanceVirtualRobot(LeafSystem):
             if not is_warming_up():
                 self._stale_steps, self._last_sequence = stale, sequence
             status = WRENCH_STALE if stale > self._config.max_stale_steps else LAW_OK
-        if self._plausibility is not None and not is_warming_up():
-            code = self._plausibility.check(self._wrench_port.Eval(context))
-            status = code if status == LAW_OK else status
+            if self._plausibility is not None and not is_warming_up():  # a sensor's readings
+                code = self._plausibility.check(self._wrench_port.Eval(context))
+                status = code if status == LAW_OK else status
         if self._hold_port.HasValue(context):
             code = int(self._hold_port.Eval(context)[0])
             if code != LAW_OK and code not in LAW_FAULTS:
