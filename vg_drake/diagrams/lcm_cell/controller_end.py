@@ -46,12 +46,16 @@ class CellController:
     status advances the Diagram by the whole control periods its utime has moved on since the status the
     clock was anchored to, so a driver at 1 kHz under a 5 ms controller gets a new command every fifth
     status (and the one before repeated in answer to the others), one at 100 Hz two periods' motion per
-    status: the joint-speed bound holds in the arm's time whatever its rate. A jump of more than
-    MAX_PERIODS_PER_STATUS periods, or a tick without a status, anchors the clock anew.
+    status: the joint-speed bound holds in the arm's time whatever its rate. A jump of more periods than
+    the driver's interval holds (the controller fell behind: catching up would step the arm), or a tick
+    without a status, anchors the clock anew; statuses whose
+    utime stands still (a driver waiting, its clock stopped) tick it on the wall clock after
+    SILENT_TICK_PERIODS status intervals, as silence does, so the watchdog sees them stale.
 
     :meth:`serve` answers each arriving status (drake-iiwa-driver expects a command in answer to each), or
     ticks after SILENT_TICK_PERIODS status intervals without one (then the watchdog sees the status stand
-    still and holds), so the command answers the status it was computed from: its ``utime`` echoes the
+    still and holds; such a tick publishes nothing: a robot that restarts must not take an old command as
+    its first), so the command answers the status it was computed from: its ``utime`` echoes the
     status's.
 
     A status whose utime went back (a restarted driver or robot), or the first after more than
@@ -111,6 +115,8 @@ class CellController:
         self._rate_told = False
         self.last_q = np.asarray(q0, dtype=float).copy()
         self.max_command_from_measured = 0.0  # the largest |command - latest measured posture| [rad]
+        self.max_command_from_measured_t = 0.0  # when [s of control time]
+        self._advanced_wall = time.perf_counter()  # when the Diagram last advanced (wall clock) [s]
         self.reanchors = 0  # how often the status clock jumped ahead by more than MAX_PERIODS_PER_STATUS
         lcm.Subscribe(driver.status_channel, self._on_status)
         lcm.Subscribe(driver.ft_channel, self._on_wrench)
@@ -128,8 +134,8 @@ class CellController:
 
     def tick(self) -> np.ndarray:
         """Takes the latest messages: advances the Diagram by the periods the status's clock moved on (one
-        without a new status) and publishes the position command (the last one again when the status did
-        not reach the next period); returns it."""
+        without a new status) and answers a new status with the position command (the last one again when
+        the status did not reach the next period); returns it. Without a new status nothing is published."""
         status, wrench, fresh = self.status, self.wrench, self.new_status
         self.new_status = False
         if status is not None and not self._usable(status):
@@ -140,6 +146,11 @@ class CellController:
             periods = self._periods(status.utime)
         elif not fresh:
             self._anchor = None  # a silent tick runs on the wall clock: the next status anchors anew
+        now = time.perf_counter()
+        if periods == 0 and now - self._advanced_wall > SILENT_TICK_PERIODS * max(
+            self.period, self.status_interval_s()
+        ):
+            periods, self._anchor = 1, None  # the status clock stands still: a tick on the wall clock
         if status is not None:
             self._set("position_measured", status.joint_position_measured)
             self._set("velocity_estimated", status.joint_velocity_estimated)
@@ -148,7 +159,8 @@ class CellController:
         if wrench is not None:
             self._set_wrench(wrench)
         if periods:
-            self.tick_walls.append(time.perf_counter())
+            self._advanced_wall = now
+            self.tick_walls.append(now)
             self.ticks += periods
             # The blocks' updates at the previous tick's time run first in this call, on the inputs just set.
             self.simulator.AdvanceTo(self.ticks * self.period)
@@ -156,11 +168,12 @@ class CellController:
             self.command_t.append(self.simulator.get_context().get_time())
             self.command_q.append(self.last_q)
         if status is not None and fresh:  # (a silent tick's status is an old measurement)
-            measured = np.asarray(status.joint_position_measured, dtype=float)
-            self.max_command_from_measured = max(
-                self.max_command_from_measured, float(np.abs(self.last_q - measured).max())
-            )
-        self._publish(self.last_q)
+            distance = float(np.abs(self.last_q - np.asarray(status.joint_position_measured)).max())
+            if distance > self.max_command_from_measured:
+                self.max_command_from_measured = distance
+                self.max_command_from_measured_t = self.ticks * self.period
+        if fresh and self.status is not None:  # an answer to a status: a silent tick publishes nothing, so
+            self._publish(self.last_q)  # a robot that comes back never hears a command of the old session
         return self.last_q
 
     def _set_wrench(self, wrench: lcmt_force_torque) -> None:
@@ -182,26 +195,36 @@ class CellController:
 
     def _periods(self, utime: int) -> int:
         """How many control periods the status clock moved on at ``utime`` [us] (0: not to the next)."""
-        if self._last_utime is not None and self._anchor is not None:
-            self._utime_steps.append(utime - self._last_utime)
+        previous, self._last_utime = self._last_utime, utime
+        if previous is not None and self._anchor is not None:
+            self._utime_steps.append(utime - previous)
             self._tell_rate()
-        self._last_utime = utime
         if self._anchor is not None:
             anchor_utime, anchor_tick = self._anchor
             target = anchor_tick + math.floor((utime - anchor_utime) / (self.period * 1e6) + 0.5)
-            if target - self.ticks <= MAX_PERIODS_PER_STATUS:
+            if target - self.ticks <= self._periods_per_status():
                 return max(target - self.ticks, 0)
             self.reanchors += 1
             _LOG.log(
-                logging.WARNING if self.reanchors == 1 else logging.DEBUG,
-                "controller: %s utime jumped %.1f ms ahead (the controller fell behind, or the driver "
-                "skipped): the clock is anchored anew, those periods are not made up (counted in the "
-                "figures' status_clock_reanchors)",
+                logging.INFO if self.reanchors == 1 else logging.DEBUG,
+                "controller: %s utime moved %.1f ms more than its interval (the controller fell behind, or "
+                "the driver skipped): the clock is anchored anew, those periods are not made up in one "
+                "command (counted in the figures' status_clock_reanchors)",
                 self.driver.status_channel,
                 (utime - anchor_utime) * 1e-3 - (self.ticks - anchor_tick) * self.period * 1e3,
             )
+        if utime == previous:  # anchored anew on a clock that has not moved: no period yet
+            self._anchor = (utime, self.ticks)
+            return 0
         self._anchor = (utime, self.ticks + 1)
         return 1
+
+    def _periods_per_status(self) -> int:
+        """The most periods one status may advance the clock by: the driver's interval in periods, rounded
+        up (1 at the control period or faster, 2 for a 10 ms driver under 5 ms), at most
+        MAX_PERIODS_PER_STATUS. More means the controller fell behind: catching up in one command would
+        step the arm."""
+        return min(MAX_PERIODS_PER_STATUS, max(1, math.ceil(self.status_interval_s() / self.period - 0.05)))
 
     def status_interval_s(self) -> float:
         """The driver's status interval [s]: the median of the last STATUS_INTERVALS utime steps (the
@@ -366,6 +389,7 @@ class ControllerRun:
     command_walls: np.ndarray = field(default_factory=lambda: np.zeros(0))
     sessions: list = field(default_factory=list)
     max_command_from_measured_rad: float = 0.0
+    max_command_from_measured_at_s: float = 0.0
     status_clock_reanchors: int = 0
 
     def figures(self) -> dict:
@@ -377,6 +401,7 @@ class ControllerRun:
             "fault_episodes": self.fault_episodes,
             "sessions": [list(session) for session in self.sessions],
             "max_command_from_measured_rad": self.max_command_from_measured_rad,
+            "max_command_from_measured_at_s": self.max_command_from_measured_at_s,
             "status_clock_reanchors": self.status_clock_reanchors,
             "max_joint_speed_wall_clock_rad_s": wall_clock_speed(self.command_walls, self.command_q),
             **command_peaks(self.command_t, self.command_q),
@@ -457,7 +482,7 @@ def _add_session(run: ControllerRun, controller: CellController) -> ControllerRu
     run.fault_episodes += controller.fault_episodes()
     run.status_clock_reanchors += controller.reanchors
     run.tick_periods_ms = np.concatenate([run.tick_periods_ms, np.diff(controller.tick_walls) * 1e3])
-    run.max_command_from_measured_rad = max(
-        run.max_command_from_measured_rad, controller.max_command_from_measured
-    )
+    if controller.max_command_from_measured > run.max_command_from_measured_rad:
+        run.max_command_from_measured_rad = controller.max_command_from_measured
+        run.max_command_from_measured_at_s = offset + controller.max_command_from_measured_t
     return run
