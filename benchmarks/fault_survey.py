@@ -1,11 +1,12 @@
 """Every F/T fault kind in every guide mode on the default scenario: the README's fault table.
 
 Each run is the default Buzz-Wire scenario (seed 0) for ``--duration`` s (default 2.5) with one fault from
-1.0 s for 0.2 s (the kinds' default magnitudes: spike 1e6 N, bias drift 50 N/s, saturation 5, delay 20 ms),
-beside the same run without it. A *violation* is a recorded value that is not finite or a joint speed above
-the arm's limit; a run *recovers* when the ring at the end is within 1 cm of the healthy run's (4 cm for the
-drifting bias, a false force the operator's 300 N/m hand must pull back). Prints a markdown table; writes
-JSON (default benchmarks/results/fault_survey.json). Run as ``python benchmarks/fault_survey.py``.
+1.0 s for 0.2 s (the kinds' default magnitudes: spike 1e6 N, bias drift 50 N/s, saturation 5, delay 20 ms,
+a freeze holding 5 N), beside the same run without it. A *violation* is a recorded value that is not finite
+or a joint speed above the arm's limit; a run *recovers* when the ring at the end is within 1 cm of the
+healthy run's (4 cm for the drifting bias, 6 cm for the freeze's held push: false forces the operator's
+300 N/m hand must pull back). Prints a markdown table; writes JSON (default
+benchmarks/results/fault_survey.json). Run as ``python benchmarks/fault_survey.py``.
 """
 
 import argparse
@@ -22,6 +23,9 @@ from vg_drake.tasks.buzzwire.diagram import run_buzzwire
 from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 MODES = ("none", "admittance", "proxy")
+# How near the healthy run's ring the faulted run's must end [m]: 1 cm, more for the faults that are a false
+# force the operator's 300 N/m hand must pull back (the drift's 10 N; the freeze's held 8.7 N push).
+RECOVERY_GAP_M = {"bias_drift": 0.04, "freeze": 0.06}
 
 
 def main() -> None:
@@ -53,7 +57,7 @@ def main() -> None:
                     "fault_episodes": metrics["fault_episodes"],
                     "max_joint_speed_rad_s": metrics["max_joint_speed_rad_s"],
                     "end_gap_m": gap,
-                    "recovered": gap < (0.04 if kind == "bias_drift" else 0.01),
+                    "recovered": gap < RECOVERY_GAP_M.get(kind, 0.01),
                 }
             )
     print(
