@@ -847,15 +847,16 @@ def test_a_driver_at_1_khz_or_100_hz_moves_the_arm_within_the_speed_bound_in_wal
     tmp_path, status_period_s
 ):
     """robot-sim publishing its status every 1 ms (FRI at 1 kHz) or every 10 ms, under the 5 ms controller,
-    for 5 s of the Buzz-Wire segment (the ring reaches about 1 rad/s on a joint): the controller runs on the
-    statuses' clock, so the commands the cell received (robot-sim at real time: its record is wall-clock)
-    move within the 1 rad/s bound over every 100 ms (10 % more for jitter), the controller's own
+    for 5 s of the Buzz-Wire segment (its joints reach 0.3-1 rad/s, with the link's timing): the controller
+    runs on the statuses' clock, so the commands the cell received (robot-sim at real time: its record is
+    wall-clock) move within the 1 rad/s bound over every 100 ms (10 % more for jitter), the controller's own
     wall-clock figure agrees, and no command is more than 100 mrad from the latest measured posture, on
     either end (measured up to 61 mrad on a loaded VM: the command leads the arm by the link's delay).
     (Before, at 1 kHz the controller took one 5 ms tick per status and commanded the arm at up to
-    2.2 rad/s.) The simulated arm itself overshoots a little at 1 kHz (its driver differentiates the
-    5 ms staircase of commands at 1 ms: up to 1.5 rad/s over 50 ms measured), which the tracking bound
-    covers."""
+    2.2 rad/s; at 100 Hz one tick per status, its clock at half the cell's: now a status at 10 ms advances
+    it two periods, so it computes fewer commands than periods.) The simulated arm itself overshoots a
+    little at 1 kHz (its driver differentiates the 5 ms staircase of commands at 1 ms: up to 1.5 rad/s
+    over 50 ms measured), which the tracking bound covers."""
     url = free_udpm_url()
     period = ("--set", f"control_period_s={status_period_s}")
     robot = launch("robot-sim", url, 5.0, tmp_path / "r.json", "--record", str(tmp_path / "r.npz"), *period)
@@ -868,7 +869,10 @@ def test_a_driver_at_1_khz_or_100_hz_moves_the_arm_within_the_speed_bound_in_wal
         controller.kill()
     recorded = np.load(tmp_path / "r.npz")
     commanded = _wall_clock_joint_speed(recorded["t"], recorded["received_q"])
-    assert 0.5 < commanded <= 1.1, commanded
+    summary = {name: control[name] for name in ("holds", "status_clock_reanchors", "ticks")}
+    assert 0.2 < commanded <= 1.1, (commanded, summary)  # (0.2: the arm did move)
+    if status_period_s > 0.005:  # two periods per status: half as many commands as periods (+ silent ticks)
+        assert control["ticks"] < 0.75 * 5.5 / 0.005, summary
     assert control["max_joint_speed_wall_clock_rad_s"] <= 1.1
     assert control["max_joint_speed_rad_s"] <= 1.0 + 1e-9
     assert control["max_command_from_measured_rad"] < 0.1
