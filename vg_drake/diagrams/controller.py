@@ -42,7 +42,6 @@ position command q_v, zero feed-forward torque (the virtual robot commands motio
 ``[q_v; v_v]`` for a station that tracks a state, and what a task's recorder samples.
 """
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -120,10 +119,7 @@ class AdmittanceSettings:
         value = self.joint_acceleration_max_rad_per_s2
         if not value > 0:  # (+inf allowed: no bound)
             raise ValueError(f"admittance.joint_acceleration_max_rad_per_s2 must be positive, got {value!r}")
-        for name in ("max_frozen_s", "max_drift_rate", "max_drift_s"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"admittance.{name} must be a non-negative number (0: off), got {value!r}")
+        PlausibilityLimits(self.max_frozen_s, self.max_drift_rate, self.max_drift_s).validate("admittance.")
 
 
 @dataclass

@@ -18,6 +18,7 @@ read the F/T reading alone).
   (re-bias the sensor).
 """
 
+import math
 from collections import deque
 from dataclasses import dataclass
 
@@ -47,6 +48,13 @@ class PlausibilityLimits:
     max_drift_rate: float = 10.0
     max_drift_s: float = 0.4
 
+    def validate(self, owner: str = "") -> None:
+        """Raises ValueError naming the first threshold that is not a non-negative number."""
+        for name in ("max_frozen_s", "max_drift_rate", "max_drift_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{owner}{name} must be a non-negative number (0: off), got {value!r}")
+
 
 class ReadingPlausibility:
     """The checks of the module doc on a sequence of readings ``[tau; f]`` (sensor frame), one call per
@@ -59,7 +67,6 @@ class ReadingPlausibility:
         self._last: np.ndarray | None = None
         self._frozen_steps = 0
         self._smooth = np.zeros(3)
-        self._rate = np.zeros(3)
         self._window: deque = deque(maxlen=max(2, round(DRIFT_RATE_WINDOW_S / self._h) + 1))
         self._ramp_s = np.zeros(3)
         self._ramp_start = np.zeros(3)
@@ -87,16 +94,16 @@ class ReadingPlausibility:
 
     def _drift(self, force: np.ndarray) -> bool:
         h, limits = self._h, self._limits
-        if self._started is False:
+        if not self._started:
             self._smooth, self._started = force.copy(), True
         previous = self._smooth.copy()
         self._smooth += min(1.0, h / DRIFT_SMOOTHING_S) * (force - self._smooth)
         self._window.append(self._smooth.copy())
-        self._rate = (self._window[-1] - self._window[0]) / (h * (len(self._window) - 1 or 1))
+        rate = (self._window[-1] - self._window[0]) / (h * (len(self._window) - 1 or 1))
         if limits.max_drift_s <= 0:
             return False
-        ramping = np.abs(self._rate) > limits.max_drift_rate
-        same_sign = np.sign(self._rate) == np.sign(self._smooth - self._ramp_start)
+        ramping = np.abs(rate) > limits.max_drift_rate
+        same_sign = np.sign(rate) == np.sign(self._smooth - self._ramp_start)
         starting = ramping & (self._ramp_s == 0.0)
         self._ramp_start = np.where(starting, previous, self._ramp_start)
         self._ramp_s = np.where(ramping & (starting | same_sign), self._ramp_s + h, 0.0)
@@ -110,7 +117,3 @@ class ReadingPlausibility:
             if np.all(offset < DRIFT_RELEASE + DRIFT_RELEASE_SHARE * self._rise):
                 self._drifting = False
         return self._drifting
-
-    def longest_ramp_s(self) -> float:
-        """The longest current steady ramp of a force component [s] (for surveys of healthy runs)."""
-        return float(self._ramp_s.max())

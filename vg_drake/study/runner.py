@@ -141,8 +141,6 @@ def study_folder(folder: Path) -> Iterator[Path]:
 def _lost_run(error: BaseException) -> dict:
     """The result of a run whose worker died every time (or that Dask could not run at all)."""
     if type(error).__name__ == "KilledWorker":
-        import dask
-
         deaths = int(dask.config.get("distributed.scheduler.allowed-failures")) + 1
         cause = (
             f"KilledWorker: the run's worker process died {deaths} times (a crash, or out of memory); Dask "

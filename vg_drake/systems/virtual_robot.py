@@ -85,7 +85,6 @@ inverse J^# of the tool Jacobian at q_v that the law uses (n x 6, row-major; the
 """
 
 import logging
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -256,10 +255,7 @@ class VirtualRobotConfig:
             "plausible_force",
             "plausible_torque",
         )
-        for name in ("max_frozen_s", "max_drift_rate", "max_drift_s"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be a non-negative number (0: off), got {value!r}")
+        PlausibilityLimits(self.max_frozen_s, self.max_drift_rate, self.max_drift_s).validate("")
         if not (isinstance(self.max_stale_steps, int) and self.max_stale_steps >= 0):
             raise ValueError(f"max_stale_steps must be a non-negative integer, got {self.max_stale_steps!r}")
         if self.time_step * self.joint_limit_gain > 1.0:

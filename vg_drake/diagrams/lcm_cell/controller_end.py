@@ -112,12 +112,13 @@ class CellController:
         self._last_utime: int | None = None
         self._status_seen_t = 0.0  # the controller's time when the last status was taken [s]
         self._utime_steps: deque = deque(maxlen=STATUS_INTERVALS)
+        self._interval_s = period_s  # the driver's status interval (status_interval_s) [s]
         self._rate_told = False
         self.last_q = np.asarray(q0, dtype=float).copy()
         self.max_command_from_measured = 0.0  # the largest |command - latest measured posture| [rad]
         self.max_command_from_measured_t = 0.0  # when [s of control time]
         self._advanced_wall = time.perf_counter()  # when the Diagram last advanced (wall clock) [s]
-        self.reanchors = 0  # how often the status clock jumped ahead by more than MAX_PERIODS_PER_STATUS
+        self.reanchors = 0  # how often the status clock moved on by more periods than one status may advance
         lcm.Subscribe(driver.status_channel, self._on_status)
         lcm.Subscribe(driver.ft_channel, self._on_wrench)
 
@@ -188,7 +189,7 @@ class CellController:
 
     def _publish(self, q: np.ndarray) -> None:
         command = lcmt_iiwa_command()
-        command.utime = self.status.utime if self.status is not None else 0
+        command.utime = self.status.utime  # (only a status is answered)
         command.num_joints, command.joint_position = len(q), list(q)
         command.num_torques, command.joint_torque = 0, []
         self._lcm.Publish(self.driver.command_channel, command.encode())
@@ -198,6 +199,8 @@ class CellController:
         previous, self._last_utime = self._last_utime, utime
         if previous is not None and self._anchor is not None:
             self._utime_steps.append(utime - previous)
+            steps = [step for step in self._utime_steps if step > 0]
+            self._interval_s = float(np.median(steps)) * 1e-6 if steps else self.period
             self._tell_rate()
         if self._anchor is not None:
             anchor_utime, anchor_tick = self._anchor
@@ -227,10 +230,9 @@ class CellController:
         return min(MAX_PERIODS_PER_STATUS, max(1, math.ceil(self.status_interval_s() / self.period - 0.05)))
 
     def status_interval_s(self) -> float:
-        """The driver's status interval [s]: the median of the last STATUS_INTERVALS utime steps (the
-        control period until there are any)."""
-        steps = [step for step in self._utime_steps if step > 0]
-        return float(np.median(steps)) * 1e-6 if steps else self.period
+        """The driver's status interval [s]: the median of the last STATUS_INTERVALS utime steps that moved
+        on (the control period until there are any), kept up to date as each status arrives."""
+        return self._interval_s
 
     def _tell_rate(self) -> None:
         if self._rate_told or len(self._utime_steps) < STATUS_INTERVALS:
