@@ -12,7 +12,7 @@ which); writes JSON (default benchmarks/results/switch_survey.json).
 
 ``python benchmarks/switch_survey.py`` is the small survey of docs/buzzwire.md (two wires, three speeds,
 seeds 0 and 1); ``python benchmarks/switch_survey.py --wires default --speeds 0.4 --seeds 20`` the survey of
-unseen seeds (issue #25, item 6).
+unseen seeds (issue #25, item 6), and with ``--first-seed 20`` the seeds no setting was chosen on.
 """
 
 import argparse
@@ -59,7 +59,8 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--wires", nargs="+", choices=sorted(WIRES), default=list(WIRES))
     parser.add_argument("--speeds", nargs="+", type=float, default=list(SPEEDS))
-    parser.add_argument("--seeds", type=int, default=len(SEEDS), help="seeds 0 to N-1")
+    parser.add_argument("--seeds", type=int, default=len(SEEDS), help="N seeds from --first-seed")
+    parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--json", default="benchmarks/results/switch_survey.json")
     args = parser.parse_args()
     cases = [
@@ -67,7 +68,7 @@ def main() -> None:
         for wire in args.wires
         for guides in MODES
         for speed in args.speeds
-        for seed in range(args.seeds)
+        for seed in range(args.first_seed, args.first_seed + args.seeds)
     ]
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(survey_run, cases))

@@ -57,27 +57,39 @@ def test_with_guides_the_task_is_done_without_contact(guides):
 @pytest.mark.parametrize("guides", ["admittance", "proxy"])
 def test_zone_switches_do_not_jerk_the_commanded_tool(guides):
     """Around each of the four zone switches the commanded tool acceleration (1 kHz differences of V_WV)
-    stays below SWITCH_ACCELERATION_BOUND, 8 m/s^2: about twice the 99th percentile of the whole run,
-    which the hand's tremor and tracking error drive (measured: 3.7 m/s^2; at the switches at most
-    6.1 m/s^2). Before the proxy braked when made inactive, leaving the wire gave 70 m/s^2."""
+    stays below SWITCH_ACCELERATION_BOUND, 8 m/s^2, and within 4 times the 99th percentile of the whole
+    run, which the hand's tremor and tracking error drive (measured: 1.0-1.1 m/s^2; at the switches at most
+    3.5 m/s^2; before the tracking error had a rate, 3.7 and 6.1). Before the proxy braked when made
+    inactive, leaving the wire gave 70 m/s^2."""
     metrics, record, _ = run(guides)
     peaks = switch_accelerations(record)
     assert len(peaks) == 4
     assert max(peaks) == metrics["max_switch_acceleration_mps2"] < SWITCH_ACCELERATION_BOUND
     _, accelerations = commanded_accelerations(record)
-    assert max(peaks) < 2.5 * np.percentile(accelerations, 99)
+    assert max(peaks) < 4.0 * np.percentile(accelerations, 99)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("guides, wire", [("proxy", None), ("proxy", S_BEND), ("admittance", S_BEND)])
-def test_zone_switches_do_not_jerk_a_fast_operator(guides, wire):
-    """A 0.4 m/s operator (five times the default) on the default and the S-bend wire: the commanded
+@pytest.mark.parametrize(
+    "guides, wire, seed",
+    [("proxy", None, 16), ("admittance", None, 8), ("proxy", S_BEND, 0), ("admittance", S_BEND, 0)],
+)
+def test_zone_switches_do_not_jerk_a_fast_operator(guides, wire, seed):
+    """A 0.4 m/s operator (five times the default) on the default and the S-bend wire, seeds outside the
+    ones first tuned on (16 and 8: the two largest A-to-B switches of seeds 0-19): the commanded
     acceleration at all four switches stays below SWITCH_ACCELERATION_BOUND too. With the proxy this needs
     its braking into the wire's start (PathProxyConfig.end_deceleration): without it the proxy arrived at
-    s = 0 at 0.17 m/s and stopped at end_gain times that speed, and the ring's commanded acceleration
-    reached 9.4 m/s^2 as it left the wire (measured on the default wire; 5.9 with the braking).
-    benchmarks/switch_survey.py runs the same on both wires, modes, seeds 0 and 1 and three speeds."""
-    metrics, record, _ = run(guides, speed=0.4, wire=wire, duration=14.0)
+    s = 0 at 0.17 m/s and stopped at end_gain times that speed (9.4 m/s^2 as the ring left the wire). At
+    the A-to-B switch it needs an operator that slows into the corner at p_A (corner_acceleration_m_per_s2)
+    and whose tracking error has a rate (tracking_error_smoothing_s): before, seeds 7-19 reached up to
+    12.6 m/s^2 there, the hand turning 110 degrees at 0.4 m/s within 40 ms and its Ornstein-Uhlenbeck error
+    stepping its force at the 1 kHz rate, through zone A's lower damping towards p_A (Eq. 50, 14 N s/m).
+    benchmarks/switch_survey.py runs seeds 0-19 (docs/buzzwire.md)."""
+    scenario = load_scenario(guides=guides, duration_s=14.0)
+    scenario.operator.seed, scenario.operator.preferred_speed_m_per_s = seed, 0.4
+    if wire is not None:
+        scenario.wire.csv = wire
+    metrics, record, _ = run_buzzwire(scenario)
     assert metrics["completed"] and metrics["zone_sequence"] == ["A", "B", "C", "B", "A"]
     peaks = switch_accelerations(record)
     assert len(peaks) == 4 and max(peaks) < SWITCH_ACCELERATION_BOUND
@@ -89,7 +101,7 @@ def test_zone_switches_draw_on_the_energy_tank(guides):
     """The zone switches put into the guide springs no more than the virtual damping has dissipated plus
     the tank's capacity (switch_energy_max_J, 5 mJ), at every sample, and the tank stays within
     [0, capacity]; the hand's port energy never goes negative (the passivity observer: the robot gives back
-    no more than it received). Measured: the A->B switch puts in 17 mJ, all of it covered by dissipation."""
+    no more than it received). Measured: the A->B switch puts in 15.6 mJ, all of it covered by dissipation."""
     metrics, record, setup = run(guides)
     capacity = setup.scenario.zones.switch_energy_max_J
     assert np.all(record["switch_energy"] <= capacity + record["tank_credit"] + 1e-9)
@@ -139,18 +151,38 @@ def test_without_guides_the_same_operator_touches_the_wire():
 def test_fast_operator_never_exceeds_the_path_speed_bound():
     """An operator who means to go at 0.4 m/s: on the wire the proxy's s_dot never exceeds the Eq. 42 bound
     and reaches it. The tolerance, 1 %, is one control step's change of the bound: s_dot is bounded by the
-    bound at the previous step, sampled here against the bound at the current one (measured: 0.5 %). The
-    ring, which follows the proxy through the stiff tracking, moves along the wire within 5 % of the bound
-    (it slows down later than the proxy where the bound falls along s; measured on this seed 0: 4.1 %; other
-    seeds reach 5.4 %: the ring is not held to the proxy's bound, see docs/buzzwire.md's "Fast operator")."""
+    bound at the previous step, sampled here against the bound at the current one (measured: 0.5 %)."""
     metrics, record, _ = run("proxy", speed=0.4, duration=12.0)
     on_wire = record["zone"] == 2
     bound = record["path_speed_bound"][on_wire]
     s_dot = np.abs(record["proxy_speed"][on_wire])
     assert np.all(s_dot <= 1.01 * bound)
     assert np.max(s_dot / bound) > 0.99  # the operator did push against it
-    assert np.all(np.abs(record["path_speed"][on_wire]) <= 1.05 * bound)
     assert metrics["contacts"] == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "guides, seed, held",
+    [("proxy", 13, True), ("admittance", 8, True), ("admittance", 8, False)],
+    ids=["proxy seed 13", "admittance seed 8", "admittance seed 8, the paper's law"],
+)
+def test_a_fast_operator_s_ring_keeps_its_own_path_speed_bound(guides, seed, held):
+    """0.4 m/s operators of seeds outside 0-3: the ring's own path rate on the wire, which the virtual robot
+    holds to the local Eq. 42 bound (zones.on_wire_path_speed_limit), stays within 6 % of that bound at the
+    ring's s and reaches it. The 6 % is the arm: it follows the virtual robot some 5-10 ms behind, and where
+    the joint bound falls steeply along the wire (up to 5 % in 10 ms at these speeds) the ring still moves at
+    the speed its command had a few ms before (over seeds 0-19, benchmarks/switch_survey.py: at most 4.3 %).
+    With the paper's law (the bound on the proxy only) the hand pushes the admittance ring 25-30 % past it."""
+    scenario = load_scenario(guides=guides, duration_s=8.0)
+    scenario.operator.seed, scenario.operator.preferred_speed_m_per_s = seed, 0.4
+    scenario.zones.on_wire_path_speed_limit = held
+    metrics, _, _ = run_buzzwire(scenario)
+    assert metrics["contacts"] == 0
+    if held:
+        assert 0.99 < metrics["max_path_speed_ratio"] < 1.06
+    else:
+        assert metrics["max_path_speed_ratio"] > 1.15
 
 
 @pytest.mark.slow

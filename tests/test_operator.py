@@ -1,6 +1,9 @@
 """The simulated operator's seeded imperfections (vg_drake.human.imperfections.Imperfections)."""
 
+from dataclasses import replace
+
 import numpy as np
+import pytest
 
 from vg_drake.human.imperfections import Imperfections, ImperfectionSettings
 
@@ -22,15 +25,25 @@ def test_a_longer_run_extends_the_same_operator():
     assert np.abs(errors(other, times) - errors(short, times)).max() > 1e-3
 
 
-def test_lateral_error_has_the_stated_deviation_and_correlation_time():
-    """The Ornstein-Uhlenbeck error: standard deviation tracking_error_m and autocorrelation exp(-tau/T) at
-    tau = T, estimated over a long run (20 000 correlation times of samples; tolerances 5 % and 0.05)."""
+def test_lateral_error_has_the_stated_deviation_correlation_and_rate():
+    """The smoothed Ornstein-Uhlenbeck error (T = 0.5 s through a tau = 40 ms lag), over a long run (4000
+    correlation times): standard deviation tracking_error_m (5 %); autocorrelation at lag T the filtered
+    process's ``(T e^-1 - tau e^(-T/tau)) / (T - tau)`` = 0.400 (0.03); and a rate, rms
+    ``sigma / sqrt(tau T)`` = 21 mm/s (5 %), where the unsmoothed path's 1 ms differences give
+    ``sigma sqrt(2 / (T h))`` = 190 mm/s, a rate set by the step."""
     imperfections = Imperfections(SETTINGS, 0, 2000.0)
     e = errors(imperfections, np.arange(0.0, 2000.0, 0.001))[:, 0]
-    assert abs(e.std() / SETTINGS.tracking_error_m - 1.0) < 0.05
-    lag = int(SETTINGS.tracking_error_time_s / 0.001)
+    sigma, T = SETTINGS.tracking_error_m, SETTINGS.tracking_error_time_s
+    tau = SETTINGS.tracking_error_smoothing_s
+    assert abs(e.std() / sigma - 1.0) < 0.05
+    lag = int(T / 0.001)
     correlation = np.corrcoef(e[:-lag], e[lag:])[0, 1]
-    assert abs(correlation - np.exp(-1.0)) < 0.05
+    assert abs(correlation - (T * np.exp(-1.0) - tau * np.exp(-T / tau)) / (T - tau)) < 0.03
+    rate = np.diff(e) / 0.001
+    assert np.sqrt(np.mean(rate**2)) == pytest.approx(sigma / np.sqrt(tau * T), rel=0.05)
+    raw = Imperfections(replace(SETTINGS, tracking_error_smoothing_s=0.0), 0, 200.0)
+    raw_rate = np.diff(errors(raw, np.arange(0.0, 200.0, 0.001))[:, 0]) / 0.001
+    assert np.sqrt(np.mean(raw_rate**2)) == pytest.approx(sigma * np.sqrt(2 / (T * 0.001)), rel=0.05)
 
 
 def test_tremor_amplitude_is_bounded_by_the_setting():

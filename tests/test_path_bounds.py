@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from vg_drake.paths.bounds import joint_speed_bound, path_speed_bound, task_speed_bound
 from vg_drake.robot.kinematics import damped_inverse
+from vg_drake.robot.speed_bounds import joint_speed_bound, path_speed_bound, task_speed_bound
 
 from .conftest import LWR4_POSITION_LIMITS, LWR4_SPEED_LIMITS, lwr4_jacobian
 

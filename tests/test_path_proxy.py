@@ -9,10 +9,10 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
 
-from vg_drake.paths.bounds import path_speed_bound
 from vg_drake.paths.proxy_law import braking_speed
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.kinematics import damped_inverse
+from vg_drake.robot.speed_bounds import path_speed_bound
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
 
 from .conftest import FunctionSource, lwr4_jacobian

@@ -13,10 +13,10 @@ from pydrake.math import RigidTransform, RollPitchYaw
 
 from vg_drake.guides.command import AxisBounds, AxisGains, DeadZoneRegion, GuideCommand
 from vg_drake.guides.deadzone import dead_zone, stiffness_potential, stiffness_term
-from vg_drake.paths.bounds import path_speed_bound
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.kinematics import damped_inverse
 from vg_drake.robot.models import tool_pose
+from vg_drake.robot.speed_bounds import path_speed_bound
 from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
 
 PROPERTIES = settings(

@@ -1,6 +1,7 @@
 """Injected F/T faults: the SensorFaults system's output per kind, and the Buzz-Wire controller living
 through each kind (no NaN, joint speeds within the limits, recovery after the fault)."""
 
+import math
 import re
 
 import numpy as np
@@ -193,11 +194,9 @@ def test_a_drifting_bias_is_caught_and_a_hand_s_pushes_are_not():
 )
 def test_on_the_wire_a_slow_sensor_fault_is_held_as_a_fault(fault, cause, onset_s, caplog):
     """In zone C (from 8 s of the default run, proxy guides): a 50 N/s drift for 2 s and a reading frozen for
-    1 s holding 5 N are each held as a fault episode of their cause within its threshold and lag; the
-    drift takes the ring to 17 mm from the wire instead of 73 mm without the check (max_drift_s=0). (The
-    zone-C guides are compliant, about 1.4 kN/m: the 27 N of bias at detection is past the 6.5 mm
-    clearance.)"""
-    metrics, _, _ = run_buzzwire(load_scenario(duration_s=11.0), sensor_faults=[fault])
+    1 s holding 5 N are each held as a fault episode of their cause within its threshold and lag, and the
+    ring stays within the wire's clearance without a contact."""
+    metrics, _, setup = run_buzzwire(load_scenario(duration_s=11.0), sensor_faults=[fault])
     begun = [
         (float(found[1]), found[2])
         for record in caplog.records
@@ -206,8 +205,26 @@ def test_on_the_wire_a_slow_sensor_fault_is_held_as_a_fault(fault, cause, onset_
     assert metrics["fault_episodes"] == 1 and len(begun) == 1
     (start, said), *_ = begun
     assert said == LAW_FAULTS[cause] and 0 < start - fault.start_s < onset_s
-    if fault.kind == "bias_drift":
-        off = load_scenario(duration_s=11.0)
-        off.admittance.max_drift_s = 0.0
-        unchecked, _, _ = run_buzzwire(off, sensor_faults=[fault])
-        assert metrics["max_path_error_m"] < 0.5 * unchecked["max_path_error_m"]
+    assert metrics["contacts"] == 0 and metrics["max_path_error_m"] < setup.scenario.wire.clearance_m()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("guides", ["admittance", "proxy"])
+def test_the_on_wire_guide_alone_holds_the_ring_on_the_wire_against_a_drift(guides):
+    """The same 2 s drift (100 N on each axis at its end) with the drift check off (max_drift_s = 0): the
+    on-wire guide's bounded admitted wrench (zones.on_wire_force_limit_N, on_wire_torque_limit_N_m) alone
+    keeps the ring within the 6.5 mm clearance, at the wire's far end too, in both modes (measured 4.2 mm);
+    with the paper's unbounded law (both .inf) the drift takes it 73 mm (proxy) / 184 mm (admittance)
+    away. (Every mode's run reaches the far end, s = 0.416 of 0.42 m, while the drift pushes.)"""
+    drift = SensorFault("bias_drift", 8.0, 2.0, 50.0)
+    errors = {}
+    for bounded in (True, False):
+        scenario = load_scenario(duration_s=11.0, guides=guides)
+        scenario.admittance.max_drift_s = 0.0
+        if not bounded:
+            scenario.zones.on_wire_force_limit_N = scenario.zones.on_wire_torque_limit_N_m = math.inf
+        metrics, _, setup = run_buzzwire(scenario, sensor_faults=[drift])
+        assert metrics["fault_episodes"] == 0  # (nothing else steps in)
+        errors[bounded] = metrics["max_path_error_m"]
+    clearance = setup.scenario.wire.clearance_m()
+    assert errors[True] < clearance < 5 * clearance < errors[False]

@@ -10,6 +10,7 @@ from vg_drake.guides.command import (
     DeadZoneRegion,
     GuideCommand,
     NullSpaceTask,
+    PathSpeedLimit,
 )
 from vg_drake.guides.coupled_loop import HandImpedance
 from vg_drake.guides.deadzone import dead_zone, stiffness_potential, stiffness_term
@@ -45,6 +46,7 @@ __all__ = [
     "NullSpaceTask",
     "PackedGuide",
     "PackedProxy",
+    "PathSpeedLimit",
     "ProxyState",
     "ZonePolicy",
     "approach_guide",

@@ -280,6 +280,42 @@ PAPER_MASS = AxisGains(
 DEFAULT_VIRTUAL_FORCE_LIMIT = AxisGains(translational=2.0, rotational=0.2)
 
 
+@dataclass(frozen=True)
+class PathSpeedLimit:
+    """Eq. 42 held by the virtual robot itself: the tool's path rate ``s_dot = p' . v / |p'|^2`` along the
+    path Jacobian ``J_s = [w_s; p']`` (Eq. 30, Drake order, at the guide's point of the path) kept within
+    ``min(linear_speed_max / |p'|, angular_speed_max / |w_s|, min_i joint_speed_max / |(J^# J_s)_i|)``, the
+    last with J^# at the virtual robot's own configuration. What exceeds the bound is taken off along the
+    tangent p', so the motion across the path and the rotation are kept (a bound on the speed along the
+    path, not on the hand's push).
+
+    ``linear_speed_max`` [m/s], ``angular_speed_max`` [rad/s] and ``joint_speed_max`` [rad/s] are positive
+    (inf: that term bounds nothing); ``J_s`` moves with the path point (a selector writes it at every tick).
+    """
+
+    J_s: np.ndarray
+    linear_speed_max: float
+    angular_speed_max: float = math.inf
+    joint_speed_max: float = math.inf
+
+    def __post_init__(self):
+        J_s = np.asarray(self.J_s, dtype=float)
+        if J_s.shape != (6,) or not np.all(np.isfinite(J_s)) or not np.any(J_s[3:] != 0):
+            raise ValueError(
+                "path_speed_limit.J_s must be six finite numbers [w_s; p'] with p' not zero, "
+                f"got {self.J_s!r}"
+            )
+        object.__setattr__(self, "J_s", J_s)
+        for name in ("linear_speed_max", "angular_speed_max", "joint_speed_max"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and value > 0):  # (NaN fails too)
+                raise ValueError(f"path_speed_limit.{name} must be positive (inf: none), got {value!r}")
+
+    def speeds(self) -> np.ndarray:
+        """``[linear_speed_max, angular_speed_max, joint_speed_max]``."""
+        return np.array([self.linear_speed_max, self.angular_speed_max, self.joint_speed_max], dtype=float)
+
+
 # The motion moved() gives when none is given (never modified: commands copy the coefficients).
 _ZERO_VELOCITY, _ZERO_ACCELERATION = SpatialVelocity.Zero(), SpatialAcceleration.Zero()
 
@@ -303,6 +339,12 @@ class GuideCommand:
     D so that F_n reproduces the secondary motion; alpha keeps every component of F_n within
     ``virtual_force_limit``). ``null_space`` (Eq. 54) also drives the intrinsic self-motion (Eq. 16, 22).
 
+    Two bounds that are not the paper's (None: the paper's law): ``force_limit`` bounds each task-axis
+    component of the admitted external wrench ``R_t^T (F + F_n)`` to ``+-force_limit`` [N m; N] (inf: no
+    bound on that axis): a guide that must hold against any push (the ring on its wire) then holds the tool
+    within ``force_limit / K`` of its spring's rest whatever the reading says. ``path_speed_limit``
+    (:class:`PathSpeedLimit`) holds the tool's own speed along a path to Eq. 42.
+
     ``blend_from`` and ``blend`` make zone switches smooth: the virtual robot mixes the task-space motion of
     this command (weight ``blend``) with that of ``blend_from`` (weight ``1 - blend``); a guide selector
     ramps ``blend`` from 0 to 1 after a switch.
@@ -322,6 +364,8 @@ class GuideCommand:
     virtual_force_scaling: AxisGains | None = None
     virtual_force_limit: AxisGains = DEFAULT_VIRTUAL_FORCE_LIMIT
     null_space: NullSpaceTask | None = None
+    force_limit: AxisBounds | None = None
+    path_speed_limit: PathSpeedLimit | None = None
     blend_from: "GuideCommand | None" = None
     blend: float = 1.0
 
@@ -341,6 +385,14 @@ class GuideCommand:
         self.virtual_force_limit.require("virtual_force_limit", positive=True)
         if self.null_space is not None and not isinstance(self.null_space, NullSpaceTask):
             raise ValueError(f"null_space must be a NullSpaceTask, got {self.null_space!r}")
+        if self.force_limit is not None and not (
+            isinstance(self.force_limit, AxisBounds) and np.all(self.force_limit.vector() > 0)
+        ):
+            raise ValueError(
+                f"force_limit must be AxisBounds > 0 on every axis (inf: none), got {self.force_limit!r}"
+            )
+        if self.path_speed_limit is not None and not isinstance(self.path_speed_limit, PathSpeedLimit):
+            raise ValueError(f"path_speed_limit must be a PathSpeedLimit, got {self.path_speed_limit!r}")
         if not (isinstance(self.blend, int | float) and 0.0 <= self.blend <= 1.0):
             raise ValueError(f"blend must be in [0, 1], got {self.blend!r}")
         if self.blend_from is not None:

@@ -25,6 +25,7 @@ from vg_drake.guides.command import (
     DeadZoneRegion,
     GuideCommand,
     NullSpaceTask,
+    PathSpeedLimit,
 )
 from vg_drake.jit import kernel
 from vg_drake.layout import Layout
@@ -70,6 +71,11 @@ COMMAND = Layout(
         ("posture_gain", 1, "K1 [1/s]"),
         ("body_gain", 1, "K2"),
         ("q_opt", MAX_JOINTS, "the posture task's target [rad]"),
+        ("has_force_limit", 1, "1: the admitted wrench is bounded per task axis"),
+        ("force_limit", 6, "that bound [N m; N] (inf: none)"),
+        ("has_path_speed_limit", 1, "1: the tool's path rate is held to Eq. 42"),
+        ("path_J_s", 6, "the path Jacobian J_s there [rad/m; -]"),
+        ("path_speeds", 3, "Eq. 42's linear [m/s], angular [rad/s] and joint [rad/s] speeds (inf: none)"),
         ("num_regions", 1, "how many regions follow"),
         ("regions", MAX_REGIONS * REGION_SIZE, "MAX_REGIONS regions (REGION)"),
     ],
@@ -107,6 +113,11 @@ HAS_NULL_SPACE = COMMAND.offset("has_null_space")
 POSTURE_GAIN = COMMAND.offset("posture_gain")
 BODY_GAIN = COMMAND.offset("body_gain")
 Q_OPT = COMMAND.offset("q_opt")
+HAS_FORCE_LIMIT = COMMAND.offset("has_force_limit")
+FORCE_LIMIT = COMMAND.offset("force_limit")
+HAS_PATH_SPEED_LIMIT = COMMAND.offset("has_path_speed_limit")
+PATH_J_S = COMMAND.offset("path_J_s")
+PATH_SPEEDS = COMMAND.offset("path_speeds")
 NUM_REGIONS = COMMAND.offset("num_regions")
 REGIONS = COMMAND.offset("regions")
 
@@ -169,6 +180,12 @@ def pack_command(command: GuideCommand, out: np.ndarray | None = None) -> np.nda
             raise ValueError(f"null_space.q_opt must have at most {MAX_JOINTS} joints, got {task.q_opt!r}")
         out[POSTURE_GAIN], out[BODY_GAIN] = task.posture_gain, task.body_gain
         out[Q_OPT : Q_OPT + len(task.q_opt)] = task.q_opt
+    force_limit, path_limit = command.force_limit, command.path_speed_limit
+    out[HAS_FORCE_LIMIT] = float(force_limit is not None)
+    out[FORCE_LIMIT : FORCE_LIMIT + 6] = force_limit.vector() if force_limit is not None else np.inf
+    out[HAS_PATH_SPEED_LIMIT] = float(path_limit is not None)
+    out[PATH_J_S : PATH_J_S + 6] = path_limit.J_s if path_limit is not None else 0.0
+    out[PATH_SPEEDS : PATH_SPEEDS + 3] = path_limit.speeds() if path_limit is not None else np.inf
     out[NUM_REGIONS] = len(command.regions)
     for index, region in enumerate(command.regions):
         start = region_offset(index)
@@ -227,7 +244,18 @@ def unpack_command(packed: np.ndarray, num_joints: int = MAX_JOINTS) -> GuideCom
         virtual_force_scaling=_gains(packed, VIRTUAL_FORCE_SCALING),
         virtual_force_limit=_gains(packed, VIRTUAL_FORCE_LIMIT),
         null_space=null_space,
+        force_limit=_bounds(packed, FORCE_LIMIT) if packed[HAS_FORCE_LIMIT] > 0.5 else None,
+        path_speed_limit=PathSpeedLimit(
+            packed[PATH_J_S : PATH_J_S + 6].copy(), *packed[PATH_SPEEDS : PATH_SPEEDS + 3]
+        )
+        if packed[HAS_PATH_SPEED_LIMIT] > 0.5
+        else None,
     )
+
+
+def _path_speed_limit(packed: np.ndarray) -> PathSpeedLimit:
+    linear, angular, joint = (float(x) for x in packed[PATH_SPEEDS : PATH_SPEEDS + 3])
+    return PathSpeedLimit(packed[PATH_J_S : PATH_J_S + 6].copy(), linear, angular, joint)
 
 
 def _gains(packed: np.ndarray, offset: int) -> AxisGains:

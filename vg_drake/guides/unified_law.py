@@ -38,10 +38,15 @@ from vg_drake.guides.packing import (
     COMMAND_SIZE,
     DAMPING,
     DAMPING_NEGATIVE,
+    FORCE_LIMIT,
     HAS_DAMPING_NEGATIVE,
+    HAS_FORCE_LIMIT,
     HAS_NULL_SPACE,
+    HAS_PATH_SPEED_LIMIT,
     MASS,
     P_WD,
+    PATH_J_S,
+    PATH_SPEEDS,
     POSTURE_GAIN,
     Q_OPT,
     R_O,
@@ -72,6 +77,7 @@ from vg_drake.robot.kinematics import (
     velocity_bounds_into,
 )
 from vg_drake.robot.spatial import pose_error_from_parts, sensor_wrench_in_world
+from vg_drake.robot.speed_bounds import held_path_rate
 
 LAW_OK, VELOCITY_NOT_FINITE, ACCELERATION_NOT_FINITE = 0, 1, 2
 WRENCH_NOT_FINITE, TORQUE_NOT_FINITE, GUIDE_NOT_FINITE, STATE_NOT_FINITE = 3, 4, 5, 6
@@ -201,18 +207,39 @@ def task_rotation(command):
 
 
 @kernel
-def _drive(command, R_WT, p_WT, F_total):
-    """``u_s + F + F_n`` (W) of Eq. 48 and 27 for one command."""
+def admitted_wrench(command, R_t, F_total):
+    """The external wrench a packed command admits: ``F_total``, or, with a force limit, ``F_total`` less
+    what its task-axis components ``R_t^T F_total`` have beyond ``+-force_limit`` (``F_total`` itself when no
+    component exceeds: the paper's law within the bound, to the last bit)."""
+    if command[HAS_FORCE_LIMIT] < 0.5:
+        return F_total
+    t_F = mat_vec(R_t, F_total, True)
+    excess = np.zeros(6)
+    over = False
+    for i in range(6):
+        limit = command[FORCE_LIMIT + i]
+        if t_F[i] > limit:
+            excess[i], over = t_F[i] - limit, True
+        elif t_F[i] < -limit:
+            excess[i], over = t_F[i] + limit, True
+    if not over:
+        return F_total
+    return F_total - mat_vec(R_t, excess, False)
+
+
+@kernel
+def _drive(command, R_t, R_WT, p_WT, F_total):
+    """``u_s + F + F_n`` (W) of Eq. 48 and 27 for one command, the external part as it admits it."""
     desired_rotation = command[R_WD : R_WD + 9].reshape((3, 3))
     e_x = pose_error_from_parts(desired_rotation, command[P_WD : P_WD + 3], R_WT, p_WT)
-    return stiffness_term_packed(e_x, command, p_WT) + F_total
+    return stiffness_term_packed(e_x, command, p_WT) + admitted_wrench(command, R_t, F_total)
 
 
 @kernel
 def task_velocity(command, R_WT, p_WT, F_total):
     """Eq. 48 for one packed command, mapped to W: ``R_t t_v_c``."""
     R_t = task_rotation(command)
-    drive = _drive(command, R_WT, p_WT, F_total)
+    drive = _drive(command, R_t, R_WT, p_WT, F_total)
     damping = command[DAMPING : DAMPING + 6]
     V = command[V_WD : V_WD + 6]
     if command[HAS_DAMPING_NEGATIVE] > 0.5:
@@ -226,7 +253,7 @@ def task_velocity(command, R_WT, p_WT, F_total):
 def task_acceleration(command, R_WT, p_WT, J, bias, v, F_total):
     """Eq. 27 for one packed command, mapped to W, less the bias acceleration: ``R_t t_a_c - Jdot v``."""
     R_t = task_rotation(command)
-    drive = _drive(command, R_WT, p_WT, F_total)
+    drive = _drive(command, R_t, R_WT, p_WT, F_total)
     e_v = command[V_WD : V_WD + 6] - mat_vec(J, v, False)
     A = command[A_WD : A_WD + 6]
     mass, damping = command[MASS : MASS + 6], command[DAMPING : DAMPING + 6]
@@ -236,6 +263,29 @@ def task_acceleration(command, R_WT, p_WT, J, bias, v, F_total):
     else:
         t_a = acceleration_level_command(e_v, A, drive, R_t, mass, damping, None)
     return mat_vec(R_t, t_a, False) - bias
+
+
+@kernel
+def path_rate_cut(blend, V, J_pinv, cut) -> bool:
+    """The blend's path-speed limits (each command's that has one) on the blended twist V: into ``cut``, the
+    twist to take off V so that its path rate along each limit's J_s is within that limit's Eq. 42 bound
+    (taken off along the path tangent p': the motion across the path and the rotation are kept); returns
+    whether any limit cut. Without a limit that binds, ``cut`` is zero and V is the paper's law to the last
+    bit."""
+    commands, _, parts = blend
+    cut[:] = 0.0
+    binds = False
+    for part in range(parts):
+        command = commands[part]
+        if command[HAS_PATH_SPEED_LIMIT] < 0.5:
+            continue
+        J_s = command[PATH_J_S : PATH_J_S + 6]
+        excess = held_path_rate(V - cut, J_s, command[PATH_SPEEDS : PATH_SPEEDS + 3], J_pinv)
+        if excess != 0.0:
+            for k in range(3, 6):
+                cut[k] += excess * J_s[k]
+            binds = True
+    return binds
 
 
 @kernel
@@ -376,20 +426,24 @@ def _task_map(settings, first, J, J_pinv):
 def _acceleration_rate(settings, bounds, kinematics, blend, q, v, F_total, qdot_n, task_map, rate) -> int:
     """Eq. 27 blended, mapped to qddot (with ``k_n (qdot_n - v)`` in the null space), into ``rate``; the
     resulting velocity kept within the position-limit damper's bounds and the acceleration bound."""
-    R_WT, p_WT, J, _, bias = kinematics
+    R_WT, p_WT, J, J_pinv, bias = kinematics
     commands, weights, parts = blend
     inverse, N, naive, mask0, R_t0 = task_map
     n = len(q)
+    time_step = settings[SET_STEP]
+    step = time_step if time_step > 0 else settings[SET_BRAKING_TIME]
     a_W = np.zeros(6)
     for part in range(parts):
         a_W += weights[part] * task_acceleration(commands[part], R_WT, p_WT, J, bias, v, F_total)
+    # A path-speed limit holds the twist this acceleration reaches after the step, J v + step (a_W + bias).
+    cut = np.empty(6)
+    if path_rate_cut(blend, mat_vec(J, v, False) + step * (a_W + bias), J_pinv, cut):
+        a_W -= cut / step
     qddot_n = settings[SET_SELF_MOTION_DAMPING] * (qdot_n - v)
     target = a_W
     if naive:
         target = mat_vec(R_t0, a_W, True)[mask0]
     qddot = mat_vec(inverse, target, False) + mat_vec(N, qddot_n, False)
-    time_step = settings[SET_STEP]
-    step = time_step if time_step > 0 else settings[SET_BRAKING_TIME]
     v_next = v + step * qddot
     if not np.isfinite(v_next.sum()):
         return ACCELERATION_NOT_FINITE
@@ -411,13 +465,16 @@ def _acceleration_rate(settings, bounds, kinematics, blend, q, v, F_total, qdot_
 def _velocity_rate(settings, bounds, kinematics, blend, q, v, F_total, qdot_n, has_secondary, task_map, out):
     """Eq. 48 blended, mapped to qdot (with qdot_n in the null space), into ``out``'s rate; kept within the
     position-limit damper's bounds and, discrete, the acceleration bound from v."""
-    R_WT, p_WT, _, _, _ = kinematics
+    R_WT, p_WT, _, J_pinv, _ = kinematics
     commands, weights, parts = blend
     inverse, N, naive, mask0, R_t0 = task_map
     rate, filtered_next, _ = out
     v_W = np.zeros(6)
     for part in range(parts):
         v_W += weights[part] * task_velocity(commands[part], R_WT, p_WT, F_total)
+    cut = np.empty(6)
+    if path_rate_cut(blend, v_W, J_pinv, cut):
+        v_W -= cut
     target = v_W
     if naive:
         target = mat_vec(R_t0, v_W, True)[mask0]

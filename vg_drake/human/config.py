@@ -15,6 +15,7 @@ _POSITIVE = (
     "visual_delay_s",
     "correction_gain_per_s",
     "correction_limit_m",
+    "corner_acceleration_m_per_s2",
 )
 
 
@@ -34,6 +35,14 @@ class OperatorConfig:
         visual_delay_s: delay of the visual correction [s] (about 150 ms of visuomotor latency).
         correction_gain_per_s: gain of the visual correction of the tool's lateral error [1/s].
         correction_limit_m: largest correction [m].
+        corner_acceleration_m_per_s2: a_c, the most the hand's intended velocity changes per second at a
+            corner of the route [m/s^2]: the intention slows into a corner that turns the route by theta
+            to ``a_c motor_time_constant_s / (2 sin(theta / 2))`` and speeds up out of it at a_c (a person
+            slows where the path turns: Lacquaniti, Terzuolo and Viviani 1983; the peak acceleration of an
+            unhurried 10-30 cm reach is some 2-7 m/s^2, Flash and Hogan 1985's minimum-jerk profile,
+            5.77 D / T^2). On the Buzz-Wire route the default operator slows to 0.073 m/s at p_A (a turn of
+            110 degrees) and to 0.06 m/s where it reverses at the wire's end; a 0.4 m/s operator turning at
+            p_A within 40 ms would otherwise ask 14 m/s^2 of its hand.
         imperfections: lateral tracking error and tremor.
     """
 
@@ -46,6 +55,7 @@ class OperatorConfig:
     visual_delay_s: float = 0.15
     correction_gain_per_s: float = 2.0
     correction_limit_m: float = 0.01
+    corner_acceleration_m_per_s2: float = 3.0
     imperfections: ImperfectionSettings = field(default_factory=ImperfectionSettings)
 
     def validate(self, owner: str = "operator") -> None:
@@ -53,7 +63,12 @@ class OperatorConfig:
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
             raise ValueError(f"{owner}.seed must be a non-negative integer, got {self.seed!r}")
         require_positive_numbers(self, owner, *_POSITIVE)
-        for name in ("tracking_error_m", "tracking_error_time_s", "tremor_amplitude_m"):
+        for name in (
+            "tracking_error_m",
+            "tracking_error_time_s",
+            "tracking_error_smoothing_s",
+            "tremor_amplitude_m",
+        ):
             value = getattr(self.imperfections, name)
             if not (math.isfinite(value) and value >= 0) or (name == "tracking_error_time_s" and value == 0):
                 raise ValueError(f"{owner}.imperfections.{name} must be non-negative, got {value!r}")

@@ -1,7 +1,13 @@
 """Seeded human imperfection on a 1 ms grid, reproducible per seed: a lateral tracking error (an
-Ornstein-Uhlenbeck process of standard deviation ``tracking_error_m`` and correlation time
-``tracking_error_time_s``, stepped exactly), and physiological tremor (three sinusoids between 8 and 12 Hz of
-random phase, ``tremor_amplitude_m`` in all)."""
+Ornstein-Uhlenbeck process of correlation time ``tracking_error_time_s``, stepped exactly, then smoothed by a
+first-order lag of ``tracking_error_smoothing_s``, standard deviation ``tracking_error_m``), and physiological
+tremor (three sinusoids between 8 and 12 Hz of random phase, ``tremor_amplitude_m`` in all).
+
+The smoothing: a tracking error is a movement of the hand, made through the same muscles as the intended
+one, so it has a velocity; an Ornstein-Uhlenbeck path has none (it is nowhere differentiable), and its 1 ms
+increments (0.19 mm at 3 mm and 0.5 s) gave the 300 N/m hand a force rate of some 57 N/s rms, white: 3-4
+m/s^2 rms of commanded tool acceleration at the paper's damping, set by the simulation's step rather than by
+any hand. Through a 40 ms lag the error's rate is some 20 mm/s rms (6 N/s of force rate)."""
 
 import math
 from dataclasses import dataclass
@@ -17,6 +23,7 @@ class ImperfectionSettings:
 
     tracking_error_m: float = 0.003
     tracking_error_time_s: float = 0.5
+    tracking_error_smoothing_s: float = 0.04
     tremor_amplitude_m: float = 0.0003
 
 
@@ -36,7 +43,7 @@ class Imperfections:
         error[0] = start_rng.normal(size=3) * settings.tracking_error_m  # the stationary distribution
         for k in range(1, count):
             error[k] = a * error[k - 1] + noise[k]
-        self._error = error
+        self._error = smoothed(error, step_s, settings)
         self._step = step_s
         self._tremor_frequencies = tremor_rng.uniform(8.0, 12.0, size=3)
         self._tremor_phases = tremor_rng.uniform(0.0, 2 * np.pi, size=(3, 3))
@@ -57,6 +64,22 @@ class Imperfections:
 
     def tremor(self, t: float) -> np.ndarray:
         return tremor_at(self._tremor_frequencies, self._tremor_phases, self._tremor_amplitude, float(t))
+
+
+def smoothed(error: np.ndarray, step_s: float, settings: ImperfectionSettings) -> np.ndarray:
+    """The OU samples through the exact step of a first-order lag of ``tracking_error_smoothing_s`` (0: none),
+    scaled by ``sqrt(1 + tau / T)`` so that the standard deviation stays ``tracking_error_m`` (a first-order
+    lag of tau passes ``T / (T + tau)`` of an OU process's variance, T its correlation time); causal, so a
+    longer grid extends the same path."""
+    tau, T = settings.tracking_error_smoothing_s, settings.tracking_error_time_s
+    if tau <= 0:
+        return error
+    b = math.exp(-step_s / tau)
+    out = np.empty_like(error)
+    out[0] = error[0]
+    for k in range(1, len(error)):
+        out[k] = b * out[k - 1] + (1.0 - b) * error[k]
+    return out * math.sqrt(1.0 + tau / T)
 
 
 @kernel

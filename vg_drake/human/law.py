@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from vg_drake.human.imperfections import lateral_error_at, tremor_at
-from vg_drake.human.route import route_at
+from vg_drake.human.route import corner_speed_bound, route_at
 from vg_drake.jit import kernel
 from vg_drake.layout import Layout
 
@@ -46,9 +46,11 @@ OPERATOR_SETTINGS = Layout(
         ("correction_gain", 1, "k_v [1/s]"),
         ("correction_limit", 1, "c_max [m]"),
         ("motor_decay", 1, "exp(-h / tau_m): the motor lag's exact step [-]"),
+        ("corner_speed_scale", 1, "a_c tau_m: a corner's speed times 2 sin(theta / 2) [m/s]"),
+        ("corner_acceleration", 1, "a_c: the intended speed's largest change around a corner [m/s^2]"),
     ],
 )
-SET_STEP, SET_SPEED, SET_LEAD, SET_GAIN, SET_LIMIT, SET_DECAY = (
+SET_STEP, SET_SPEED, SET_LEAD, SET_GAIN, SET_LIMIT, SET_DECAY, SET_CORNER_SCALE, SET_CORNER_ACCELERATION = (
     OPERATOR_SETTINGS.offset(field) for field in OPERATOR_SETTINGS.offsets
 )
 
@@ -86,11 +88,13 @@ def operator_wrench(state, t, route, imperfections, p_T, v_T, hand_stiffness, ha
 
 
 @kernel
-def operator_update(state, route, p_T, settings, delay_steps, out) -> None:
+def operator_update(state, route, turns, p_T, settings, delay_steps, out) -> None:
     """One step of the operator's intention into ``out`` (state: :data:`OPERATOR_STATE` and the
     :data:`SEEN` ring buffer): sigma advances at ``v_pref max(0, 1 - |r(sigma) - x_T| / lead)`` (0 at the
-    route's end); the correction c integrates the lateral error seen ``delay_steps`` ago at ``k_v``, within
-    ``c_max``; v_hand and t_hand follow the route through the motor lag (exact first-order step ``decay``).
+    route's end), at most at the corners' speed bound (:func:`corner_speed_bound`, ``turns`` the route's
+    :meth:`~vg_drake.human.route.Route.turn_sizes`); the correction c integrates the lateral error seen
+    ``delay_steps`` ago at ``k_v``, within ``c_max``; v_hand and t_hand follow the route through the motor
+    lag (exact first-order step ``decay``).
     ``settings``: :data:`OPERATOR_SETTINGS`."""
     kinds, starts, ends, centers, inverse_widths, weights, length = route
     h, preferred_speed, lead = settings[SET_STEP], settings[SET_SPEED], settings[SET_LEAD]
@@ -100,6 +104,10 @@ def operator_update(state, route, p_T, settings, delay_steps, out) -> None:
     point, tangent = np.empty(3), np.empty(3)
     route_at(sigma, kinds, starts, ends, centers, inverse_widths, weights, length, point, tangent)
     sigma_dot = preferred_speed * max(0.0, 1.0 - _norm3(point - p_T) / lead)
+    corner = corner_speed_bound(
+        sigma, starts, turns, settings[SET_CORNER_SCALE], settings[SET_CORNER_ACCELERATION]
+    )
+    sigma_dot = min(sigma_dot, corner)
     if sigma >= starts[-1]:
         sigma_dot = 0.0
     # What the operator sees now happened visual_delay_s ago: the slot about to be overwritten.

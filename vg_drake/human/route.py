@@ -81,6 +81,22 @@ class Route:
             if path is not None
             else (np.zeros(1), np.ones(1), np.zeros((1, 7)), 0.0)
         )
+        self._turns = self._turn_sizes()
+
+    def _turn_sizes(self) -> np.ndarray:
+        """Per leg, ``|t_out - t_in| = 2 sin(theta / 2)`` of the corner at its end (theta the angle the route
+        turns there: 0 straight on, 2 at a reversal); 0 after the last leg."""
+        turns = np.zeros(len(self.legs))
+        for i in range(len(self.legs) - 1):
+            corner = float(self._starts[i + 1])
+            _, arriving = self.at(corner - 1e-9)
+            _, leaving = self.at(corner)
+            turns[i] = float(np.linalg.norm(leaving - arriving))
+        return turns
+
+    def turn_sizes(self) -> np.ndarray:
+        """What :func:`corner_speed_bound` takes: per leg, ``2 sin(theta / 2)`` of the turn at its end."""
+        return self._turns
 
     def packed(self) -> tuple:
         """What :func:`route_at` takes after sigma: (kinds, starts, ends, centres, inverse widths, weights,
@@ -129,3 +145,22 @@ def route_at(sigma, kinds, starts, ends, centers, inverse_widths, weights, lengt
     position_and_tangent_into(centers, inverse_widths, weights, s, point, tangent)
     for i in range(3):
         tangent[i] *= sign
+
+
+@kernel
+def corner_speed_bound(sigma, starts, turns, speed_scale, acceleration) -> float:
+    """The fastest the intended point may move at sigma [m/s] for a hand whose intended velocity turns
+    within its motor lag tau_m and changes at most at ``acceleration`` a [m/s^2]: through a corner that turns
+    the route by theta, ``v_c = a tau_m / (2 sin(theta / 2))`` (``speed_scale`` = a tau_m [m/s]; the change
+    of velocity, ``2 v sin(theta / 2)`` within tau_m, is then a), and at a distance d from it
+    ``sqrt(v_c^2 + 2 a d)`` (slowing into the corner and speeding up out of it at a). Inf away from corners
+    that need it (``turns``: :meth:`Route.turn_sizes`)."""
+    leg = route_leg(starts, sigma)
+    bound = math.inf
+    for corner in (leg - 1, leg):  # the corner this leg started at, and the one it ends at
+        if corner < 0 or corner >= len(turns) or turns[corner] <= 1e-9:
+            continue
+        v_c = speed_scale / turns[corner]
+        d = abs(starts[corner + 1] - sigma)
+        bound = min(bound, math.sqrt(v_c * v_c + 2.0 * acceleration * d))
+    return bound

@@ -11,9 +11,9 @@ import numpy as np
 
 from vg_drake.jit import kernel
 from vg_drake.layout import Layout
-from vg_drake.paths.bounds import path_speed_bound
 from vg_drake.paths.rbf_path import POINT_DJ, POINT_J, POINT_P, POINT_R, path_point_into
 from vg_drake.robot.kinematics import limit_velocity_into
+from vg_drake.robot.speed_bounds import path_speed_bound
 
 PROXY_SETTINGS = Layout(
     "path proxy settings",

@@ -4,7 +4,7 @@ Law (translation only: the operator steers the ring's position, the robot its or
 
     x_hand = r(sigma) + lateral(e(t), t_hand) + tremor(t) + c
     F      = K_h (x_hand - x_T) + B_h (v_hand - v_T)
-    sigma_dot = v_pref max(0, 1 - |r(sigma) - x_T| / lead)
+    sigma_dot = min(v_pref max(0, 1 - |r(sigma) - x_T| / lead), v_corner(sigma))
     tau_m v_hand' = r'(sigma) sigma_dot - v_hand,   tau_m t_hand' = r'(sigma) - t_hand  (then normalized)
     c_dot  = k_v lateral(r(sigma(t - tau)) - x_T(t - tau)),  |c| <= c_max
 
@@ -15,8 +15,11 @@ through the motor lag tau_m (so they turn smoothly at the route's corners and at
 turns at once: a hand is no step source), e(t) the seeded lateral tracking error and tremor(t) the tremor
 (:class:`Imperfections`), lateral() the part across the route, c the operator's visual correction of the
 ring's lateral error, seen with the delay tau [s] and corrected at k_v [1/s]; the intended point waits for a
-ring that lags (``lead`` [m]). The wrench on the tool is ``[0; F]`` at T in W. The law runs in the compiled
-kernels of :mod:`vg_drake.human.law`.
+ring that lags (``lead`` [m]), and slows into the route's corners: v_corner (:func:`corner_speed_bound`) is
+``sqrt(v_c^2 + 2 a_c d)`` at a distance d from a corner that turns the route by theta, with
+``v_c = a_c tau_m / (2 sin(theta / 2))``, so that the hand's intended velocity, turning within tau_m, changes
+at no more than a_c (``corner_acceleration_m_per_s2``). The wrench on the tool is ``[0; F]`` at T in W. The
+law runs in the compiled kernels of :mod:`vg_drake.human.law`.
 
 .. pydrake_system::
 
@@ -84,6 +87,8 @@ class HumanOperator(LeafSystem):
             correction_gain=config.correction_gain_per_s,
             correction_limit=config.correction_limit_m,
             motor_decay=self._motor_decay,
+            corner_speed_scale=config.corner_acceleration_m_per_s2 * config.motor_time_constant_s,
+            corner_acceleration=config.corner_acceleration_m_per_s2,
         )
         # The wrench the plant's next step applies, written by each update (see _update).
         self._wrench_index = self.DeclareDiscreteState(np.zeros(6))
@@ -137,6 +142,7 @@ class HumanOperator(LeafSystem):
         operator_update(
             self._state(context),
             self._route_arrays,
+            self._route.turn_sizes(),
             motion[MOTION_P],
             self._settings,
             self._delay_steps,

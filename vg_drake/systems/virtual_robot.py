@@ -30,6 +30,13 @@ so the inverse kinematics keeps all six rows when S changes. ``^#`` is the singu
 least-squares inverse of :func:`vg_drake.robot.kinematics.damped_inverse`: exact away from singularities,
 bounded near them.
 
+Two bounds a command may add to the paper's law (None: the law above, to the last bit): with
+``force_limit`` each task-axis component of the admitted wrench R_t^T (F + F_n) (F_hat with the filter)
+is clipped to its bound before it enters t_v_c or t_a_c; with ``path_speed_limit`` the blended task motion
+is cut along the path tangent p' so that the tool's path rate ``p' . v / |p'|^2`` stays within Eq. 42 at
+the command's J_s with this robot's J^# (velocity level: the commanded twist; acceleration level: the twist
+one step ahead, ``J v_v + h (a + Jdot v_v)``, with h the ``time_step`` or ``braking_time``).
+
 Joint limits: the commanded joint velocity is scaled as a whole so that no joint exceeds its speed limit
 (the direction, hence the task path, is kept), then clipped per joint by the position-limit velocity damper
 of :class:`vg_drake.robot.kinematics.JointLimits`. At the acceleration level the same bounds act on the

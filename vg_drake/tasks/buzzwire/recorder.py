@@ -8,7 +8,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from vg_drake.paths.bounds import path_speed_bound
+from vg_drake.robot.speed_bounds import path_speed_bound
 from vg_drake.systems.path_proxy import PathProxyConfig
 from vg_drake.tasks.buzzwire.setup import BuzzWireSetup
 

@@ -192,6 +192,20 @@ class ZoneConfig:
         wall_stiffness: the zone-A wall's spring [N/m].
         approach_damping_towards / approach_damping_away: zone A's damping along the direction to p_A
             (Eq. 50: b1 towards, b2 away) [N s/m]; across it the admittance damping holds.
+        on_wire_force_limit_N: on the wire (zone C) each component of the admitted force along the wire
+            frame's axes is bounded to this [N] (``GuideCommand.force_limit``), so that no push, a hand's or
+            a faulty sensor's, holds the ring farther than this / K from the wire's axis (nor past its far
+            end, where the tangent is held too); ``.inf`` for the paper's law, which a push of K times the
+            clearance takes off the wire. Must leave the ring within its clearance:
+            ``on_wire_force_limit_N / admittance.stiffness < ring_inner_radius_m - wire_radius_m``. The
+            default, 5 N, is D times the 0.25 m/s path-speed bound: no faster push along the wire is of use.
+        on_wire_torque_limit_N_m: the same for the admitted torque [N m] (a force at the sensor is a
+            torque at the ring: 100 N of drift 10 cm away would wind the arm to its joint limits); the
+            Buzz-Wire hand steers the ring's position only. ``.inf`` for the paper's law.
+        on_wire_path_speed_limit: on the wire the ring's own path rate is held to the local Eq. 42 bound
+            (``GuideCommand.path_speed_limit``: the bound the proxy keeps, at the ring's projection, or the
+            proxy's s in proxy mode), not only the proxy's; False for the paper's law, where only the proxy
+            is bounded and the hand can push the ring past it.
     """
 
     approach_distance_m: float = 0.02
@@ -204,6 +218,9 @@ class ZoneConfig:
     wall_stiffness: float = 2000.0
     approach_damping_towards: float = 14.0
     approach_damping_away: float = 30.0
+    on_wire_force_limit_N: float = 5.0
+    on_wire_torque_limit_N_m: float = 0.5
+    on_wire_path_speed_limit: bool = True
 
     def validate(self) -> None:
         require_positive_numbers(
@@ -222,6 +239,14 @@ class ZoneConfig:
         if not (0 <= self.hysteresis_m < self.approach_distance_m):
             raise ValueError(
                 f"zones.hysteresis_m must be in [0, approach_distance_m), got {self.hysteresis_m!r}"
+            )
+        for name in ("on_wire_force_limit_N", "on_wire_torque_limit_N_m"):
+            limit = getattr(self, name)
+            if not (isinstance(limit, int | float) and not isinstance(limit, bool) and limit > 0):
+                raise ValueError(f"zones.{name} must be positive (.inf: none), got {limit!r}")
+        if not isinstance(self.on_wire_path_speed_limit, bool):
+            raise ValueError(
+                f"zones.on_wire_path_speed_limit must be true or false, got {self.on_wire_path_speed_limit!r}"
             )
 
 
@@ -270,8 +295,20 @@ class BuzzWireScenario(TaskScenario):
         super().validate()
         self.wire.validate()
         self.zones.validate()
+        self._check_on_wire_force_limit()
         self.driver.validate()
         self.driver.check_period(self.control_period_s)
+
+    def _check_on_wire_force_limit(self) -> None:
+        limit, stiffness = self.zones.on_wire_force_limit_N, self.admittance.stiffness
+        clearance = self.wire.ring_inner_radius_m - self.wire.wire_radius_m
+        if math.isfinite(limit) and limit / stiffness >= clearance:
+            raise ValueError(
+                f"zones.on_wire_force_limit_N={limit!r} lets the on-wire guide (K = admittance.stiffness = "
+                f"{stiffness!r} N/m) hold the ring {1e3 * limit / stiffness:.1f} mm off the wire, past its "
+                f"{1e3 * clearance:.1f} mm clearance: lower it below {clearance * stiffness:.3g} N (.inf for "
+                "the paper's unbounded law)"
+            )
 
 
 def load_scenario(file: str | None = None, **overrides) -> BuzzWireScenario:

@@ -30,18 +30,21 @@ from vg_drake.guides.command import (
     AxisGains,
     DeadZoneRegion,
     GuideCommand,
+    PathSpeedLimit,
 )
 from vg_drake.guides.library import approach_guide, plane_wall
 from vg_drake.guides.packing import (
     A_WD,
     COMMAND_SIZE,
     P_WD,
+    PATH_J_S,
     R_O,
     R_P,
     R_WD,
     REGION_LOWER,
     REGION_R_ROTATION,
     REGION_UPPER,
+    STIFFNESS,
     V_WD,
     pack_command,
     region_offset,
@@ -51,10 +54,11 @@ from vg_drake.guides.policy import PackedProxy, ProxyState
 from vg_drake.jit import kernel
 from vg_drake.paths.rbf_path import POINT, POINT_SIZE, RbfPath
 from vg_drake.robot.spatial import norm, rotation_with_axis_along
+from vg_drake.systems.path_proxy import PathProxyConfig
 from vg_drake.tasks.buzzwire.scenario import BuzzWireScenario
 
 _INF = float("inf")
-_POINT_P, _POINT_R = POINT.slice("p_WP"), POINT.slice("R_WP")
+_POINT_P, _POINT_R, _POINT_J_S = POINT.slice("p_WP"), POINT.slice("R_WP"), POINT.slice("J_s")
 # A backward push above this [N] at the wire's start takes the ring off the wire in proxy mode.
 LEAVING_FORCE_N = 1.0
 
@@ -104,6 +108,7 @@ class BuzzWirePolicy:
         D, R_D = admittance.damping, admittance.rotational_damping
         self.damping = AxisGains(D, R_D)
         self.mass = AxisGains(D / admittance.filter_cutoff_per_s, R_D / admittance.filter_cutoff_per_s)
+        self._holds_path_rate = zones.on_wire_path_speed_limit
         self._build_templates(q_opt)
         self._pack_templates()
 
@@ -133,17 +138,35 @@ class BuzzWirePolicy:
         )
         roll_stiffness = AxisGains(0.0, [K_rot, 0.0, 0.0])
         self._roll_region = DeadZoneRegion(stiffness_upper=roll_stiffness, stiffness_lower=roll_stiffness)
+        # On the wire both guides bound the admitted force on each axis of the path frame (x its tangent)
+        # and, unless told not to, the ring's own path rate (Eq. 42, J_s written per tick).
+        F_c = zones.on_wire_force_limit_N
+        on_wire = {
+            "force_limit": AxisBounds(translational=F_c, rotational=zones.on_wire_torque_limit_N_m)
+            if np.isfinite(F_c) or np.isfinite(zones.on_wire_torque_limit_N_m)
+            else None,
+            "path_speed_limit": PathSpeedLimit(
+                self.path.point(0.0).J_s,
+                admittance.path_speed_max_m_per_s,
+                PathProxyConfig.angular_speed_max,
+                admittance.joint_speed_max_rad_per_s,
+            )
+            if zones.on_wire_path_speed_limit
+            else None,
+        }
         self._tangent_command = GuideCommand(
             X_WD=RigidTransform(self.R_0, self.p_0),
             stiffness=AxisGains([0.0, K, K], [0.0, K_rot, K_rot]),
             damping=self.damping,
             mass=self.mass,
+            **on_wire,
         )
         self._proxy_command = GuideCommand(
             X_WD=RigidTransform(self.R_0, self.p_0),
             stiffness=AxisGains(K, [0.0, K_rot, K_rot]),
             damping=self.damping,
             mass=self.mass,
+            **on_wire,
         )
         K_B = zones.approach_stiffness
         self._approach_command = GuideCommand(
@@ -187,8 +210,9 @@ class BuzzWirePolicy:
         }
 
     def uses_projection(self) -> bool:
-        """Whether the commands need the ring's projection on the wire (the proxy guide uses its own s)."""
-        return self.scenario.guides != "proxy"
+        """Whether the commands need the ring's projection on the wire: the proxy guide tracks the proxy's
+        s, but holds the ring's path rate at the ring's own s (where the bound is measured)."""
+        return self.scenario.guides != "proxy" or self._holds_path_rate
 
     def reads_proxy(self, zone: int) -> bool:
         """In proxy mode zone C tracks the proxy, and its rule reads the proxy's s."""
@@ -292,7 +316,10 @@ class BuzzWirePolicy:
             out[P_WD : P_WD + 3] = p_WP
             out[V_WD : V_WD + 6] = V_WP
             out[A_WD : A_WD + 6] = A_WP
-            out[R_O : R_O + 9] = R_WP.ravel()
+            out[R_O : R_O + 9] = out[R_P : R_P + 9] = R_WP.ravel()
+            if self._holds_path_rate:
+                on_path = min(max(s_projection, 0.0), self.path.length)
+                out[PATH_J_S : PATH_J_S + 6] = self.path.packed_point(on_path, self._point)[_POINT_J_S]
         else:
             s = s_projection
             point = self.path.packed_point(min(max(s, 0.0), self.path.length), self._point)
@@ -300,6 +327,9 @@ class BuzzWirePolicy:
             out[R_WD : R_WD + 9] = point[_POINT_R]
             out[P_WD : P_WD + 3] = point[_POINT_P]
             out[R_O : R_O + 9] = out[R_P : R_P + 9] = point[_POINT_R]
+            out[PATH_J_S : PATH_J_S + 6] = point[_POINT_J_S]
+            if s >= self.path.length - 1e-9:  # past the wire's far end (its mount) the tangent is held too
+                out[STIFFNESS + 3] = self.scenario.admittance.stiffness
         roll = region_offset(0)
         a = self.scenario.zones.roll_gain_rad_per_m * max(s, 0.0)
         out[roll + REGION_R_ROTATION : roll + REGION_R_ROTATION + 9] = out[R_O : R_O + 9]
