@@ -9,6 +9,7 @@ import pytest
 from pydrake.math import RotationMatrix
 
 from vg_drake.guides.command import AxisBounds, AxisGains, GuideCommand, PathSpeedLimit
+from vg_drake.guides.library import path_tangent_guide
 from vg_drake.guides.packing import pack_command, unpack_command
 from vg_drake.human.route import Leg, Route, corner_speed_bound
 from vg_drake.robot import models
@@ -131,6 +132,30 @@ def test_path_speed_limit_at_the_acceleration_level():
     _, rates, _ = path_rates(result)
     assert np.all(rates <= 0.05 * (1 + 1e-3))
     assert rates[-1] == pytest.approx(0.05, rel=1e-3)
+
+
+def test_the_library_s_path_tangent_guide_takes_both_bounds():
+    """path_tangent_guide with both bounds, pushed 30 N along its tangent and 30 N across: the tool runs
+    along the tangent at the 0.05 m/s bound (1e-6) and settles across it at 3 N / K (1 %), as the command's
+    fields say; without them the same push drives it at 1.5 m/s along and to 15 mm across."""
+    X0 = models.tool_pose("lwr4", Q0)
+    tangent = R_P.matrix()[:, 0]
+    guide = path_tangent_guide(
+        X0,
+        tangent,
+        stiffness=AxisGains(K, 50.0),
+        damping=AxisGains(D, 2.0),
+        mass=AxisGains(D / 400.0, 0.005),
+        force_limit=AxisBounds(translational=[np.inf, 3.0, 3.0], rotational=np.inf),
+        path_speed_limit=PathSpeedLimit(np.r_[0.0, 0.0, 0.0, tangent], 0.05),
+    )
+    push = R_P.matrix() @ np.array([30.0, 30.0, 0.0])
+    config = VirtualRobotConfig(level="velocity", time_step=0.001, **LAW)
+    result = simulate_virtual_robot(config, guide, np.r_[0, 0, 0, push], 0.1, q0=Q0)
+    _, rates, _ = path_rates(result)
+    np.testing.assert_allclose(rates[1:], 0.05, rtol=1e-6)
+    across = task_displacements(result)[-1, 1]
+    assert across == pytest.approx(3.0 / K, rel=0.01)
 
 
 def test_the_bounds_survive_packing():

@@ -24,6 +24,7 @@ from vg_drake.guides.command import (
     DeadZoneRegion,
     GuideCommand,
     NullSpaceTask,
+    PathSpeedLimit,
 )
 from vg_drake.guides.policy import ProxyState
 from vg_drake.robot.spatial import norm, rotation_with_axis_along
@@ -81,12 +82,25 @@ def path_tangent_guide(
     stiffness: AxisGains = PAPER_STIFFNESS,
     damping: AxisGains = PAPER_DAMPING,
     mass: AxisGains = PAPER_MASS,
+    *,
+    force_limit: AxisBounds | None = None,
+    path_speed_limit: PathSpeedLimit | None = None,
 ) -> GuideCommand:
     """On-path guide (i) of Sec. 3.2.1 / 4: task frame x along the path tangent at the path pose X_WP, no
-    stiffness along it, ``stiffness`` on the other axes (its translational x entry is ignored)."""
+    stiffness along it, ``stiffness`` on the other axes (its translational x entry is ignored). Optionally
+    (not the paper's) the admitted wrench bounded per task axis and the tool's path rate held to Eq. 42
+    (:class:`GuideCommand`'s ``force_limit`` and ``path_speed_limit``)."""
     R_WK = rotation_with_axis_along(tangent_W, 0)
     gains = AxisGains([0.0, *stiffness.translational[1:]], stiffness.rotational)
-    return GuideCommand(X_WD=X_WP, R_WK_translation=R_WK, stiffness=gains, damping=damping, mass=mass)
+    return GuideCommand(
+        X_WD=X_WP,
+        R_WK_translation=R_WK,
+        stiffness=gains,
+        damping=damping,
+        mass=mass,
+        force_limit=force_limit,
+        path_speed_limit=path_speed_limit,
+    )
 
 
 def _translational_region(
