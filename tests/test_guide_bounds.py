@@ -80,15 +80,15 @@ def path_rates(result, h=0.001) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     pseudo-inverse of Drake's J (for Eq. 42's joint bound), at the q the step started from (the desired
     state holds the stepped q, ``q + h qdot``)."""
     n = 7
-    twists, rates, bounds = [], [], []
+    twists, rates, pinvs = [], [], []
     for column in result.states.T:
         q, qdot = column[:n] - h * column[n:], column[n:]
         J = lwr4_jacobian(q)
         V = J @ qdot
         twists.append(V)
         rates.append(J_S[3:] @ V[3:] / (J_S[3:] @ J_S[3:]))
-        bounds.append(np.linalg.pinv(J))
-    return np.array(twists), np.array(rates), bounds
+        pinvs.append(np.linalg.pinv(J))
+    return np.array(twists), np.array(rates), pinvs
 
 
 @pytest.mark.parametrize(
@@ -106,9 +106,9 @@ def test_path_speed_limit_holds_the_path_rate_to_eq_42(speeds, binding):
     push = R_P.matrix() @ np.array([10.0, 2.0, 0.0])
     config = VirtualRobotConfig(level="velocity", time_step=0.001, **LAW)
     result = simulate_virtual_robot(config, free, np.r_[0, 0, 0, push], 0.05, q0=Q0)
-    twists, rates, kinematics = path_rates(result)
+    twists, rates, pinvs = path_rates(result)
     expected = np.array(
-        [path_speed_bound(J_S, speeds[0], speeds[1], J_pinv, np.full(7, speeds[2])) for J_pinv in kinematics]
+        [path_speed_bound(J_S, speeds[0], speeds[1], J_pinv, np.full(7, speeds[2])) for J_pinv in pinvs]
     )
     moving = slice(1, None)  # (the first logged step is the initial state)
     np.testing.assert_allclose(rates[moving], expected[moving], rtol=1e-6)
@@ -118,7 +118,7 @@ def test_path_speed_limit_holds_the_path_rate_to_eq_42(speeds, binding):
         np.testing.assert_allclose(rates[moving], 0.05, rtol=1e-6)
     else:
         assert np.all(expected[moving] < 0.5 / (1 + 1e-3))  # the joints bind, below the unbounded 0.5 m/s
-        assert np.max(np.abs(kinematics[-1] @ J_S * rates[-1])) == pytest.approx(0.3, rel=1e-6)
+        assert np.max(np.abs(pinvs[-1] @ J_S * rates[-1])) == pytest.approx(0.3, rel=1e-6)
 
 
 def test_path_speed_limit_at_the_acceleration_level():

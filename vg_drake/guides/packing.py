@@ -245,11 +245,7 @@ def unpack_command(packed: np.ndarray, num_joints: int = MAX_JOINTS) -> GuideCom
         virtual_force_limit=_gains(packed, VIRTUAL_FORCE_LIMIT),
         null_space=null_space,
         force_limit=_bounds(packed, FORCE_LIMIT) if packed[HAS_FORCE_LIMIT] > 0.5 else None,
-        path_speed_limit=PathSpeedLimit(
-            packed[PATH_J_S : PATH_J_S + 6].copy(), *packed[PATH_SPEEDS : PATH_SPEEDS + 3]
-        )
-        if packed[HAS_PATH_SPEED_LIMIT] > 0.5
-        else None,
+        path_speed_limit=_path_speed_limit(packed) if packed[HAS_PATH_SPEED_LIMIT] > 0.5 else None,
     )
 
 

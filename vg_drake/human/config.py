@@ -42,7 +42,7 @@ class OperatorConfig:
             unhurried 10-30 cm reach is some 2-7 m/s^2, Flash and Hogan 1985's minimum-jerk profile,
             5.77 D / T^2). On the Buzz-Wire route the default operator slows to 0.073 m/s at p_A (a turn of
             110 degrees) and to 0.06 m/s where it reverses at the wire's end; a 0.4 m/s operator turning at
-            p_A within 40 ms would otherwise ask 14 m/s^2 of its hand.
+            p_A within 40 ms would otherwise ask 16 m/s^2 of its hand (0.4 m/s x 1.64 / 0.04 s).
         imperfections: lateral tracking error and tremor.
     """
 

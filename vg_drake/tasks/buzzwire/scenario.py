@@ -203,9 +203,9 @@ class ZoneConfig:
             torque at the ring: 100 N of drift 10 cm away would wind the arm to its joint limits); the
             Buzz-Wire hand steers the ring's position only. ``.inf`` for the paper's law.
         on_wire_path_speed_limit: on the wire the ring's own path rate is held to the local Eq. 42 bound
-            (``GuideCommand.path_speed_limit``: the bound the proxy keeps, at the ring's projection, or the
-            proxy's s in proxy mode), not only the proxy's; False for the paper's law, where only the proxy
-            is bounded and the hand can push the ring past it.
+            (``GuideCommand.path_speed_limit``: the bound the proxy keeps, at the ring's own projection in
+            both modes), not only the proxy's; False for the paper's law, where only the proxy is bounded
+            and the hand can push the ring past it.
     """
 
     approach_distance_m: float = 0.02
@@ -301,7 +301,7 @@ class BuzzWireScenario(TaskScenario):
 
     def _check_on_wire_force_limit(self) -> None:
         limit, stiffness = self.zones.on_wire_force_limit_N, self.admittance.stiffness
-        clearance = self.wire.ring_inner_radius_m - self.wire.wire_radius_m
+        clearance = self.wire.clearance_m()
         if math.isfinite(limit) and limit / stiffness >= clearance:
             raise ValueError(
                 f"zones.on_wire_force_limit_N={limit!r} lets the on-wire guide (K = admittance.stiffness = "

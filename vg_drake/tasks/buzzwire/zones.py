@@ -295,7 +295,7 @@ class BuzzWirePolicy:
         guides = self.scenario.guides
         if guides == "none":
             out[:] = self._packed["none"]
-            point = self.path.packed_point(min(max(s_projection, 0.0), self.path.length), self._point)
+            point = self._point_at(s_projection)
             out[R_WD : R_WD + 9] = point[_POINT_R]
             return
         if zone == Zone.A:
@@ -318,11 +318,10 @@ class BuzzWirePolicy:
             out[A_WD : A_WD + 6] = A_WP
             out[R_O : R_O + 9] = out[R_P : R_P + 9] = R_WP.ravel()
             if self._holds_path_rate:
-                on_path = min(max(s_projection, 0.0), self.path.length)
-                out[PATH_J_S : PATH_J_S + 6] = self.path.packed_point(on_path, self._point)[_POINT_J_S]
+                out[PATH_J_S : PATH_J_S + 6] = self._point_at(s_projection)[_POINT_J_S]
         else:
             s = s_projection
-            point = self.path.packed_point(min(max(s, 0.0), self.path.length), self._point)
+            point = self._point_at(s)
             out[:] = self._packed["tangent"]
             out[R_WD : R_WD + 9] = point[_POINT_R]
             out[P_WD : P_WD + 3] = point[_POINT_P]
@@ -335,6 +334,10 @@ class BuzzWirePolicy:
         out[roll + REGION_R_ROTATION : roll + REGION_R_ROTATION + 9] = out[R_O : R_O + 9]
         out[roll + REGION_LOWER] = -a
         out[roll + REGION_UPPER] = a
+
+    def _point_at(self, s: float) -> np.ndarray:
+        """The wire's packed point (POINT) at s, clamped to the wire, in the policy's one buffer."""
+        return self.path.packed_point(min(max(s, 0.0), self.path.length), self._point)
 
     def blend(self, new: GuideCommand, old: GuideCommand, weight: float) -> GuideCommand:
         """``new`` mixed with ``old`` at blend weight ``weight`` in [0, 1] (1: ``new`` alone)."""
