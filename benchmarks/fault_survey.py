@@ -24,8 +24,9 @@ from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 MODES = ("none", "admittance", "proxy")
 # How near the healthy run's ring the faulted run's must end [m]: 1 cm, more for the faults that are a false
-# force the operator's 300 N/m hand must pull back (the drift's 10 N; the freeze's held 8.7 N push).
-RECOVERY_GAP_M = {"bias_drift": 0.04, "freeze": 0.06}
+# force the operator's hand must pull back (the drift's 10 N; the freeze's held 8.7 N push): seed 0's person
+# is 187 N/m relaxed (tests/test_sensor_faults.py has the same bounds).
+RECOVERY_GAP_M = {"bias_drift": 0.06, "freeze": 0.08}
 
 
 def main() -> None:

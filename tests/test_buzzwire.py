@@ -199,13 +199,15 @@ def test_a_second_wire_works_from_its_csv():
 def test_joint_speeds_stay_within_the_bound_on_a_hard_wire_with_a_fast_operator(guides):
     """The S-bend wire with a 0.4 m/s operator: the virtual robot's joint speeds stay within the 1 rad/s of
     Eq. 39 by default (the whole joint velocity is capped), and exceed it with the paper's task-only bound
-    (enforce_joint_speed false), so the cap is what keeps them there."""
+    (enforce_joint_speed false, and the on-wire path-speed limit off, which holds the ring's path rate to
+    Eq. 42 and so its joint speeds too), so the cap is what keeps them there."""
     wire = S_BEND
     peaks = {}
     for enforce in (True, False):
         scenario = load_scenario(guides=guides, duration_s=8.0)
         scenario.wire.csv, scenario.operator.preferred_speed_m_per_s = wire, 0.4
         scenario.admittance.enforce_joint_speed = enforce
+        scenario.zones.on_wire_path_speed_limit = enforce
         metrics, _, _ = run_buzzwire(scenario)
         peaks[enforce] = metrics["max_joint_speed_rad_s"]
     assert peaks[True] <= 1.0 + 1e-9
@@ -259,7 +261,9 @@ def test_replay_renders_in_a_headless_browser(tmp_path):
     from pydrake.geometry import StartMeshcat
 
     meshcat = StartMeshcat()
-    scenario = replace(load_scenario(guides="proxy"), duration_s=1.0)
+    # 0.3 s: the operator's reach (7.8 cm in its Fitts time, 0.75 s for seed 0) is under way, the ring
+    # face-on near its start; once at p_A the ring turns edge-on to thread onto the wire.
+    scenario = replace(load_scenario(guides="proxy"), duration_s=0.3)
     run_buzzwire(scenario, meshcat=meshcat)
     html = tmp_path / "replay.html"
     html.write_text(meshcat.StaticHtml())
@@ -304,8 +308,8 @@ def test_replay_renders_in_a_headless_browser(tmp_path):
     assert len(colours) > 50
     # The camera is framed on the task: the magenta wire runs across a good part of the view, and the
     # brass ring (told apart from the orange arm by its green-to-red ratio) is a small cluster of pixels
-    # where the operator starts, at the wire's start. Measured: 1284 wire pixels over 265 px, 19 ring
-    # pixels within 15 px.
+    # where the operator starts, at the wire's start. Measured: 1284 wire pixels over 304 px, 45 ring
+    # pixels within 17 px.
     r, g, b = image[..., 0], image[..., 1], image[..., 2]
     wire = (r > 0.45) & (b > 0.3) & (g < 0.6 * np.minimum(r, b))
     ring = (r > 0.4) & (g > 0.68 * r) & (g < 0.85 * r) & (b < 0.35 * r)

@@ -91,16 +91,17 @@ def test_metrics_of_a_known_record():
 
 @pytest.mark.slow
 def test_tracking_error_tells_the_on_wire_guides_apart():
-    """Seed 0, 20 s: the entry error is the same in both guided modes (the ring comes onto the wire the
-    same way, through zones A and B), but the tracking error after the entry is not: the proxy's stiff
-    tracking keeps the ring nearer the wire than the tangent guide (measured: 1.53 mm and 2.63 mm); both
+    """Seed 0, 20 s: the entry error is the same in both guided modes to 0.1 % (the ring comes onto the
+    wire the same way, through zones A and B; its largest error falls a few ms into zone C, where the guides
+    begin to differ: 4.127 and 4.130 mm), but the tracking error after the entry is not: the proxy's stiff
+    tracking keeps the ring nearer the wire than the tangent guide (measured: 1.27 mm and 3.10 mm); both
     stay below the clearance; the path rate stays within the local Eq. 42 bound; sim_time_s is exactly
     the duration."""
     results = {}
     for guides in ("admittance", "proxy"):
         results[guides], _, run_setup = run_buzzwire(load_scenario(guides=guides, duration_s=20.0))
     admittance, proxy = results["admittance"], results["proxy"]
-    assert admittance["entry_path_error_m"] == pytest.approx(proxy["entry_path_error_m"], rel=1e-6)
+    assert admittance["entry_path_error_m"] == pytest.approx(proxy["entry_path_error_m"], rel=1e-3)
     assert proxy["max_path_error_m"] < 0.8 * admittance["max_path_error_m"]
     assert admittance["max_path_error_m"] < run_setup.scenario.wire.clearance_m()
     for metrics in results.values():

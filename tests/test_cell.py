@@ -5,6 +5,7 @@ tool-load compensation of a raw reading, and the coupled-loop check that decides
 
 import json
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -30,7 +31,7 @@ from vg_drake.analysis.coupled import (
     sampled_loop,
     stability_margin,
 )
-from vg_drake.diagrams.controller import ControllerConfig, make_controller
+from vg_drake.diagrams.controller import ControllerConfig, make_controller, operator_hand
 from vg_drake.diagrams.lcm_cell import (
     ArmRestartedError,
     CellController,
@@ -349,14 +350,17 @@ def test_the_paper_gains_are_refused_at_5_ms_and_the_cell_gains_pass():
     with pytest.raises(UnstableLoopError) as refused:
         make_controller(setup.control_task(), config)
     message = str(refused.value)
-    assert "guide 'far' (K = 2000 N/m, D = 14 N s/m" in message and "sampled at 0.005 s" in message
+    # The first zone refused with the seed's person at full co-contraction (the stiffest hand it becomes):
+    # for seed 0 (375 N/m, 24.9 N s/m) the free zone A; with the relaxed 300 N/m hand it was 'far'.
+    found = re.search(r"guide '(\w+)' \(K = ([\d.]+) N/m, D = ([\d.]+) N s/m, M = ([\d.]+) kg\)", message)
+    assert found and found[1] in setup.policy.templates() and "sampled at 0.005 s" in message, message
+    stiffness, damping, mass = (float(found[k]) for k in (2, 3, 4))
     smallest = float(message.split("smallest stable damping is ")[1].split(" ")[0])
-    hand = HandImpedance(
-        mass=0.3, damping=scenario.operator.hand_damping, stiffness=scenario.operator.hand_stiffness
-    )
-    axis = CoupledAxis(stiffness=2000.0, time_step=0.005, command_delay_ticks=1)
-    for damping, stable in ((smallest * 1.01, True), (smallest * 0.95, False)):
-        margin = stability_margin(replace(axis, damping=damping, mass=damping / 280.0), hand)
+    hand = replace(operator_hand(scenario.operator), mass=0.3)
+    assert f"K_h = {hand.stiffness:g} N/m" in message
+    axis = CoupledAxis(stiffness=stiffness, time_step=0.005, command_delay_ticks=1)
+    for candidate, stable in ((smallest * 1.01, True), (smallest * 0.95, False)):
+        margin = stability_margin(replace(axis, damping=candidate, mass=candidate * mass / damping), hand)
         assert (margin < 0) == stable
     make_controller(setup.control_task(), ControllerConfig(control_period_s=0.001))
     make_controller(setup.control_task(), replace(config, allow_unstable_gains=True))
@@ -394,7 +398,7 @@ def test_the_controller_command_refuses_unstable_gains_before_it_connects(capsys
             ]
         )
     assert exited.value.code == 2
-    assert "guide 'far'" in capsys.readouterr().err and time.monotonic() - start < 8.0
+    assert "is unstable sampled at 0.005 s" in capsys.readouterr().err and time.monotonic() - start < 8.0
 
 
 def test_the_simulation_runs_the_controller_diagram():

@@ -12,6 +12,7 @@ from vg_drake.guides.command import AxisBounds, AxisGains, GuideCommand, PathSpe
 from vg_drake.guides.library import path_tangent_guide
 from vg_drake.guides.packing import pack_command, unpack_command
 from vg_drake.human.route import Leg, Route, corner_speed_bound
+from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot import models
 from vg_drake.robot.speed_bounds import path_speed_bound
 from vg_drake.systems.virtual_robot import VirtualRobotConfig
@@ -215,20 +216,13 @@ def test_infinite_on_wire_limits_are_the_papers_law():
 
 
 def test_corner_speed_bound_is_its_closed_form():
-    """A route of a 90 degree corner, a reversal and a straight join: v_c = a tau / (2 sin(theta / 2)) at
-    each corner (a tau / sqrt(2), a tau / 2, none), sqrt(v_c^2 + 2 a d) at a distance d on either side."""
-    route = Route(
-        [
-            Leg.line("out", [0, 0, 0], [0.1, 0, 0]),
-            Leg.line("up", [0.1, 0, 0], [0.1, 0.1, 0]),
-            Leg.line("down", [0.1, 0.1, 0], [0.1, 0.05, 0]),
-            Leg.line("on", [0.1, 0.05, 0], [0.1, 0.0, 0]),
-        ]
-    )
-    np.testing.assert_allclose(route.turn_sizes(), [math.sqrt(2), 2.0, 0.0, 0.0], atol=1e-7)
+    """Corners of 90 and 180 degrees and a straight join (turn sizes 2 sin(theta / 2) = sqrt 2, 2, 0):
+    v_c = a tau / (2 sin(theta / 2)) at each (a tau / sqrt(2), a tau / 2, none), sqrt(v_c^2 + 2 a d) at a
+    distance d on either side. A route's turn sizes: a reversal between path legs is 2, a straight join 0,
+    and every corner next to a line leg is a stop, 2 (a minimum-jerk reach ends at rest)."""
     a, tau = 4.0, 0.04
     starts = np.array([0.0, 0.1, 0.2, 0.25, 0.3])
-    turns = route.turn_sizes()
+    turns = np.array([math.sqrt(2), 2.0, 0.0, 0.0])
 
     def bound(sigma):
         return corner_speed_bound(sigma, starts, turns, a * tau, a)
@@ -239,29 +233,45 @@ def test_corner_speed_bound_is_its_closed_form():
     assert bound(0.1 + 0.004) == pytest.approx(math.sqrt(v_90**2 + 2 * a * 0.004))
     assert bound(0.2) == pytest.approx(v_180, rel=1e-6)
     assert bound(0.27) == math.inf  # the straight join bounds nothing
+    lines = Route(
+        [
+            Leg.line("out", [0, 0, 0], [0.1, 0, 0]),
+            Leg.line("up", [0.1, 0, 0], [0.1, 0.1, 0]),
+            Leg.line("on", [0.1, 0.1, 0], [0.1, 0.2, 0]),
+        ]
+    )
+    np.testing.assert_allclose(lines.turn_sizes(), [2.0, 2.0, 0.0])
+    path = RbfPath.through_waypoints([[0, 0, 0], [0.1, 0.02, 0], [0.2, 0, 0]], [0, 0, 1])
+    half = path.length / 2
+    legs = [Leg.along_path("a", 0, half), Leg.along_path("b", half, path.length)]
+    along = Route([*legs, Leg.along_path("back", path.length, 0.0)], path)
+    np.testing.assert_allclose(along.turn_sizes(), [0.0, 2.0, 0.0], atol=1e-6)
 
 
-def test_an_operator_slows_into_the_route_corners():
-    """On the Buzz-Wire route the corner at p_A turns the route by 110 degrees and the wire's end reverses
-    it: at a_c = 3 m/s^2 and tau_m = 40 ms their speeds are 0.073 and 0.06 m/s. A 0.4 m/s operator's
-    intended point (its recorded route length sigma, every 10 ms) moves through p_A no faster than the bound
-    allows over each 10 ms (the largest bound over the sigma it covered), and slows to 0.1 m/s there."""
-    scenario = load_scenario(guides="proxy", duration_s=1.0)
+def test_an_operator_slows_into_the_wire_end_and_stops_at_p_A():
+    """On the Buzz-Wire route the wire's end reverses the route: at a_c = 3 m/s^2 and tau_m = 40 ms its
+    speed is a_c tau_m / 2 = 0.06 m/s. A 0.4 m/s operator's intended point (its recorded route length sigma,
+    every 10 ms) moves near the wire's end no faster than the bound allows over each 10 ms (the largest
+    bound over the sigma it covered) and slows below 0.07 m/s there; at p_A, between two minimum-jerk
+    reaches, it stops (below 1 mm/s)."""
+    scenario = load_scenario(guides="proxy", duration_s=4.5)
     scenario.operator.preferred_speed_m_per_s = 0.4
     setup = buzzwire_setup(scenario)
     operator, route = scenario.operator, setup.route
     turns = route.turn_sizes()
     a_c = operator.corner_acceleration_m_per_s2
     scale = a_c * operator.motor_time_constant_s
-    assert scale / turns[0] == pytest.approx(0.0731, abs=5e-4) and scale / turns[2] == pytest.approx(0.06)
+    assert turns[2] == pytest.approx(2.0) and scale / turns[2] == pytest.approx(0.06)
     starts = np.array([0.0, *np.cumsum([leg.length() for leg in route.legs])])
     _, record, _ = run_buzzwire(scenario)
     sigma, t = record["progress"], record["t"]
     rates = np.diff(sigma) / np.diff(t)
-    near = (sigma[1:] > starts[1] - 0.02) & (sigma[:-1] < starts[1] + 0.02)
+    near = (sigma[1:] > starts[3] - 0.02) & (sigma[:-1] < starts[3] + 0.02)
     assert near.sum() >= 5
     for k in np.flatnonzero(near):
         covered = np.linspace(sigma[k], sigma[k + 1], 50)
         allowed = max(corner_speed_bound(s, starts, turns, scale, a_c) for s in covered)
         assert rates[k] <= allowed + 1e-9
-    assert rates[near].min() < 0.11 < 0.4
+    assert rates[near].min() < 0.07
+    at_p_A = (sigma[1:] > starts[1] - 0.005) & (sigma[:-1] < starts[1] + 0.005)
+    assert at_p_A.sum() >= 3 and rates[at_p_A].min() < 0.001

@@ -17,7 +17,7 @@ SHOWN = {
     "02_virtual_guides": (1, 0),  # the wall
     "03_buzzwire": (5, 1),  # Fig. 9, path error, zones, hand force; the mode comparison; the replay
     "04_passivity_and_stability": (3, 0),  # passivity over frequency, stability maps, run-time energy
-    "05_study": (3, 0),  # box plots of contacts, effort and joint speed by mode
+    "05_study": (4, 0),  # box plots of contacts, effort and joint speed by mode; time etc. by clearance
     "06_approach": (2, 0),  # the approach and tracking run; the operator pushing out through a wall
 }
 
@@ -75,4 +75,24 @@ def _closed_forms_hold_with_the_bound_off(text: str) -> None:
     assert deviation["velocity (Eq. 17)"] > 3 * one_step_mm
 
 
-CLAIMS = {"01_admittance_virtual_robot": _closed_forms_hold_with_the_bound_off}
+def _clearance_section_shows_the_steering_law(text: str) -> None:
+    """Notebook 05's clearance section: it prints, per mode and ring, the means its figure draws, for every
+    mode and both rings of the quick study; without guides the narrowest ring takes longer than the widest
+    (the steering law: the operator slows where the tunnel is narrow), and it touches the wire more."""
+    means = {}
+    for line in text.splitlines():
+        if line.startswith("clearance: "):
+            words = line.split()
+            means[(words[1], words[2], words[4])] = float(words[6])
+    for mode in ("none", "admittance", "proxy"):
+        for ring in ("R=4.5", "R=11.5"):
+            assert (f"guides={mode}", ring, "completion_time_s") in means, (mode, ring, sorted(means))
+    narrow, wide = ("guides=none", "R=4.5"), ("guides=none", "R=11.5")
+    assert means[(*narrow, "completion_time_s")] > 1.2 * means[(*wide, "completion_time_s")]
+    assert means[(*narrow, "contacts")] > means[(*wide, "contacts")]
+
+
+CLAIMS = {
+    "01_admittance_virtual_robot": _closed_forms_hold_with_the_bound_off,
+    "05_study": _clearance_section_shows_the_steering_law,
+}

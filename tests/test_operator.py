@@ -72,7 +72,7 @@ def test_the_held_wrench_is_the_hand_law_at_the_plants_current_state():
     simulator = Simulator(diagram)
     simulator.Initialize()
     operator = diagram.GetSubsystemByName("operator")
-    config = scenario.operator
+    config = operator.operator  # the person the seed drew
     checked = 0
     for t in (0.0, 0.001, 0.137, 0.3, 0.499):
         if t > 0:

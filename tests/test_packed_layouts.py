@@ -56,7 +56,7 @@ def test_the_layouts_are_the_sizes_their_producers_write():
     assert virtual_tool_size(7) == VIRTUAL_TOOL.size + 42 and TOOL_J_PINV == slice(VIRTUAL_TOOL.size, None)
     assert TOOL_P == TOOL_MOTION.slice("p_WT") and TOOL_F == slice(18, 24)
     assert (COMMAND.size, REGION.size) == (COMMAND_SIZE, REGION_SIZE)
-    assert (PROXY_SETTINGS.size, OPERATOR_SETTINGS.size, OPERATOR_STATE.size, SEEN.size) == (11, 8, 12, 9)
+    assert (PROXY_SETTINGS.size, OPERATOR_SETTINGS.size, OPERATOR_STATE.size, SEEN.size) == (11, 15, 17, 9)
     settings = pack_settings(
         acceleration_level=True,
         continuous=False,

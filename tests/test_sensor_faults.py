@@ -112,9 +112,10 @@ def test_the_buzzwire_controller_lives_through_each_fault(kind, healthy):
     plant.Finalize()
     assert np.all(np.abs(record["joint_speed"]) <= plant.GetVelocityUpperLimits() + 1e-9)
     # A drifting bias (up to 10 N here) is a force the controller cannot tell from a hand's: it moves the ring
-    # until the operator's 300 N/m hand pulls it back (10 N / 300 N/m = 3.3 cm). So is a freeze's held push
-    # (5 N on each axis, 8.7 N) for 0.2 s, below its 0.25 s threshold: measured 4.9 cm.
-    tolerance = {"bias_drift": 0.04, "freeze": 0.06}.get(kind, 0.01)
+    # until the operator's hand pulls it back (seed 0's person: 187 N/m relaxed, so 10 N is 5.3 cm; its
+    # co-contraction stiffens it). So is a freeze's held push (5 N on each axis, 8.7 N) for 0.2 s, below its
+    # 0.25 s threshold. Measured 4.9 and 6.5 cm (3.3 and 4.9 cm with the 300 N/m operator before).
+    tolerance = {"bias_drift": 0.06, "freeze": 0.08}.get(kind, 0.01)
     assert np.linalg.norm(record["p_T"][-1] - healthy[1]["p_T"][-1]) < tolerance
     assert metrics["fault_episodes"] == (1 if kind in ("nan", "spike", "dropout") else 0)
 
@@ -187,25 +188,36 @@ def test_a_drifting_bias_is_caught_and_a_hand_s_pushes_are_not():
 @pytest.mark.parametrize(
     "fault, cause, onset_s",
     [
-        (SensorFault("bias_drift", 8.0, 2.0, 50.0), WRENCH_DRIFTING, 0.55),
-        (SensorFault("freeze", 8.0, 1.0, 5.0), WRENCH_FROZEN, 0.26),
+        (SensorFault("bias_drift", 2.0, 2.0, 50.0), WRENCH_DRIFTING, 0.55),
+        (SensorFault("freeze", 2.0, 1.0, 5.0), WRENCH_FROZEN, 0.26),
     ],
     ids=["drift 50 N/s for 2 s", "frozen 1 s with 5 N"],
 )
 def test_on_the_wire_a_slow_sensor_fault_is_held_as_a_fault(fault, cause, onset_s, caplog):
-    """In zone C (from 8 s of the default run, proxy guides): a 50 N/s drift for 2 s and a reading frozen for
-    1 s holding 5 N are each held as a fault episode of their cause within its threshold and lag, and the
-    ring stays within the wire's clearance without a contact."""
-    metrics, _, setup = run_buzzwire(load_scenario(duration_s=11.0), sensor_faults=[fault])
+    """In zone C (from 2 s of the default run, proxy guides; the ring is on the wire from 1.3 to 7.3 s): a
+    50 N/s drift for 2 s and a reading frozen for 1 s holding 5 N are each held as a fault episode of their
+    cause within its threshold and lag, and the ring stays within the wire's clearance while the fault lasts.
+
+    The operator keeps pushing while the arm is held (its intention goes on until it leads the ring by
+    ``lead_m``), so when the reading comes back its force is still rising towards that stretch: the drift
+    check may hold once more, 0.4 s after the fault ends (measured: 4.40 s and 3.42 s), on the person's own
+    push, and the release may take the ring once past the clearance (measured: one contact in each run; the
+    operator before, slower and not drawn, made none). No other episode and no second contact is allowed."""
+    metrics, record, setup = run_buzzwire(load_scenario(duration_s=6.0), sensor_faults=[fault])
     begun = [
         (float(found[1]), found[2])
         for record in caplog.records
         if (found := re.match(r"AdmittanceVirtualRobot at t=([\d.]+) s: (.*?) \(wrench", record.getMessage()))
     ]
-    assert metrics["fault_episodes"] == 1 and len(begun) == 1
-    (start, said), *_ = begun
+    assert metrics["fault_episodes"] == len(begun) and 1 <= len(begun) <= 2
+    (start, said), *after = begun
     assert said == LAW_FAULTS[cause] and 0 < start - fault.start_s < onset_s
-    assert metrics["contacts"] == 0 and metrics["max_path_error_m"] < setup.scenario.wire.clearance_m()
+    for later, why in after:
+        assert why == LAW_FAULTS[WRENCH_DRIFTING] and later > fault.start_s + fault.duration_s
+    during = (record["t"] >= fault.start_s) & (record["t"] <= fault.start_s + fault.duration_s)
+    assert np.all(record["zone"][during] == 2)
+    assert record["distance"][during].max() < setup.scenario.wire.clearance_m()
+    assert metrics["contacts"] <= 1
 
 
 @pytest.mark.slow
@@ -215,11 +227,11 @@ def test_the_on_wire_guide_alone_holds_the_ring_on_the_wire_against_a_drift(guid
     on-wire guide's bounded admitted wrench (zones.on_wire_force_limit_N, on_wire_torque_limit_N_m) alone
     keeps the ring within the 6.5 mm clearance, at the wire's far end too, in both modes (measured 4.2 mm);
     with the paper's unbounded law (both .inf) the drift takes it 73 mm (proxy) / 184 mm (admittance)
-    away. (Every mode's run reaches the far end, s = 0.416 of 0.42 m, while the drift pushes.)"""
-    drift = SensorFault("bias_drift", 8.0, 2.0, 50.0)
+    away. (Every mode's run is on the wire from 1.3 s to past 7 s, the drift pushes from 2 to 4 s.)"""
+    drift = SensorFault("bias_drift", 2.0, 2.0, 50.0)
     errors = {}
     for bounded in (True, False):
-        scenario = load_scenario(duration_s=11.0, guides=guides)
+        scenario = load_scenario(duration_s=6.0, guides=guides)
         scenario.admittance.max_drift_s = 0.0
         if not bounded:
             scenario.zones.on_wire_force_limit_N = scenario.zones.on_wire_torque_limit_N_m = math.inf

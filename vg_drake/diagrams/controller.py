@@ -163,9 +163,11 @@ class ControlTask:
 
 
 def operator_hand(operator: OperatorConfig) -> HandImpedance:
-    """The operator's hand at the grip for the coupled-loop check: its impedance, massless (the controller
-    adds the tool's mass where the reading is raw)."""
-    return HandImpedance(mass=0.0, damping=operator.hand_damping, stiffness=operator.hand_stiffness)
+    """The operator's hand at the grip for the coupled-loop check: the person the seed draws, at its stiffest
+    (fully co-contracted, :meth:`OperatorConfig.stiffest_hand`), massless (the controller adds the tool's
+    mass where the reading is raw)."""
+    stiffness, damping = operator.individual().stiffest_hand()
+    return HandImpedance(mass=0.0, damping=damping, stiffness=stiffness)
 
 
 @dataclass

@@ -3,7 +3,9 @@ parametrized by the route's length sigma [m].
 
 A task builds its route from :class:`Leg`\\ s (Buzz-Wire: reach p_A, insert, forward along the wire, back,
 remove, retreat); the operator's law (:mod:`vg_drake.human.law`) follows it through the compiled
-:func:`route_at`.
+:func:`route_at`. Each leg has the width the hand must keep to: a line's target at its end (the operator
+reaches it in Fitts' time), a path leg's tunnel (the operator steers through it at the steering law's speed;
+:mod:`vg_drake.human.motor`).
 """
 
 import math
@@ -16,33 +18,41 @@ from vg_drake.jit import kernel
 from vg_drake.paths.rbf_path import RbfPath, position_and_tangent_into
 
 LINE, PATH = 0, 1
+TARGET_WIDTH_M = 0.02  # a line's target width by default: a point in free space, reached to within 2 cm
+CURVATURE_STEP_M = 0.001  # the spacing of the route's curvature table [m]
 
 
 @dataclass(frozen=True)
 class Leg:
     """One leg of a route: ``kind`` LINE from point ``start`` to point ``end`` [m, in W], or PATH along the
-    route's path from s = ``start`` to s = ``end`` [m] (either way). Build with :meth:`line` or
-    :meth:`along_path`."""
+    route's path from s = ``start`` to s = ``end`` [m] (either way); ``width`` [m] is what the hand must keep
+    to: a line's target width at its end, a path leg's tunnel width (inf: nothing to steer through). Build
+    with :meth:`line` or :meth:`along_path`."""
 
     name: str
     kind: int
     start: np.ndarray
     end: np.ndarray
+    width: float = math.inf
 
     @staticmethod
-    def line(name: str, start, end) -> "Leg":
+    def line(name: str, start, end, width: float = TARGET_WIDTH_M) -> "Leg":
         start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
         for label, point in (("start", start), ("end", end)):
             if point.shape != (3,) or not np.all(np.isfinite(point)):
                 raise ValueError(f"leg {name!r}: {label} must be three finite numbers [m], got {point!r}")
-        return Leg(name, LINE, start, end)
+        if not (math.isfinite(width) and width > 0):
+            raise ValueError(f"leg {name!r}: width must be a positive number of metres, got {width!r}")
+        return Leg(name, LINE, start, end, float(width))
 
     @staticmethod
-    def along_path(name: str, s_start: float, s_end: float) -> "Leg":
+    def along_path(name: str, s_start: float, s_end: float, width: float = math.inf) -> "Leg":
         for label, s in (("s_start", s_start), ("s_end", s_end)):
             if not math.isfinite(s):
                 raise ValueError(f"leg {name!r}: {label} must be finite, got {s!r}")
-        return Leg(name, PATH, np.full(3, float(s_start)), np.full(3, float(s_end)))
+        if not width > 0:
+            raise ValueError(f"leg {name!r}: width must be positive (inf: no tunnel), got {width!r}")
+        return Leg(name, PATH, np.full(3, float(s_start)), np.full(3, float(s_end)), float(width))
 
     def length(self) -> float:
         return float(
@@ -82,17 +92,45 @@ class Route:
             else (np.zeros(1), np.ones(1), np.zeros((1, 7)), 0.0)
         )
         self._turns = self._turn_sizes()
+        self.widths = np.array([leg.width for leg in legs])
+        self._curvature = self._curvature_table()
 
     def _turn_sizes(self) -> np.ndarray:
         """Per leg, ``|t_out - t_in| = 2 sin(theta / 2)`` of the corner at its end (theta the angle the route
-        turns there: 0 straight on, 2 at a reversal); 0 after the last leg."""
+        turns there: 0 straight on, 2 at a reversal), and 2 where a line leg meets the corner (a reach ends
+        at rest, so the next leg starts from it); 0 after the last leg."""
         turns = np.zeros(len(self.legs))
         for i in range(len(self.legs) - 1):
+            if LINE in (self.legs[i].kind, self.legs[i + 1].kind):
+                turns[i] = 2.0
+                continue
             corner = float(self._starts[i + 1])
             _, arriving = self.at(corner - 1e-9)
             _, leaving = self.at(corner)
             turns[i] = float(np.linalg.norm(leaving - arriving))
         return turns
+
+    def _curvature_table(self) -> np.ndarray:
+        """The route's curvature [1/m] every :data:`CURVATURE_STEP_M` of sigma (0 on lines, the path's on
+        path legs)."""
+        sigmas = np.arange(0.0, self.length + CURVATURE_STEP_M, CURVATURE_STEP_M)
+        table = np.zeros(len(sigmas))
+        for k, sigma in enumerate(sigmas):
+            leg = self.leg_index(sigma)
+            if self.legs[leg].kind == PATH:
+                a, b = self.legs[leg].start[0], self.legs[leg].end[0]
+                local = min(sigma - self._starts[leg], abs(b - a))
+                table[k] = self.path.curvature(a + math.copysign(local, b - a))
+        return table
+
+    def curvature(self, sigma: float) -> float:
+        """The route's curvature at sigma [1/m], from its table (:func:`route_curvature`)."""
+        return route_curvature(self._curvature, CURVATURE_STEP_M, float(sigma))
+
+    def profile(self) -> tuple:
+        """What the operator's law takes of the route beside :meth:`packed`: (widths per leg [m], the
+        curvature table [1/m], its step [m])."""
+        return (self.widths, self._curvature, CURVATURE_STEP_M)
 
     def turn_sizes(self) -> np.ndarray:
         """What :func:`corner_speed_bound` takes: per leg, ``2 sin(theta / 2)`` of the turn at its end."""
@@ -145,6 +183,17 @@ def route_at(sigma, kinds, starts, ends, centers, inverse_widths, weights, lengt
     position_and_tangent_into(centers, inverse_widths, weights, s, point, tangent)
     for i in range(3):
         tangent[i] *= sign
+
+
+@kernel
+def route_curvature(table, step, sigma) -> float:
+    """The curvature at sigma from the table of :meth:`Route.profile`, linearly interpolated (clamped)."""
+    x = min(max(sigma / step, 0.0), len(table) - 1.0)
+    k = min(int(x), len(table) - 2)
+    if k < 0:
+        return table[0]
+    w = x - k
+    return (1.0 - w) * table[k] + w * table[k + 1]
 
 
 @kernel

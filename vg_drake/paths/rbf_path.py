@@ -358,6 +358,12 @@ class RbfPath:
         )
         return point, tangent
 
+    def curvature(self, s: float) -> float:
+        """The curvature of the path's position at s, ``|p' x p''| / |p'|^3`` [1/m]."""
+        f = self._derivatives_at(self._check(s))
+        d1, d2 = f[1, :3], f[2, :3]
+        return float(np.linalg.norm(np.cross(d1, d2)) / np.linalg.norm(d1) ** 3)
+
     def speed_error(self, samples: int = 2000) -> float:
         """max over s of | |dp/ds| - 1 |: how far the refit is from an exact arc-length parametrization."""
         s = np.linspace(0.0, self.length, samples)

@@ -13,7 +13,9 @@ refused. At its start it removes the temporary files a killed study left, and a 
 (a disk that filled, a copy cut short) is moved aside into ``DIR/runs/damaged/`` with a warning and run again.
 
 A row holds: ``key``, ``study``, every setting of the study's factors (dotted field names), ``repetition``,
-``task``, ``guides`` (the scenario's guide mode), ``seed``, every metric of the task (for Buzz-Wire, the
+``task``, ``guides`` (the scenario's guide mode), ``seed``, the person that seed drew (each trait of
+:data:`vg_drake.human.population.TRAITS` as ``operator.<field>``, and ``operator.stiffest_hand_stiffness``
+and ``_damping``: :func:`~vg_drake.human.population.traits_of`), every metric of the task (for Buzz-Wire, the
 metrics table of docs/buzzwire.md; ``zone_sequence`` joined by commas),
 ``error`` (empty when the run succeeded), ``worker_wall_time_s``, ``vg_drake_version`` and the full
 scenario as JSON (``scenario_json``).
@@ -35,6 +37,7 @@ import pandas as pd
 
 from vg_drake import __version__
 from vg_drake.files import replaced_atomically
+from vg_drake.human.population import traits_of
 from vg_drake.realtime import ignoring_interrupts
 from vg_drake.scenarios import scenario_yaml
 from vg_drake.study.spec import Study, StudyRun, scenario_json
@@ -80,6 +83,7 @@ def _row(study: Study, run: StudyRun, result: dict) -> dict:
         "task": study.task,
         "guides": run.scenario.guides,
         "seed": run.scenario.operator.seed,
+        **traits_of(run.scenario.operator),
         **{name: value for name, value in result.items() if name not in ("guides", "seed")},
         "vg_drake_version": __version__,
         "scenario_json": scenario_json(run.scenario),

@@ -1,7 +1,7 @@
 """What a study's table says: per group the mean, standard deviation and 95% confidence interval of each
 metric; the guide modes compared pairwise with the Mann-Whitney U test and its effect size; the per-mode
-table of docs/buzzwire.md; and figures (a box plot per metric by mode and factor, contacts against the
-operator's speed).
+table of docs/buzzwire.md; and figures (a box plot per metric by mode and factor, and the main metrics
+against each numeric factor by mode, with confidence intervals).
 
 The confidence interval is Student's t on the group's runs, ``mean +- t_{0.975, n-1} s / sqrt(n)``. The
 comparison of two modes is two-sided Mann-Whitney U on the runs that succeeded (no normality assumed);
@@ -211,9 +211,76 @@ def mode_table(table: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+FACTOR_METRICS = ("completion_time_s", "contacts", "operator_effort_Ns")
+
+
+def numeric_factors(table: pd.DataFrame, factors: list[str]) -> list[str]:
+    """The study's factors other than the guide mode and the seed that take more than one number."""
+    return [
+        factor
+        for factor in factors
+        if factor not in ("guides", "operator.seed")
+        and factor in table
+        and table[factor].nunique() > 1
+        and pd.api.types.is_numeric_dtype(table[factor])
+    ]
+
+
+def factor_figure(table: pd.DataFrame, factor: str, metrics=FACTOR_METRICS, scale: float = 1.0, label=None):
+    """One panel per metric (those the table has): its mean over the runs against ``factor`` (times
+    ``scale``, named ``label``), a line per guide mode, with the 95 % confidence interval of the mean
+    (Student's t, :func:`group_statistics`) as error bars; returns the figure."""
+    ok = succeeded(table)
+    metrics = [metric for metric in metrics if metric in ok and not ok[metric].dropna().empty]
+    statistics = group_statistics(ok, ["guides", factor])
+    figure, axes = plt.subplots(1, len(metrics), figsize=(4.2 * len(metrics), 3.6), squeeze=False)
+    for axis, metric in zip(axes[0], metrics, strict=True):
+        name, unit, metric_scale = METRIC_LABELS[metric]
+        for mode in modes_of(ok):
+            rows = statistics[(statistics["guides"] == mode) & (statistics["metric"] == metric)]
+            rows = rows.sort_values(factor)
+            x = rows[factor].to_numpy(float) * scale
+            mean = rows["mean"].to_numpy(float) * metric_scale
+            half = (rows["ci95_high"] - rows["mean"]).fillna(0.0).to_numpy(float) * metric_scale
+            axis.errorbar(x, mean, yerr=half, marker="o", capsize=3, label=mode)
+        axis.set_xlabel(label or factor)
+        axis.set_ylabel(f"{name} [{unit}]")
+        axis.set_title(name, fontsize=9)
+    axes[0][0].legend(title="guides (mean, 95 % CI)", fontsize=7)
+    figure.tight_layout()
+    return figure
+
+
+def factor_table(table: pd.DataFrame, factor: str, metrics=FACTOR_METRICS, scale: float = 1.0) -> str:
+    """The numbers of :func:`factor_figure` as Markdown: a row per value of ``factor`` (times ``scale``), a
+    column per mode and metric, each cell the mean with its 95 % confidence interval (and n once per row)."""
+    ok = succeeded(table)
+    metrics = [metric for metric in metrics if metric in ok and not ok[metric].dropna().empty]
+    statistics = group_statistics(ok, ["guides", factor])
+    modes = modes_of(ok)
+    header = [f"{METRIC_LABELS[m][0]} [{METRIC_LABELS[m][1]}], {mode}" for m in metrics for mode in modes]
+    lines = [f"| {factor} | n | " + " | ".join(header) + " |", "|---|---|" + "---|" * len(header)]
+    for value in sorted(statistics[factor].unique()):
+        rows = statistics[statistics[factor] == value]
+        cells = []
+        for metric in metrics:
+            for mode in modes:
+                row = rows[(rows["guides"] == mode) & (rows["metric"] == metric)]
+                if row.empty:
+                    cells.append("")
+                    continue
+                row, unit_scale = row.iloc[0], METRIC_LABELS[metric][2]
+                mean, low, high = (unit_scale * row[k] for k in ("mean", "ci95_low", "ci95_high"))
+                cells.append(f"{mean:.3g} [{low:.3g}, {high:.3g}]" if math.isfinite(low) else f"{mean:.3g}")
+        n = int(rows["n"].min())
+        lines.append(f"| {value * scale:.4g} | {n} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def save_figures(table: pd.DataFrame, factors: list[str], directory: str | Path) -> list[Path]:
     """A box plot per metric by guide mode (one box per mode and value of the first other factor, if
-    any), and contacts against the operator's speed when the study varies it; returns the PNG paths."""
+    any), and per numeric factor (:func:`numeric_factors`) completion time, contacts and effort against it
+    by mode (:func:`factor_figure`); returns the PNG paths."""
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     ok = succeeded(table)
@@ -240,30 +307,14 @@ def save_figures(table: pd.DataFrame, factors: list[str], directory: str | Path)
         axis.set_xlabel("guide mode")
         axis.tick_params(axis="x", labelsize=7)
         paths.append(save_figure(figure, out / f"box_{metric}.png"))
-    speed = "operator.preferred_speed_m_per_s"
-    if speed in ok and ok[speed].nunique() > 1:
-        figure, axis = plt.subplots(figsize=(6, 3.5))
-        for mode in modes:
-            rows = ok[ok["guides"] == mode].groupby(speed)["contacts"]
-            axis.errorbar(
-                rows.mean().index,
-                rows.mean().to_numpy(),
-                yerr=rows.std().fillna(0).to_numpy(),
-                marker="o",
-                capsize=3,
-                label=mode,
-            )
-        axis.set_xlabel("operator's preferred speed [m/s]")
-        axis.set_ylabel("contacts per run (mean ± sd)")
-        axis.set_title("contacts by the operator's speed")
-        axis.legend(title="guides")
-        paths.append(save_figure(figure, out / "contacts_by_speed.png"))
+    for factor in numeric_factors(ok, factors):
+        paths.append(save_figure(factor_figure(ok, factor), out / f"by_{factor}.png"))
     return paths
 
 
 def write_summary(table: pd.DataFrame, factors: list[str], directory: str | Path) -> dict[str, Path]:
-    """Writes groups.csv (statistics per mode and factor), comparisons.csv, modes.md and the figures under
-    ``directory``; returns what it wrote."""
+    """Writes groups.csv (statistics per mode and factor), comparisons.csv, modes.md, per numeric factor
+    by_<factor>.md (:func:`factor_table`) and the figures under ``directory``; returns what it wrote."""
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     by = ["guides", *[f for f in factors if f not in ("guides", "operator.seed")]]
@@ -278,6 +329,10 @@ def write_summary(table: pd.DataFrame, factors: list[str], directory: str | Path
         compare_modes(table).to_csv(temporary, index=False)
     with replaced_atomically(written["modes"]) as temporary:
         temporary.write_text(mode_table(table) + "\n")
+    for factor in numeric_factors(succeeded(table), factors):
+        written[f"by_{factor}_table"] = out / f"by_{factor}.md"
+        with replaced_atomically(written[f"by_{factor}_table"]) as temporary:
+            temporary.write_text(factor_table(table, factor) + "\n")
     for path in save_figures(table, factors, out / "figures"):
         written[path.stem] = path
     return written

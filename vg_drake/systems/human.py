@@ -1,25 +1,41 @@
-"""The simulated operator of Fig. 1: a hand impedance between the intended hand motion and the tool.
+"""The simulated operator of Fig. 1: a hand impedance between the intended hand motion and the tool, the
+intention following the motor-control laws of :mod:`vg_drake.human.motor`, the person drawn from a population
+by the seed (:mod:`vg_drake.human.population`).
 
 Law (translation only: the operator steers the ring's position, the robot its orientation, as in Sec. 4)::
 
     x_hand = r(sigma) + lateral(e(t), t_hand) + tremor(t) + c
-    F      = K_h (x_hand - x_T) + B_h (v_hand - v_T)
-    sigma_dot = min(v_pref max(0, 1 - |r(sigma) - x_T| / lead), v_corner(sigma))
+    F      = f K_h (x_hand - x_T) + sqrt(f) B_h (v_hand - v_T),   then  F + k |F| n(t)  (n unit noise)
+    line leg:  sigma = sigma_0 + D mj(t / T),   T = a_F + b_F log2(D / W + 1)
+    path leg:  sigma_dot = min(min(v_pref, W_seen / b_s) (1 + kappa / alpha)^(-beta) w, v_corner(sigma))
+               w = clip(2 (1 - |r(sigma) - x_T| / lead), 0, 1)
+    W_seen = W / clip(rms(ring lateral error seen) / rms(own lateral offset), 0.1, 1)
+    tau_cc f' = 1 + g_cc min(1, W_c / W_seen) - f
     tau_m v_hand' = r'(sigma) sigma_dot - v_hand,   tau_m t_hand' = r'(sigma) - t_hand  (then normalized)
     c_dot  = k_v lateral(r(sigma(t - tau)) - x_T(t - tau)),  |c| <= c_max
 
-Symbols: r(sigma) the task's route (:class:`vg_drake.human.route.Route`) at route length sigma [m], x_T and
-v_T the tool frame's position and velocity [m, m/s], K_h [N/m] and B_h [N s/m] the hand impedance, v_hand the
-hand's intended velocity and t_hand the direction the operator means to move in, which follow the route's
-through the motor lag tau_m (so they turn smoothly at the route's corners and at the wire's end, where r'
-turns at once: a hand is no step source), e(t) the seeded lateral tracking error and tremor(t) the tremor
+Symbols: r(sigma) the task's route (:class:`vg_drake.human.route.Route`) at route length sigma [m], its legs
+each of width W (a line's target, a path's tunnel), x_T and v_T the tool frame's position and velocity [m,
+m/s], K_h [N/m] and B_h [N s/m] the relaxed hand's impedance and f its co-contraction (Burdet et al. 2001),
+k n(t) the signal-dependent noise (Harris and Wolpert 1998), mj the minimum-jerk profile (Flash and Hogan
+1985) of a line leg of length D, timed by Fitts' law (a_F, b_F), b_s the steering law's time (Accot and Zhai
+1997), kappa the route's curvature and alpha, beta the power law of curvature's onset and exponent
+(Lacquaniti et al. 1983, Viviani and Stucchi 1992), W_seen the width the operator perceives: the path's,
+widened where a guide keeps the ring closer to the path than the operator's own hand (rms over
+``guidance_time_s``). v_hand is the hand's intended velocity and t_hand the direction it means to move in,
+which follow the route's through the motor lag tau_m (so they turn smoothly at the route's corners and at
+the wire's end: a hand is no step source); e(t) the seeded lateral tracking error and tremor(t) the tremor
 (:class:`Imperfections`), lateral() the part across the route, c the operator's visual correction of the
-ring's lateral error, seen with the delay tau [s] and corrected at k_v [1/s]; the intended point waits for a
-ring that lags (``lead`` [m]), and slows into the route's corners: v_corner (:func:`corner_speed_bound`) is
-``sqrt(v_c^2 + 2 a_c d)`` at a distance d from a corner that turns the route by theta, with
-``v_c = a_c tau_m / (2 sin(theta / 2))``, so that the hand's intended velocity, turning within tau_m, changes
-at no more than a_c (``corner_acceleration_m_per_s2``). The wrench on the tool is ``[0; F]`` at T in W. The
-law runs in the compiled kernels of :mod:`vg_drake.human.law`.
+ring's lateral error, seen with the delay tau [s] and corrected at k_v [1/s]. Along a path the intended
+point waits for a ring that lags by more than half of ``lead`` [m] (w; the lag of pushing the ring along,
+``D v / K_h``, some 1 cm, does not slow it) and slows into the route's corners: v_corner
+(:func:`corner_speed_bound`) is ``sqrt(v_c^2 + 2 a_c d)`` at a distance d from a corner that turns the route
+by theta, ``v_c = a_c tau_m / (2 sin(theta / 2))``; at a stop (a corner of 60 degrees or more: the reversal
+at a path's end, a reach's end) it waits until the ring is within half the arriving leg's width of the
+corner along that leg (half the lead at most), for half a second at most, before it goes on. The wrench on
+the tool is ``[0; F]`` at T in W. The law runs in the compiled kernels of :mod:`vg_drake.human.law`; the
+person's traits are :meth:`OperatorConfig.individual` of the config given (the run uses that person,
+``operator`` the property).
 
 .. pydrake_system::
 
@@ -48,6 +64,7 @@ from pydrake.systems.framework import LeafSystem
 from vg_drake.human.config import OperatorConfig
 from vg_drake.human.imperfections import Imperfections
 from vg_drake.human.law import (
+    CO_CONTRACTION,
     OPERATOR_SETTINGS,
     OPERATOR_STATE,
     SEEN,
@@ -55,7 +72,8 @@ from vg_drake.human.law import (
     operator_update,
     operator_wrench,
 )
-from vg_drake.human.route import Route
+from vg_drake.human.motor import fitts_duration
+from vg_drake.human.route import LINE, Route
 from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_V, TOOL_MOTION_SIZE
 
 
@@ -64,6 +82,8 @@ class HumanOperator(LeafSystem):
 
     def __init__(self, route: Route, config: OperatorConfig, *, duration_s: float, time_step: float = 0.001):
         super().__init__()
+        config.validate()
+        config = config.individual()
         config.validate()
         self._route, self._config, self._h = route, config, time_step
         self._imperfections = Imperfections(config.imperfections, config.seed, duration_s + 1.0, time_step)
@@ -75,6 +95,7 @@ class HumanOperator(LeafSystem):
         self._motor_decay = np.exp(-time_step / config.motor_time_constant_s)
         initial = np.zeros(OPERATOR_STATE.size + SEEN.size * self._delay_steps)
         initial[OPERATOR_STATE.slice("t_hand")] = start_tangent
+        initial[CO_CONTRACTION] = 1.0
         seen = SEEN.pack(tool=start, point=start, tangent=[1.0, 0.0, 0.0])
         initial[self._history] = np.tile(seen, self._delay_steps)
         self._state_index = self.DeclareDiscreteState(initial)
@@ -89,6 +110,24 @@ class HumanOperator(LeafSystem):
             motor_decay=self._motor_decay,
             corner_speed_scale=config.corner_acceleration_m_per_s2 * config.motor_time_constant_s,
             corner_acceleration=config.corner_acceleration_m_per_s2,
+            steering_time=config.steering_time_s,
+            curvature_onset=config.curvature_onset_per_m,
+            power_exponent=config.power_law_exponent,
+            guidance_decay=np.exp(-time_step / config.guidance_time_s),
+            co_contraction_gain=config.co_contraction_gain,
+            co_contraction_width=config.co_contraction_width_m,
+            co_contraction_decay=np.exp(-time_step / config.co_contraction_time_s),
+        )
+        self._profile = route.profile()
+        self._durations = np.array(
+            [
+                fitts_duration(
+                    leg.length(), leg.width, config.fitts_intercept_s, config.fitts_slope_s_per_bit
+                )
+                if leg.kind == LINE
+                else 0.0
+                for leg in route.legs
+            ]
         )
         # The wrench the plant's next step applies, written by each update (see _update).
         self._wrench_index = self.DeclareDiscreteState(np.zeros(6))
@@ -109,6 +148,15 @@ class HumanOperator(LeafSystem):
     @property
     def route(self) -> Route:
         return self._route
+
+    @property
+    def operator(self) -> OperatorConfig:
+        """The person this operator is: the config's :meth:`~OperatorConfig.individual`."""
+        return self._config
+
+    def leg_durations(self) -> np.ndarray:
+        """Per leg of the route, its line's Fitts duration [s] (0 for a path leg)."""
+        return self._durations.copy()
 
     def _state(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state_index).value()
@@ -141,8 +189,12 @@ class HumanOperator(LeafSystem):
         motion = self._motion_port.Eval(context)
         operator_update(
             self._state(context),
+            context.get_time(),
             self._route_arrays,
             self._route.turn_sizes(),
+            self._profile,
+            self._durations,
+            self._imperfection_arrays,
             motion[MOTION_P],
             self._settings,
             self._delay_steps,

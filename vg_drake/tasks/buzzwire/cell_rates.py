@@ -25,6 +25,7 @@ from vg_drake.analysis.coupled import CoupledAxis, HandImpedance, hand_grid, sta
 from vg_drake.analysis.figures import StabilityPanel, stability_maps_figure
 from vg_drake.analysis.passivity import passivity_report
 from vg_drake.analysis.subsystems import virtual_robot_model
+from vg_drake.diagrams.controller import operator_hand
 from vg_drake.files import save_figure
 from vg_drake.guides.command import AxisGains, GuideCommand
 from vg_drake.guides.stability import worst_cases
@@ -61,7 +62,7 @@ def margin_rows(scenarios: dict[str, BuzzWireScenario]) -> list[MarginRow]:
     rows = []
     for label, scenario in scenarios.items():
         setup = buzzwire_setup(scenario)
-        operator = scenario.operator
+        hand = operator_hand(scenario.operator)
         for name, command in setup.policy.templates().items():
             case = worst_cases(command)[0]
             for time_step, delay in RATES:
@@ -73,9 +74,7 @@ def margin_rows(scenarios: dict[str, BuzzWireScenario]) -> list[MarginRow]:
                     command_delay_ticks=delay,
                 )
                 margins = [
-                    stability_margin(
-                        axis, HandImpedance(mass, operator.hand_damping, operator.hand_stiffness)
-                    )
+                    stability_margin(axis, HandImpedance(mass, hand.damping, hand.stiffness))
                     for mass in (0.0, TOOL_MASS_KG)
                 ]
                 rows.append(

@@ -51,4 +51,11 @@ def buzzwire_setup(scenario: BuzzWireScenario) -> BuzzWireSetup:
     base = -np.array([policy.p_A[0], policy.p_A[1], 0.0]) / np.linalg.norm(policy.p_A[:2])
     p_start = policy.p_A + up * robot_side + towards_base * base
     q0 = tool_pose_configuration(scenario.arm, RigidTransform(policy.R_0, p_start), q_nominal=q_opt)
-    return BuzzWireSetup(scenario, path, policy, buzzwire_route(path, p_start, policy.p_A), q0, p_start)
+    return BuzzWireSetup(
+        scenario,
+        path,
+        policy,
+        buzzwire_route(path, p_start, policy.p_A, 2.0 * scenario.wire.clearance_m()),
+        q0,
+        p_start,
+    )
