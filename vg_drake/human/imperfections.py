@@ -74,10 +74,10 @@ class Imperfections:
 
     def motor_noise(self, t: float) -> np.ndarray:
         """The unit motor noise at t (the operator's law scales it by the force and the ratio)."""
-        return lateral_error_at(self._motor_noise, self._step, float(t))
+        return grid_sample_at(self._motor_noise, self._step, float(t))
 
     def lateral_error(self, t: float) -> np.ndarray:
-        return lateral_error_at(self._error, self._step, float(t))
+        return grid_sample_at(self._error, self._step, float(t))
 
     def tremor(self, t: float) -> np.ndarray:
         return tremor_at(self._tremor_frequencies, self._tremor_phases, self._tremor_amplitude, float(t))
@@ -92,11 +92,7 @@ def smoothed(error: np.ndarray, step_s: float, settings: ImperfectionSettings) -
     if tau <= 0:
         return error
     b = math.exp(-step_s / tau)
-    out = np.empty_like(error)
-    out[0] = error[0]
-    for k in range(1, len(error)):
-        out[k] = b * out[k - 1] + (1.0 - b) * error[k]
-    return out * math.sqrt(1.0 + tau / T)
+    return _lagged(error, b, error[0]) * math.sqrt(1.0 + tau / T)
 
 
 def unit_lagged_noise(white: np.ndarray, step_s: float, settings: ImperfectionSettings) -> np.ndarray:
@@ -107,18 +103,25 @@ def unit_lagged_noise(white: np.ndarray, step_s: float, settings: ImperfectionSe
     if tau <= 0:
         return white
     b = math.exp(-step_s / tau)
-    out = np.empty_like(white)
-    out[0] = white[0] * math.sqrt((1.0 - b) / (1.0 + b))
-    for k in range(1, len(white)):
-        out[k] = b * out[k - 1] + (1.0 - b) * white[k]
-    return out * math.sqrt((1.0 + b) / (1.0 - b))
+    return _lagged(white, b, white[0] * math.sqrt((1.0 - b) / (1.0 + b))) * math.sqrt((1.0 + b) / (1.0 - b))
+
+
+def _lagged(samples: np.ndarray, b: float, first: np.ndarray) -> np.ndarray:
+    """``samples`` through the exact step of a first-order lag, ``out[k] = b out[k-1] + (1 - b) samples[k]``,
+    from ``out[0] = first``."""
+    out = np.empty_like(samples)
+    out[0] = first
+    for k in range(1, len(samples)):
+        out[k] = b * out[k - 1] + (1.0 - b) * samples[k]
+    return out
 
 
 @kernel
-def lateral_error_at(error, step, t):
-    """e(t): the sample of the 1 ms grid at or before t (clamped to the grid)."""
-    k = min(max(int(t / step), 0), len(error) - 1)
-    return error[k]
+def grid_sample_at(grid, step, t):
+    """The row of a grid of samples every ``step`` (the lateral error e, the unit motor noise) at or before t
+    (clamped to the grid)."""
+    k = min(max(int(t / step), 0), len(grid) - 1)
+    return grid[k]
 
 
 @kernel

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from vg_drake.human.imperfections import lateral_error_at, tremor_at
+from vg_drake.human.imperfections import grid_sample_at, tremor_at
 from vg_drake.human.motor import minimum_jerk, power_law_factor, steering_speed
 from vg_drake.human.route import LINE, corner_speed_bound, route_at, route_curvature, route_leg
 from vg_drake.jit import kernel
@@ -117,7 +117,7 @@ def _norm3(v) -> float:
 def hand_offset(state, t, imperfections):
     """The hand's offset from the intended point, ``lateral(e(t), t_hand) + tremor(t) + c`` [m]."""
     error, step, frequencies, phases, amplitude, _, _ = imperfections
-    offset = lateral(lateral_error_at(error, step, t), state[T_HAND : T_HAND + 3])
+    offset = lateral(grid_sample_at(error, step, t), state[T_HAND : T_HAND + 3])
     return offset + tremor_at(frequencies, phases, amplitude, t) + state[CORRECTION : CORRECTION + 3]
 
 
@@ -137,7 +137,7 @@ def operator_wrench(state, t, route, imperfections, p_T, v_T, hand_stiffness, ha
     wrench = np.zeros(6)
     for i in range(3):
         wrench[3 + i] = stiffness * (hand[i] - p_T[i]) + damping * (state[V_HAND + i] - v_T[i])
-    noise = noise_ratio * _norm3(wrench[3:]) * lateral_error_at(motor_noise, step, t)
+    noise = noise_ratio * _norm3(wrench[3:]) * grid_sample_at(motor_noise, step, t)
     for i in range(3):
         wrench[3 + i] += noise[i]
     return wrench

@@ -8,7 +8,7 @@ stream of the seed (the imperfections use others), so a person's traits do not d
 
 The spreads are the between-person spreads reported for each trait; ``low`` and ``high`` the range the
 literature reports across people and conditions, which the tests hold every drawn person to
-(tests/test_operator_population.py). ``traits_of`` gives a person's traits by name, as a study's table
+(tests/test_operator_laws.py). ``traits_of`` gives a person's traits by name, as a study's table
 records them.
 """
 

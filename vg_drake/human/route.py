@@ -115,12 +115,11 @@ class Route:
         path legs)."""
         sigmas = np.arange(0.0, self.length + CURVATURE_STEP_M, CURVATURE_STEP_M)
         table = np.zeros(len(sigmas))
-        for k, sigma in enumerate(sigmas):
+        for k, sigma in enumerate(np.minimum(sigmas, self.length)):
             leg = self.leg_index(sigma)
             if self.legs[leg].kind == PATH:
-                a, b = self.legs[leg].start[0], self.legs[leg].end[0]
-                local = min(sigma - self._starts[leg], abs(b - a))
-                table[k] = self.path.curvature(a + math.copysign(local, b - a))
+                local = sigma - self._starts[leg]
+                table[k] = self.path.curvature(leg_path_parameter(self._ends, leg, local, self.path.length))
         return table
 
     def curvature(self, sigma: float) -> float:
@@ -177,12 +176,20 @@ def route_at(sigma, kinds, starts, ends, centers, inverse_widths, weights, lengt
             tangent[i] = d[i] / scale
             point[i] = ends[leg, i] + local * tangent[i]
         return
-    a, b = ends[leg, 0], ends[leg, 3]
-    sign = 1.0 if b >= a else -1.0
-    s = min(max(a + sign * local, 0.0), length)
+    s = leg_path_parameter(ends, leg, local, length)
     position_and_tangent_into(centers, inverse_widths, weights, s, point, tangent)
+    sign = 1.0 if ends[leg, 3] >= ends[leg, 0] else -1.0
     for i in range(3):
         tangent[i] *= sign
+
+
+@kernel
+def leg_path_parameter(ends, leg, local, length) -> float:
+    """The path's s ``local`` metres into the path leg ``leg``: ``a +- local`` from its start s = a (the sign
+    of its direction), clamped to the path [0, length]."""
+    a, b = ends[leg, 0], ends[leg, 3]
+    sign = 1.0 if b >= a else -1.0
+    return min(max(a + sign * local, 0.0), length)
 
 
 @kernel

@@ -226,13 +226,19 @@ def numeric_factors(table: pd.DataFrame, factors: list[str]) -> list[str]:
     ]
 
 
+def _by_factor(table: pd.DataFrame, factor: str, metrics) -> tuple[pd.DataFrame, list[str], pd.DataFrame]:
+    """What :func:`factor_figure` and :func:`factor_table` show: the runs that succeeded, the ``metrics``
+    they define, and the statistics per mode and value of ``factor``."""
+    ok = succeeded(table)
+    metrics = [metric for metric in metrics if metric in ok and not ok[metric].dropna().empty]
+    return ok, metrics, group_statistics(ok, ["guides", factor])
+
+
 def factor_figure(table: pd.DataFrame, factor: str, metrics=FACTOR_METRICS, scale: float = 1.0, label=None):
     """One panel per metric (those the table has): its mean over the runs against ``factor`` (times
     ``scale``, named ``label``), a line per guide mode, with the 95 % confidence interval of the mean
     (Student's t, :func:`group_statistics`) as error bars; returns the figure."""
-    ok = succeeded(table)
-    metrics = [metric for metric in metrics if metric in ok and not ok[metric].dropna().empty]
-    statistics = group_statistics(ok, ["guides", factor])
+    ok, metrics, statistics = _by_factor(table, factor, metrics)
     figure, axes = plt.subplots(1, len(metrics), figsize=(4.2 * len(metrics), 3.6), squeeze=False)
     for axis, metric in zip(axes[0], metrics, strict=True):
         name, unit, metric_scale = METRIC_LABELS[metric]
@@ -254,9 +260,7 @@ def factor_figure(table: pd.DataFrame, factor: str, metrics=FACTOR_METRICS, scal
 def factor_table(table: pd.DataFrame, factor: str, metrics=FACTOR_METRICS, scale: float = 1.0) -> str:
     """The numbers of :func:`factor_figure` as Markdown: a row per value of ``factor`` (times ``scale``), a
     column per mode and metric, each cell the mean with its 95 % confidence interval (and n once per row)."""
-    ok = succeeded(table)
-    metrics = [metric for metric in metrics if metric in ok and not ok[metric].dropna().empty]
-    statistics = group_statistics(ok, ["guides", factor])
+    ok, metrics, statistics = _by_factor(table, factor, metrics)
     modes = modes_of(ok)
     header = [f"{METRIC_LABELS[m][0]} [{METRIC_LABELS[m][1]}], {mode}" for m in metrics for mode in modes]
     lines = [f"| {factor} | n | " + " | ".join(header) + " |", "|---|---|" + "---|" * len(header)]

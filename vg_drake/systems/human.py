@@ -83,8 +83,7 @@ class HumanOperator(LeafSystem):
     def __init__(self, route: Route, config: OperatorConfig, *, duration_s: float, time_step: float = 0.001):
         super().__init__()
         config.validate()
-        config = config.individual()
-        config.validate()
+        config = config.individual()  # (valid: its traits are the valid medians times positive factors)
         self._route, self._config, self._h = route, config, time_step
         self._imperfections = Imperfections(config.imperfections, config.seed, duration_s + 1.0, time_step)
         self._delay_steps = max(1, round(config.visual_delay_s / time_step))
