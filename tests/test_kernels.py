@@ -284,3 +284,31 @@ def test_small_kernels_equal_numpy():
             assert not all_finite(values)
             assert not arm_follows(values, np.zeros(7), np.zeros(7), 1.0, np.ones(7))
             assert not arm_follows(np.zeros(7), np.zeros(7), values, 1.0, np.ones(7))
+
+
+SPECIALIZATIONS = """
+import gc
+from numba.core.registry import CPUDispatcher
+from vg_drake.warm_up import run_commands
+run_commands()
+for dispatcher in gc.get_objects():
+    if isinstance(dispatcher, CPUDispatcher) and dispatcher.py_func.__module__.startswith("vg_drake"):
+        print(dispatcher.py_func.__module__, dispatcher.py_func.__qualname__, len(dispatcher.signatures))
+"""
+
+
+def test_every_kernel_is_compiled_once_for_the_commands():
+    """In a fresh process that runs what the commands run (the warm-up's runs: Buzz-Wire in its three modes,
+    the push at both levels, with and without the filter), every kernel the runs use has exactly one
+    specialization: a second one (a caller passing a writable buffer where the others pass a read-only port
+    value, vg_drake.jit.read_only) would be a second compile of it on a cold start."""
+    import subprocess
+    import sys
+
+    result = subprocess.run(
+        [sys.executable, "-c", SPECIALIZATIONS], capture_output=True, text=True, check=True, timeout=600
+    )
+    counts = {" ".join(line.split()[:2]): int(line.split()[2]) for line in result.stdout.splitlines()}
+    assert counts["vg_drake.guides.unified_law virtual_robot_step"] == 1  # (the runs reached the kernels)
+    assert len([name for name, count in counts.items() if count >= 1]) > 20
+    assert {name: count for name, count in counts.items() if count > 1} == {}

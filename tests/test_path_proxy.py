@@ -13,7 +13,15 @@ from vg_drake.paths.proxy_law import braking_speed
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.kinematics import damped_inverse
 from vg_drake.robot.speed_bounds import path_speed_bound
-from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
+from vg_drake.systems.path_proxy import (
+    PROXY_A,
+    PROXY_P,
+    PROXY_R,
+    PROXY_S,
+    PROXY_V,
+    PathProxy,
+    PathProxyConfig,
+)
 
 from .conftest import FunctionSource, lwr4_jacobian
 
@@ -163,11 +171,20 @@ def test_outputs_follow_the_path_kinematics():
         proxy.GetOutputPort("X_WP").Eval(context).GetAsMatrix4(), point.X_WP.GetAsMatrix4(), atol=1e-12
     )
     np.testing.assert_allclose(proxy.GetOutputPort("V_WP").Eval(context), point.J_s * s_dot, atol=1e-12)
-    s_ddot = context.get_discrete_state_vector().value()[2]
+    s_ddot = context.get_discrete_state(0).value()[2]
     np.testing.assert_allclose(
         proxy.GetOutputPort("A_WP").Eval(context), point.J_s * s_ddot + point.dJ_s * s_dot**2, atol=1e-12
     )
     assert s_dot > 0.05  # it was moving, on the curved part
+    # proxy_state, the state output the update writes with s, holds the same pose, twist, acceleration and s
+    # as the outputs computed from the state (exactly: the same kernels on the same numbers).
+    packed = proxy.GetOutputPort("proxy_state").Eval(context)
+    X_WP = proxy.GetOutputPort("X_WP").Eval(context)
+    np.testing.assert_array_equal(packed[PROXY_R], X_WP.rotation().matrix().ravel())
+    np.testing.assert_array_equal(packed[PROXY_P], X_WP.translation())
+    np.testing.assert_array_equal(packed[PROXY_V], proxy.GetOutputPort("V_WP").Eval(context))
+    np.testing.assert_allclose(packed[PROXY_A], proxy.GetOutputPort("A_WP").Eval(context), rtol=0, atol=1e-15)
+    assert packed[PROXY_S] == s
 
 
 def test_nan_wrench_pushes_nothing():

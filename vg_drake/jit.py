@@ -11,6 +11,11 @@ stamps a cache with the hash of the kernel's own file, but kernels inline kernel
 other modules (a packed command's offsets, for one), so an edit there would leave a cached kernel running
 the old code. The cache locators here stamp every kernel of the package with one hash of all its sources.
 
+One kernel, one specialization: numba compiles a kernel anew for every combination of argument types it
+meets, and a read-only array (what Drake's ports and a context's state give) is another type than a
+writable one. A caller that passes its own buffer where others pass a port's value passes it through
+:func:`read_only`, so a cold start compiles each kernel once (``tests/test_kernels.py`` checks it).
+
 ``error_model="numpy"``: a division by zero gives inf or NaN, as NumPy does, instead of raising; the
 controllers' fail-safe then sees a non-finite value and holds. No ``fastmath``: the kernels give the same
 numbers as the equations written in NumPy, to rounding.
@@ -71,3 +76,28 @@ if not set(PACKAGE_LOCATORS) <= set(caching.CacheImpl._locator_classes):
 def kernel(function):
     """``function`` compiled by numba: single-threaded, cached on disk, NumPy's floating-point errors."""
     return numba.njit(cache=True, error_model="numpy", nogil=True)(function)
+
+
+def inlined_kernel(function):
+    """A part of one kernel's law that only that kernel calls (the virtual robot's step's rates and
+    null-space motion): inlined into its caller at numba's IR level instead of compiled, cached and
+    LLVM-optimized as a kernel of its own, then again inside the caller (3 of the 40 s the virtual robot's
+    step took to compile cold, for its four parts). Not called from Python."""
+    return numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")(function)
+
+
+@kernel
+def copy_into(dst, start, src) -> None:
+    """``dst[start : start + len(src)] = src`` as a loop: numba compiles a slice assignment from an array
+    with a formatted shape-mismatch error (string formatting, 1-3 s of a cold compile per process), so the
+    kernels copy with this."""
+    for i in range(src.shape[0]):
+        dst[start + i] = src[i]
+
+
+def read_only(array):
+    """A read-only view of ``array`` (the same memory): what a kernel is given where its other callers pass
+    a Drake port's or state's (read-only) value, so that it is compiled for one type (module doc)."""
+    view = array.view()
+    view.flags.writeable = False
+    return view

@@ -23,17 +23,20 @@ def load_compiled_kernels(diagram: Diagram, context) -> None:
     nothing is published, and the systems' Python-side bookkeeping is skipped
     (:func:`vg_drake.warming.warming_up`).
     """
+    evaluate_leaves(diagram, context)
+
+
+def evaluate_leaves(diagram: Diagram, context, chosen=lambda leaf: True) -> None:
+    """:func:`load_compiled_kernels` for the package's leaves for which ``chosen(leaf)`` is true (how the
+    parallel warm-up, :mod:`vg_drake.warm_up`, splits the work); the outputs of other leaves that theirs
+    read are evaluated too."""
     clone = context.Clone()
     with warming_up():
-        _evaluate_all(diagram, clone)
-
-
-def _evaluate_all(diagram: Diagram, clone) -> None:
-    for leaf in _leaves(diagram):
-        if not type(leaf).__module__.startswith("vg_drake."):  # Drake's own systems have no kernels
-            continue
-        leaf_context = leaf.GetMyContextFromRoot(clone)
-        for index in range(leaf.num_output_ports()):
-            leaf.get_output_port(index).Eval(leaf_context)
-        if leaf.GetUniquePeriodicDiscreteUpdateAttribute() is not None:
-            leaf.EvalUniquePeriodicDiscreteUpdate(leaf_context)
+        for leaf in _leaves(diagram):
+            if not (type(leaf).__module__.startswith("vg_drake.") and chosen(leaf)):  # (Drake's: no kernels)
+                continue
+            leaf_context = leaf.GetMyContextFromRoot(clone)
+            for index in range(leaf.num_output_ports()):
+                leaf.get_output_port(index).Eval(leaf_context)
+            if leaf.GetUniquePeriodicDiscreteUpdateAttribute() is not None:
+                leaf.EvalUniquePeriodicDiscreteUpdate(leaf_context)

@@ -26,7 +26,8 @@ def selected_rows(matrix, selection):
     row = 0
     for i in range(len(selection)):
         if selection[i]:
-            out[row, :] = matrix[i, :]
+            for j in range(matrix.shape[1]):
+                out[row, j] = matrix[i, j]
             row += 1
     return out
 

@@ -57,7 +57,7 @@ from vg_drake.guides.packing import (
     VIRTUAL_FORCE_LIMIT,
     VIRTUAL_FORCE_SCALING,
 )
-from vg_drake.jit import kernel
+from vg_drake.jit import copy_into, inlined_kernel, kernel
 from vg_drake.layout import Layout
 from vg_drake.robot.chain import (
     MOTION_P_AT,
@@ -235,7 +235,7 @@ def _drive(command, R_t, R_WT, p_WT, F_total):
     return stiffness_term_packed(e_x, command, p_WT) + admitted_wrench(command, R_t, F_total)
 
 
-@kernel
+@inlined_kernel
 def task_velocity(command, R_WT, p_WT, F_total):
     """Eq. 48 for one packed command, mapped to W: ``R_t t_v_c``."""
     R_t = task_rotation(command)
@@ -249,7 +249,7 @@ def task_velocity(command, R_WT, p_WT, F_total):
     return mat_vec(R_t, t_v, False)
 
 
-@kernel
+@inlined_kernel
 def task_acceleration(command, R_WT, p_WT, J, bias, v, F_total):
     """Eq. 27 for one packed command, mapped to W, less the bias acceleration: ``R_t t_a_c - Jdot v``."""
     R_t = task_rotation(command)
@@ -296,7 +296,7 @@ def _selection(command):
     return mask
 
 
-@kernel
+@inlined_kernel
 def _secondary_velocity(command, q, J, F, tau, has_tau):
     """qdot_n of Eq. 54: ``K1 (q_opt - q) + K2 (tau_ext - J^T F)`` (the links' share of tau_ext)."""
     n = len(q)
@@ -330,7 +330,7 @@ def _input_fault(q, v, F_hat, F, tau, has_tau, guide, filtering, plausible_force
     return LAW_OK
 
 
-@kernel
+@inlined_kernel
 def _hold(settings, bounds, q, v, F_hat, out) -> None:
     """The fail-safe outputs ``out = (rate, filtered_next, F_n)`` (module doc): the velocity level stops
     (discrete: brakes from the last commanded joint velocity as fast as the acceleration bound allows,
@@ -350,7 +350,7 @@ def _hold(settings, bounds, q, v, F_hat, out) -> None:
         if continuous or not np.isfinite(F_hat.sum()):
             filtered_next[:] = 0.0
         else:
-            filtered_next[:] = F_hat
+            copy_into(filtered_next, 0, F_hat)
     if not acceleration:
         rate[:] = 0.0
         if not continuous and np.isfinite(q.sum()) and np.isfinite(v.sum()):
@@ -367,7 +367,7 @@ def _hold(settings, bounds, q, v, F_hat, out) -> None:
         rate[i] = (limited[i] - v[i]) / step if np.isfinite(v[i]) else 0.0
 
 
-@kernel
+@inlined_kernel
 def _null_space_motion(blend, q, J, F, tau, has_tau, threshold, max_damping, F_n):
     """The blended commands' secondary task qdot_n (Eq. 54) and, into ``F_n``, their virtual forces in W
     (Eq. 25-26, for the DOFs a command's S leaves out); returns qdot_n and whether any command has a
@@ -400,7 +400,7 @@ def _null_space_motion(blend, q, J, F, tau, has_tau, threshold, max_damping, F_n
     return qdot_n, has_secondary
 
 
-@kernel
+@inlined_kernel
 def _task_map(settings, first, J, J_pinv):
     """How task motion maps to joint motion: ``(inverse, N, naive, mask, R_t)``. With virtual forces (the
     default) the damped inverse J^# and its null-space projector N. The naive redundancy resolution (Eq. 16
@@ -422,7 +422,7 @@ def _task_map(settings, first, J, J_pinv):
     return inverse, N, naive, mask0, R_t0
 
 
-@kernel
+@inlined_kernel
 def _acceleration_rate(settings, bounds, kinematics, blend, q, v, F_total, qdot_n, task_map, rate) -> int:
     """Eq. 27 blended, mapped to qddot (with ``k_n (qdot_n - v)`` in the null space), into ``rate``; the
     resulting velocity kept within the position-limit damper's bounds and the acceleration bound."""
@@ -461,7 +461,7 @@ def _acceleration_rate(settings, bounds, kinematics, blend, q, v, F_total, qdot_
     return LAW_OK
 
 
-@kernel
+@inlined_kernel
 def _velocity_rate(settings, bounds, kinematics, blend, q, v, F_total, qdot_n, has_secondary, task_map, out):
     """Eq. 48 blended, mapped to qdot (with qdot_n in the null space), into ``out``'s rate; kept within the
     position-limit damper's bounds and, discrete, the acceleration bound from v."""
@@ -490,7 +490,7 @@ def _velocity_rate(settings, bounds, kinematics, blend, q, v, F_total, qdot_n, h
     return LAW_OK
 
 
-@kernel
+@inlined_kernel
 def _evaluate_law(settings, bounds, kinematics, q, v, F_hat, F, tau, has_tau, guide, out) -> int:
     """The virtual robot's law at one state, with the tool's ``kinematics = (R_WT, p_WT, J, J^#, Jdot v)``:
     writes ``out = (rate, filtered_next, F_n)``: qdot at the velocity level, qddot at the acceleration level;
@@ -522,9 +522,11 @@ def _evaluate_law(settings, bounds, kinematics, q, v, F_hat, F, tau, has_tau, gu
         first, R_t0 = blend[0][0], task_map[4]
         mass, damping = first[MASS : MASS + 6], first[DAMPING : DAMPING + 6]
         if settings[SET_CONTINUOUS] > 0.5:
-            filtered_next[:] = force_filter_rate(F_total, F_hat, R_t0, mass, damping)
+            copy_into(filtered_next, 0, force_filter_rate(F_total, F_hat, R_t0, mass, damping))
         else:
-            filtered_next[:] = force_filter_step(F_total, F_hat, R_t0, mass, damping, settings[SET_STEP])
+            copy_into(
+                filtered_next, 0, force_filter_step(F_total, F_hat, R_t0, mass, damping, settings[SET_STEP])
+            )
         F_total = F_hat.copy()
     if settings[SET_ACCELERATION] > 0.5:
         return _acceleration_rate(
@@ -636,8 +638,8 @@ def virtual_tool_state(settings, segments, axes, R_TS, p_ST, q, qdot, measured_w
     tool_kinematics(
         segments, axes, q, qdot, False, threshold, max_damping, R_WT, p_WT, J, J_pinv, np.zeros(6)
     )
-    out[MOTION_P_AT : MOTION_P_AT + 3] = p_WT
-    out[MOTION_R_AT : MOTION_R_AT + 9] = R_WT.ravel()
-    out[MOTION_V_AT : MOTION_V_AT + 6] = mat_vec(J, qdot, False)
-    out[TOOL_F_AT : TOOL_F_AT + 6] = _wrench_in_world(settings, measured_wrench, R_WT, R_TS, p_ST)
-    out[TOOL_J_PINV_AT:] = J_pinv.ravel()
+    copy_into(out, MOTION_P_AT, p_WT)
+    copy_into(out, MOTION_R_AT, R_WT.ravel())
+    copy_into(out, MOTION_V_AT, mat_vec(J, qdot, False))
+    copy_into(out, TOOL_F_AT, _wrench_in_world(settings, measured_wrench, R_WT, R_TS, p_ST))
+    copy_into(out, TOOL_J_PINV_AT, J_pinv.ravel())

@@ -10,7 +10,7 @@ import numpy as np
 from vg_drake.human.imperfections import grid_sample_at, tremor_at
 from vg_drake.human.motor import minimum_jerk, power_law_factor, steering_speed
 from vg_drake.human.route import LINE, corner_speed_bound, route_at, route_curvature, route_leg
-from vg_drake.jit import kernel
+from vg_drake.jit import copy_into, kernel
 from vg_drake.layout import Layout
 
 OPERATOR_STATE = Layout(
@@ -177,7 +177,7 @@ def operator_update(
     widths, curvatures, curvature_step = profile
     h, preferred_speed, lead = settings[SET_STEP], settings[SET_SPEED], settings[SET_LEAD]
     gain, limit, decay = settings[SET_GAIN], settings[SET_LIMIT], settings[SET_DECAY]
-    out[:] = state
+    copy_into(out, 0, state)
     sigma, step = state[SIGMA], int(state[STEP])
     point, tangent = np.empty(3), np.empty(3)
     route_at(sigma, kinds, starts, ends, centers, inverse_widths, weights, length, point, tangent)
@@ -242,17 +242,17 @@ def operator_update(
     co = settings[SET_CO_DECAY]
     target = 1.0 + settings[SET_CO_GAIN] * min(1.0, settings[SET_CO_WIDTH] / width)
     out[CO_CONTRACTION] = co * state[CO_CONTRACTION] + (1.0 - co) * target
-    out[slot + SEEN_TOOL : slot + SEEN_TOOL + 3] = p_T
-    out[slot + SEEN_POINT : slot + SEEN_POINT + 3] = point
-    out[slot + SEEN_TANGENT : slot + SEEN_TANGENT + 3] = tangent
+    copy_into(out, slot + SEEN_TOOL, p_T)
+    copy_into(out, slot + SEEN_POINT, point)
+    copy_into(out, slot + SEEN_TANGENT, tangent)
     out[SIGMA] = sigma_next
     out[SIGMA_DOT] = sigma_dot
     out[CLOCK] = clock
     out[WAITED] = waited
-    out[CORRECTION : CORRECTION + 3] = correction
+    copy_into(out, CORRECTION, correction)
     out[STEP] = step + 1
-    out[V_HAND : V_HAND + 3] = decay * state[V_HAND : V_HAND + 3] + (1.0 - decay) * tangent * sigma_dot
+    copy_into(out, V_HAND, decay * state[V_HAND : V_HAND + 3] + (1.0 - decay) * tangent * sigma_dot)
     direction = decay * state[T_HAND : T_HAND + 3] + (1.0 - decay) * tangent
     size = _norm3(direction)
     if size > 1e-9:  # (a reversal passes through zero: keep the last direction for that step)
-        out[T_HAND : T_HAND + 3] = direction / size
+        copy_into(out, T_HAND, direction / size)

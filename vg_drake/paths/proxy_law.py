@@ -156,8 +156,10 @@ def proxy_state_into(centers, inverse_widths, weights, s, s_dot, s_ddot, point, 
     """The proxy's packed state (:data:`PROXY_STATE`) at s (Eq. 29-31; the path point goes into
     ``point``)."""
     path_point_into(centers, inverse_widths, weights, s, point)
-    out[STATE_R : STATE_R + 9] = point[POINT_R : POINT_R + 9]
-    out[STATE_P : STATE_P + 3] = point[POINT_P : POINT_P + 3]
+    for k in range(9):  # (loops, not slices: vg_drake.jit.copy_into)
+        out[STATE_R + k] = point[POINT_R + k]
+    for k in range(3):
+        out[STATE_P + k] = point[POINT_P + k]
     for k in range(6):
         out[STATE_V + k] = point[POINT_J + k] * s_dot
         out[STATE_A + k] = point[POINT_J + k] * s_ddot + point[POINT_DJ + k] * s_dot**2

@@ -31,9 +31,8 @@ from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
 from scipy.interpolate import CubicSpline
 
-from vg_drake.jit import kernel
+from vg_drake.jit import copy_into, kernel, read_only
 from vg_drake.layout import Layout
-from vg_drake.robot.spatial import norm
 
 _ARC_SAMPLES_PER_KERNEL = 200
 _REFIT_SAMPLES_PER_KERNEL = 20
@@ -389,19 +388,26 @@ class RbfPath:
         it ends farther than ``lost_distance_m`` from p_W, or without ``s_guess``, a global search on a
         ``grid_m`` grid picks the nearest sample, which Newton then refines.
         """
-        p_W = np.asarray(p_W, dtype=float)
-        if p_W.shape != (3,) or not np.all(np.isfinite(p_W)):
+        p_W = read_only(np.asarray(p_W, dtype=float))  # (one specialization of the kernel: vg_drake.jit)
+        if p_W.shape != (3,) or not all(math.isfinite(x) for x in p_W):
             raise ValueError(f"p_W must be three finite coordinates [m], got {p_W!r}")
         step = max_step_m if max_step_m is not None else self.centers[1] - self.centers[0]
-        if s_guess is not None:
-            s = self._newton(p_W, self._check(s_guess), step)
-            distance = norm(self._derivatives_at(s)[0, :3] - p_W)
-            if distance <= lost_distance_m:
-                return Projection(s, distance, False)
+        guess = -1.0 if s_guess is None else self._check(s_guess)  # (-1: none)
         grid, positions = self._search_grid(grid_m)
-        distances = np.linalg.norm(positions - p_W, axis=1)
-        s = self._newton(p_W, float(grid[int(np.argmin(distances))]), grid[1] - grid[0])
-        return Projection(s, norm(self._derivatives_at(s)[0, :3] - p_W), True)
+        s, distance, searched = project_point(
+            self.centers,
+            self._inverse_widths,
+            self._weights,
+            p_W,
+            guess,
+            step,
+            lost_distance_m,
+            grid,
+            positions,
+            self.length,
+            self.closed,
+        )
+        return Projection(s, distance, searched)
 
     def _search_grid(self, grid_m: float) -> tuple[np.ndarray, np.ndarray]:
         """The global search's samples: s on a ``grid_m`` grid over the path and p(s), computed once per grid
@@ -412,24 +418,6 @@ class RbfPath:
             grid = np.linspace(0.0, self.length, max(2, math.ceil(self.length / grid_m) + 1))
             cached = self._search_grids[grid_m] = (grid, self.positions(grid))
         return cached
-
-    def _newton(self, p_W: np.ndarray, s: float, max_step: float) -> float:
-        found = closest_point_newton(
-            self.centers, self._inverse_widths, self._weights, p_W, s, max_step, self.length
-        )
-        if self.closed and (found <= 0.0 or found >= self.length):  # stopped at the seam: go on past it
-            other = closest_point_newton(
-                self.centers,
-                self._inverse_widths,
-                self._weights,
-                p_W,
-                self.length - found,
-                max_step,
-                self.length,
-            )
-            distances = [norm(self._derivatives_at(x)[0, :3] - p_W) for x in (found, other)]
-            found = (found, other)[int(np.argmin(distances))]
-        return found % self.length if self.closed else found
 
 
 def _arc_table(centers, widths, position_weights, num_kernels: int) -> tuple[np.ndarray, np.ndarray]:
@@ -611,7 +599,7 @@ def path_point_into(centers, inverse_widths, weights, s, out):
         dq[i] = dg[i] / n - g[i] * c1
         ddq[i] = ddg[i] / n - 2.0 * dg[i] * c1 - g[i] * c2
     out[:] = 0.0
-    out[POINT_Q : POINT_Q + 4] = q
+    copy_into(out, POINT_Q, q)
     for i in range(3):
         out[POINT_P + i] = f[0, i]
         out[POINT_J + 3 + i] = f[1, i]
@@ -666,3 +654,62 @@ def closest_point_newton(centers, inverse_widths, weights, p_W, s, max_step, len
             return s_next
         s = s_next
     return s
+
+
+@kernel
+def _distance_to(centers, inverse_widths, weights, p_W, s) -> float:
+    """|p(s) - p_W|."""
+    f = rbf_derivatives(centers, inverse_widths, weights, s)
+    d0, d1, d2 = f[0, 0] - p_W[0], f[0, 1] - p_W[1], f[0, 2] - p_W[2]
+    return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+
+
+@kernel
+def _newton_on_path(centers, inverse_widths, weights, p_W, s, max_step, length, closed) -> float:
+    """:func:`closest_point_newton` from s; on a closed path one that stops at the seam goes on past it
+    (from the other side), and the nearer of the two is kept (s taken modulo the length)."""
+    found = closest_point_newton(centers, inverse_widths, weights, p_W, s, max_step, length)
+    if closed and (found <= 0.0 or found >= length):
+        other = closest_point_newton(centers, inverse_widths, weights, p_W, length - found, max_step, length)
+        if _distance_to(centers, inverse_widths, weights, p_W, other) < _distance_to(
+            centers, inverse_widths, weights, p_W, found
+        ):
+            found = other
+    return found % length if closed else found
+
+
+@kernel
+def project_point(
+    centers,
+    inverse_widths,
+    weights,
+    p_W,
+    s_guess,
+    max_step,
+    lost_distance,
+    grid,
+    grid_positions,
+    length,
+    closed,
+):
+    """:meth:`RbfPath.project` as one kernel: (s, distance, whether the global search ran). Newton from
+    ``s_guess`` (none when negative) with steps of at most ``max_step``; if it ends farther than
+    ``lost_distance``, or without a guess, the nearest of the grid's samples (``grid`` and its positions
+    ``grid_positions``, k x 3) starts a Newton search with the grid's spacing as its step."""
+    if s_guess >= 0.0:
+        s = _newton_on_path(centers, inverse_widths, weights, p_W, s_guess, max_step, length, closed)
+        distance = _distance_to(centers, inverse_widths, weights, p_W, s)
+        if distance <= lost_distance:
+            return s, distance, False
+    nearest, best = 0, math.inf
+    for k in range(grid.shape[0]):
+        d0 = grid_positions[k, 0] - p_W[0]
+        d1 = grid_positions[k, 1] - p_W[1]
+        d2 = grid_positions[k, 2] - p_W[2]
+        distance = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        if distance < best:
+            nearest, best = k, distance
+    s = _newton_on_path(
+        centers, inverse_widths, weights, p_W, grid[nearest], grid[1] - grid[0], length, closed
+    )
+    return s, _distance_to(centers, inverse_widths, weights, p_W, s), True

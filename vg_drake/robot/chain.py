@@ -131,7 +131,9 @@ def _rotate_about(R, axis, angle):
     for i in range(3):
         for j in range(3):
             out[i, j] = R[i, 0] * rot[0, j] + R[i, 1] * rot[1, j] + R[i, 2] * rot[2, j]
-    R[:, :] = out
+    for i in range(3):  # (loops, not slices, throughout: vg_drake.jit.copy_into)
+        for j in range(3):
+            R[i, j] = out[i, j]
 
 
 @kernel
@@ -145,8 +147,10 @@ def chain_kinematics(segments, axes, q, R_WT, p_WT, J, joint_axes_W, joint_origi
     p_next = np.empty(3)
     for i in range(n):
         _compose(R, p, segments[i], R_next, p_next)
-        R[:, :] = R_next
-        p[:] = p_next
+        for k in range(3):
+            p[k] = p_next[k]
+            for j in range(3):
+                R[k, j] = R_next[k, j]
         for k in range(3):
             joint_axes_W[i, k] = R[k, 0] * axes[i, 0] + R[k, 1] * axes[i, 1] + R[k, 2] * axes[i, 2]
             joint_origins_W[i, k] = p[k]

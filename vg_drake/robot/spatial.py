@@ -74,8 +74,9 @@ def pose_error_from_parts(
         for j in range(3):
             R[i, j] = R_WD[i, 0] * R_WB[j, 0] + R_WD[i, 1] * R_WB[j, 1] + R_WD[i, 2] * R_WB[j, 2]
     e_x = np.empty(6)
-    e_x[:3] = rotation_matrix_log(R)
+    w = rotation_matrix_log(R)
     for i in range(3):
+        e_x[i] = w[i]
         e_x[3 + i] = p_WD[i] - p_WB[i]
     return e_x
 
@@ -115,7 +116,9 @@ def shift_wrench(F_Bp: np.ndarray, p_BpBq: np.ndarray) -> np.ndarray:
     """Moves the point of application of a wrench ``[tau; f]`` from Bp to Bq (same expressed-in frame):
     ``tau_Bq = tau_Bp - p_BpBq x f``."""
     shifted = F_Bp.copy()
-    shifted[:3] -= cross3(p_BpBq, F_Bp[3:])
+    moment = cross3(p_BpBq, F_Bp[3:])
+    for i in range(3):  # (a loop, not a slice: vg_drake.jit.copy_into)
+        shifted[i] -= moment[i]
     return shifted
 
 

@@ -74,6 +74,7 @@ from vg_drake.human.law import (
 )
 from vg_drake.human.motor import fitts_duration
 from vg_drake.human.route import LINE, Route
+from vg_drake.jit import read_only
 from vg_drake.systems.tool_kinematics import MOTION_P, MOTION_V, TOOL_MOTION_SIZE
 
 
@@ -99,6 +100,7 @@ class HumanOperator(LeafSystem):
         initial[self._history] = np.tile(seen, self._delay_steps)
         self._state_index = self.DeclareDiscreteState(initial)
         self._next = initial.copy()
+        self._next_seen = read_only(self._next)  # (the kernel reads states read-only: vg_drake.jit)
         self._route_arrays, self._imperfection_arrays = route.packed(), self._imperfections.packed()
         self._settings = OPERATOR_SETTINGS.pack(
             time_step=time_step,
@@ -201,7 +203,7 @@ class HumanOperator(LeafSystem):
         )
         discrete_state.set_value(self._state_index, self._next)
         t_next = next_sample_time(context.get_time(), self._h)
-        discrete_state.set_value(self._wrench_index, self._wrench(self._next, t_next, motion))
+        discrete_state.set_value(self._wrench_index, self._wrench(self._next_seen, t_next, motion))
 
 
 def next_sample_time(t: float, period: float) -> float:

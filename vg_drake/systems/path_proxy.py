@@ -49,7 +49,8 @@ deceleration and does not arrive at a path end at full speed (with a 0.4 m/s ope
 
 ``virtual_tool`` (the virtual robot's output of that name), when connected, gives both the wrench and J^#
 in one port, instead of ``wrench`` and ``J_pinv``; one of ``wrench`` or ``virtual_tool`` must be connected.
-``proxy_state`` packs what the guide selector reads into one vector (one evaluation per step):
+``proxy_state`` packs what the guide selector reads into one vector (in discrete time a state output that
+the update writes with the state, so reading it costs no Python call):
 ``[R_WP row-major (9) | p_WP (3) | V_WP (6) | A_WP (6) | s (1)]`` (slices ``PROXY_R``, ``PROXY_P``,
 ``PROXY_V``, ``PROXY_A``, ``PROXY_S``).
 """
@@ -183,8 +184,14 @@ class PathProxy(LeafSystem):
             self.DeclareContinuousState(BasicVector([config.s0, 0.0]))
             state_ticket = self.all_state_ticket()
         else:
-            # [s, s_dot, s_ddot]: the last acceleration is kept so that every output depends on state only.
-            self.DeclareDiscreteState([config.s0, 0.0, 0.0])
+            # [s, s_dot, s_ddot]: the last acceleration is kept so that every output depends on state only;
+            # and its packed state (proxy_state), which the update writes with it: a state output.
+            self._motion_index = self.DeclareDiscreteState([config.s0, 0.0, 0.0])
+            self._packed_state = np.zeros(PROXY_STATE_SIZE)
+            proxy_state_into(
+                *path.packed(), config.s0, 0.0, 0.0, self._scratch_state_point, self._packed_state
+            )
+            self._packed_index = self.DeclareDiscreteState(self._packed_state)
             self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._discrete_update)
             state_ticket = self.xd_ticket()
         self._declare_ports(n, state_ticket)
@@ -235,9 +242,12 @@ class PathProxy(LeafSystem):
             lambda context, output: output.SetFromVector(self._control_cache.Eval(context)[:1]),
             {self._control_cache.ticket()},
         )
-        self.DeclareVectorOutputPort(
-            "proxy_state", PROXY_STATE_SIZE, self._calc_proxy_state, {state_ticket, acceleration_ticket}
-        )
+        if self._continuous:
+            self.DeclareVectorOutputPort(
+                "proxy_state", PROXY_STATE_SIZE, self._calc_proxy_state, {state_ticket, acceleration_ticket}
+            )
+        else:
+            self.DeclareStateOutputPort("proxy_state", self._packed_index)
 
     @property
     def path(self) -> RbfPath:
@@ -246,7 +256,7 @@ class PathProxy(LeafSystem):
     def _state(self, context) -> np.ndarray:
         if self._continuous:
             return context.get_continuous_state_vector().CopyToVector()
-        return context.get_discrete_state_vector().value()
+        return context.get_discrete_state(self._motion_index).value()
 
     def _s_dot(self, context) -> float:
         return float(self._state(context)[1])
@@ -293,7 +303,7 @@ class PathProxy(LeafSystem):
         F, J_pinv, has_pinv, inactive = self._inputs(context)
         proxy_update(
             self._settings,
-            context.get_discrete_state_vector().value(),
+            context.get_discrete_state(self._motion_index).value(),
             *self._path.packed(),
             F,
             J_pinv,
@@ -304,11 +314,17 @@ class PathProxy(LeafSystem):
             self._scratch_point,
             self._next,
         )
-        discrete_state.set_value(self._next)
+        s, s_dot, s_ddot = self._next
+        proxy_state_into(
+            *self._path.packed(), s, s_dot, s_ddot, self._scratch_state_point, self._packed_state
+        )
+        discrete_state.set_value(self._motion_index, self._next)
+        discrete_state.set_value(self._packed_index, self._packed_state)
 
     def _calc_proxy_state(self, context, output) -> None:
+        """proxy_state in continuous time (in discrete time the update writes it: a state output)."""
         x = self._state(context)
-        s_ddot = self._control_cache.Eval(context)[1] if self._continuous else x[2]
+        s_ddot = self._control_cache.Eval(context)[1]
         proxy_state_into(
             *self._path.packed(), x[0], x[1], s_ddot, self._scratch_state_point, output.get_mutable_value()
         )

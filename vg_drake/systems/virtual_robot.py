@@ -115,6 +115,7 @@ from vg_drake.guides.unified_law import (
     virtual_robot_step,
     virtual_tool_state,
 )
+from vg_drake.jit import read_only
 from vg_drake.robot.chain import SerialChain, frame_velocities
 from vg_drake.robot.kinematics import JointLimits
 from vg_drake.robot.models import ARM_URLS, add_arm_with_tool
@@ -360,7 +361,8 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._f = slice(end, end + 6) if config.force_filter else None
         x0 = np.zeros(end + (6 if config.force_filter else 0))
         x0[self._q] = q0
-        self._zero_v, self._zero_f, self._no_torque = np.zeros(n), np.zeros(6), np.zeros(n)
+        # (read-only like the state and port values they stand in for: one specialization of each kernel)
+        self._zero_v, self._zero_f, self._no_torque = (read_only(np.zeros(k)) for k in (n, 6, n))
         # The update's results (not the law cache's: that one serves the output ports).
         self._update_scratch, self._motion_next = _Control(n), np.zeros(2 * n)
         self._output_motion_next = np.zeros(2 * n)
@@ -517,7 +519,7 @@ class AdmittanceVirtualRobot(LeafSystem):
     def _state(self, context) -> np.ndarray:
         """The whole state as one vector ``[q; (v); (F_hat)]`` (see the slices set in the constructor)."""
         if self._continuous:
-            return context.get_continuous_state_vector().CopyToVector()
+            return read_only(context.get_continuous_state_vector().CopyToVector())
         motion = self._motion(context)
         if self._f is None:
             return motion
@@ -527,7 +529,7 @@ class AdmittanceVirtualRobot(LeafSystem):
         """``[q; (v)]``, and in continuous mode the filter's part after them (discrete: the motion group
         itself, not a copy)."""
         if self._continuous:
-            return context.get_continuous_state_vector().CopyToVector()
+            return read_only(context.get_continuous_state_vector().CopyToVector())
         return context.get_discrete_state(self._motion_group).value()
 
     def _calc_kinematics(self, context, value) -> None:
@@ -601,8 +603,8 @@ class AdmittanceVirtualRobot(LeafSystem):
     def _calc_control(self, context, value) -> None:
         x, control = self._state(context), value.get_mutable_value()
         motion = x[: 2 * self._n] if self._v is not None else np.concatenate((x[self._q], self._zero_v))
-        F_hat = x[self._f] if self._f is not None else self._zero_f
-        status = self._step(context, motion, F_hat, LAW_OK, control, self._output_motion_next)
+        F_hat = read_only(x[self._f]) if self._f is not None else self._zero_f
+        status = self._step(context, read_only(motion), F_hat, LAW_OK, control, self._output_motion_next)
         self._report(context, status, self._wrench_port.Eval(context))
 
     def _step(self, context, motion, F_hat, forced_fault: int, control: "_Control", motion_next) -> int:
@@ -713,7 +715,7 @@ class AdmittanceVirtualRobot(LeafSystem):
     def _joint_velocity(self, context) -> np.ndarray:
         if self._v is not None:
             return self._motion(context)[self._v]
-        return self._control_cache.Eval(context).rate
+        return read_only(self._control_cache.Eval(context).rate)
 
     def _calc_desired_state(self, context, output) -> None:
         q = self._motion(context)[self._q]
