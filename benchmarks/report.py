@@ -25,6 +25,7 @@ BENCHMARKS = {
     "buzzwire_ceiling": [],
     "push_floor": [],
     "controller_tick": ["--repeats", "3000"],
+    "cold_start": ["--serial"],
 }
 
 
@@ -137,12 +138,28 @@ def _tick(report: dict) -> list[str]:
     return lines
 
 
+def _cold_start(report: dict) -> list[str]:
+    lines = ["| warm-up on an empty cache | wall [s] | its parts [s] |", "|---|---|---|"]
+    for key, label in (("parallel", "default jobs (parallel)"), ("serial", "`--jobs 1`")):
+        if key in report:
+            row = report[key]
+            parts = ", ".join(f"{name} {seconds:.1f}" for name, seconds in row["parts_s"].items())
+            lines.append(f"| {label} | {row['wall_s']:.1f} | {parts} |")
+    lines += [
+        "",
+        f"On {report['cpu_count']} cores. The first `vg-drake buzzwire` on that cache printed its first "
+        f"progress line after {report['first_progress_line_s']:.1f} s.",
+    ]
+    return lines
+
+
 SECTIONS = {
     "buzzwire_realtime": ("The default `vg-drake buzzwire` (25 s, proxy guides, seed 0)", _realtime),
     "profile_buzzwire": ("Where a Buzz-Wire step goes, by system", _profile),
     "buzzwire_ceiling": ("The free-math ceiling of the default run", _ceiling),
     "push_floor": ("The push diagram built up part by part", _push),
     "controller_tick": ("One virtual-robot tick, and Drake's DiffIK as the peer", _tick),
+    "cold_start": ("The cold start: compiling the kernels on a fresh clone", _cold_start),
 }
 
 

@@ -62,3 +62,28 @@ def test_every_figure_of_a_report_reaches_the_page(report, tmp_path):
     assert "`python benchmarks/buzzwire_realtime.py`, measured 2026-12-18T19:00:00 on `Linux-test`" in page
     assert "`python benchmarks/push_floor.py`, not run yet." in page
     assert "## Python systems in the default Buzz-Wire diagram: 1" in page
+
+
+def test_the_cold_start_reaches_the_page(report):
+    """benchmarks/cold_start.py's report: both warm-ups with their parts and the first progress line."""
+    cold = {
+        "cpu_count": 2,
+        "parallel": {
+            "wall_s": 37.12,
+            "total_s": 35.6,
+            "parts_s": {"robot": 28.2, "task": 23.4, "commands": 6.1},
+        },
+        "serial": {
+            "wall_s": 70.04,
+            "total_s": 68.0,
+            "parts_s": {"robot": 40.0, "task": 22.0, "commands": 6.0},
+        },
+        "first_progress_line_s": 7.25,
+    }
+    page = report.page({"cold_start": cold}, [])
+    assert "| default jobs (parallel) | 37.1 | robot 28.2, task 23.4, commands 6.1 |" in page
+    assert "| `--jobs 1` | 70.0 | robot 40.0, task 22.0, commands 6.0 |" in page
+    assert (
+        "On 2 cores. The first `vg-drake buzzwire` on that cache printed its first progress line after 7.2 s"
+        in page
+    )

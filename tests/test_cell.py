@@ -756,7 +756,8 @@ def _listen(lcm: DrakeLcm, stop: threading.Event) -> None:
 
 
 def test_a_robot_that_restarts_away_from_the_start_ends_the_controller_saying_why():
-    """Over loopback udpm, a driver at the start posture for 4 s, then restarted (utime from 0) with joint
+    """Over loopback udpm, a driver at the start posture for 6 s (the controller's start-up, a few seconds
+    on a loaded machine, falls within it), then restarted (utime from 0) with joint
     4 0.3 rad off the start: the controller stops its session at the restart, runs its start checks again
     and ends with StartPostureError saying the arm came back as a new session and naming joint 4; no
     command is published after the restart."""
@@ -768,7 +769,7 @@ def test_a_robot_that_restarts_away_from_the_start_ends_the_controller_saying_wh
     listener = DrakeLcm(url)
     listener.Subscribe("IIWA_COMMAND", lambda data: commands.append(lcmt_iiwa_command.decode(data)))
     stop = threading.Event()
-    publisher = threading.Thread(target=_publish_phases, args=(url, [(4.0, q0), (5.0, far)], stop))
+    publisher = threading.Thread(target=_publish_phases, args=(url, [(6.0, q0), (5.0, far)], stop))
     listening = threading.Thread(target=_listen, args=(listener, stop))
     publisher.start()
     listening.start()
@@ -776,7 +777,7 @@ def test_a_robot_that_restarts_away_from_the_start_ends_the_controller_saying_wh
         with pytest.raises(
             StartPostureError, match=r"came back as a new session, and the arm is not at .* joint 4"
         ):
-            run_controller(buzzwire_cell(scenario), duration_s=8.0)
+            run_controller(buzzwire_cell(scenario), duration_s=10.0)
         time.sleep(0.2)
     finally:
         stop.set()
@@ -784,7 +785,7 @@ def test_a_robot_that_restarts_away_from_the_start_ends_the_controller_saying_wh
         listening.join()
     utimes = [command.utime for command in commands]
     # none answers the restarted driver's statuses (their utimes start again from 0)
-    assert len(utimes) > 20 and utimes == sorted(utimes) and utimes[-1] <= 4.0e6
+    assert len(utimes) > 20 and utimes == sorted(utimes) and utimes[-1] <= 6.0e6
 
 
 def _wait_for_command(listener: DrakeLcm, commanded: list, process: subprocess.Popen, timeout_s: float = 120):

@@ -12,9 +12,10 @@ other modules (a packed command's offsets, for one), so an edit there would leav
 the old code. The cache locators here stamp every kernel of the package with one hash of all its sources.
 
 One kernel, one specialization: numba compiles a kernel anew for every combination of argument types it
-meets, and a read-only array (what Drake's ports and a context's state give) is another type than a
-writable one. A caller that passes its own buffer where others pass a port's value passes it through
-:func:`read_only`, so a cold start compiles each kernel once (``tests/test_kernels.py`` checks it).
+meets, and a read-only array is another type than a writable one. A context's discrete state is read-only
+in pydrake (``get_discrete_state(i).value()``), a port's value writable; a caller that passes its own
+buffer where the kernel's other callers pass a state passes it through :func:`read_only`, so a cold start
+compiles each kernel once (``tests/test_kernels.py`` checks it for what the commands run).
 
 ``error_model="numpy"``: a division by zero gives inf or NaN, as NumPy does, instead of raising; the
 controllers' fail-safe then sees a non-finite value and holds. No ``fastmath``: the kernels give the same
@@ -97,7 +98,7 @@ def copy_into(dst, start, src) -> None:
 
 def read_only(array):
     """A read-only view of ``array`` (the same memory): what a kernel is given where its other callers pass
-    a Drake port's or state's (read-only) value, so that it is compiled for one type (module doc)."""
+    a context's (read-only) state, so that it is compiled for one type (module doc)."""
     view = array.view()
     view.flags.writeable = False
     return view

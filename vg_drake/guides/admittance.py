@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from vg_drake.jit import kernel
+from vg_drake.jit import inlined_kernel, kernel
 from vg_drake.robot.kinematics import damped_inverse_into, mat_vec, null_space_projector
 
 
@@ -70,7 +70,7 @@ def acceleration_level_command(e_v, A_WD, drive, R_t, mass, damping, damping_neg
     return t_a
 
 
-@kernel
+@inlined_kernel
 def virtual_force(t_J, selection, qdot_n, scaling, limit, singular_value_threshold=0.05, max_damping=0.05):
     """Eq. 25-26 in K: ``t_F_n = A t_J (I - J_T^# J_T) qdot_n / alpha`` with ``J_T = S t_J``.
 
@@ -107,7 +107,7 @@ def virtual_force(t_J, selection, qdot_n, scaling, limit, singular_value_thresho
     return force
 
 
-@kernel
+@inlined_kernel
 def force_filter_rate(F_ext, F_hat, R_t, mass, damping):
     """Eq. 18 as an ODE per task axis, ``dF_hat/dt = (D/M) (F_ext - F_hat)``, mapped back to W."""
     t = mat_vec(R_t, F_ext - F_hat, True)
@@ -116,7 +116,7 @@ def force_filter_rate(F_ext, F_hat, R_t, mass, damping):
     return mat_vec(R_t, t, False)
 
 
-@kernel
+@inlined_kernel
 def force_filter_step(F_ext, F_hat, R_t, mass, damping, time_step):
     """One exact zero-order-hold step of Eq. 18: ``F_hat += (1 - exp(-h D/M)) (F_ext - F_hat)`` per axis."""
     t = mat_vec(R_t, F_ext - F_hat, True)

@@ -23,7 +23,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, RevoluteJoint
 
-from vg_drake.jit import kernel
+from vg_drake.jit import inlined_kernel, kernel
 from vg_drake.layout import Layout
 
 # A frame's packed motion (the station's ``tool_motion``; the head of the virtual robot's ``virtual_tool``).
@@ -117,7 +117,7 @@ def _compose(R_a, p_a, segment, R_out, p_out):
             R_out[i, j] = total
 
 
-@kernel
+@inlined_kernel
 def _rotate_about(R, axis, angle):
     """``R Rot(axis, angle)`` in place (Rodrigues' formula for Rot)."""
     c, s = np.cos(angle), np.sin(angle)

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from vg_drake.jit import kernel
+from vg_drake.jit import inlined_kernel, kernel
 
 
 @kernel
@@ -63,7 +63,7 @@ def path_rate(V: np.ndarray, J_s: np.ndarray) -> float:
     return along / squared
 
 
-@kernel
+@inlined_kernel
 def held_path_rate(V: np.ndarray, J_s: np.ndarray, speeds: np.ndarray, J_pinv: np.ndarray) -> float:
     """How much of twist V's path rate exceeds Eq. 42 (``speeds``: linear [m/s], angular [rad/s] and joint
     [rad/s] speed bounds, J^# at the configuration): ``s_dot - sign(s_dot) s_dot_max`` beyond the bound, 0

@@ -361,8 +361,13 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._f = slice(end, end + 6) if config.force_filter else None
         x0 = np.zeros(end + (6 if config.force_filter else 0))
         x0[self._q] = q0
-        # (read-only like the state and port values they stand in for: one specialization of each kernel)
-        self._zero_v, self._zero_f, self._no_torque = (read_only(np.zeros(k)) for k in (n, 6, n))
+        # Each stands in for a value of the kernel's other callers: v and F_hat for the discrete state's
+        # (read-only), tau for the torque port's (writable): one specialization of each kernel (vg_drake.jit).
+        self._zero_v, self._zero_f, self._no_torque = (
+            read_only(np.zeros(n)),
+            read_only(np.zeros(6)),
+            np.zeros(n),
+        )
         # The update's results (not the law cache's: that one serves the output ports).
         self._update_scratch, self._motion_next = _Control(n), np.zeros(2 * n)
         self._output_motion_next = np.zeros(2 * n)
