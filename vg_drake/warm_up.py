@@ -17,7 +17,9 @@ part:
 
 Each evaluates its systems once, at the start of a run. The parent then runs the commands themselves,
 which load what the parts compiled and compile what only a later state reaches (zones B and C). With one
-job the parts run one after the other in this process.
+job the parts run one after the other in this process. The parts' processes are spawned, so a script that
+calls :func:`warm_up` with more than one job needs the ``if __name__ == "__main__":`` guard around it (each
+spawned process imports the script's module).
 """
 
 import argparse
