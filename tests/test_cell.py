@@ -855,8 +855,9 @@ def test_a_driver_at_1_khz_or_100_hz_moves_the_arm_within_the_speed_bound_in_wal
     for 5 s of the Buzz-Wire segment (its joints reach 0.3-1 rad/s, with the link's timing): the controller
     runs on the statuses' clock, so the commands the cell received (robot-sim at real time: its record is
     wall-clock) move within the 1 rad/s bound over every 100 ms (10 % more for jitter), the controller's own
-    wall-clock figure agrees, and no command is more than 100 mrad from the latest measured posture, on
-    either end (measured up to 61 mrad on a loaded VM: the command leads the arm by the link's delay).
+    wall-clock figure over 50 ms agrees (20 % more: the jitter weighs twice in half the window), and no
+    command is more than 100 mrad from the latest measured posture, on either end (measured up to 61 mrad on
+    a loaded VM: the command leads the arm by the link's delay).
     (Before, at 1 kHz the controller took one 5 ms tick per status and commanded the arm at up to
     2.2 rad/s; at 100 Hz one tick per status, its clock at half the cell's: now a status at 10 ms advances
     it two periods, so it computes fewer commands than periods.) The simulated arm itself overshoots a
@@ -878,7 +879,10 @@ def test_a_driver_at_1_khz_or_100_hz_moves_the_arm_within_the_speed_bound_in_wal
     assert 0.2 < commanded <= 1.1, (commanded, summary)  # (0.2: the arm did move)
     if status_period_s > 0.005:  # two periods per status: half as many commands as periods (+ silent ticks)
         assert control["ticks"] < 0.75 * 5.5 / 0.005, summary
-    assert control["max_joint_speed_wall_clock_rad_s"] <= 1.1
+    # The controller's own wall-clock figure is over 50 ms windows, so a command published 7 ms late (the
+    # link's tick period reaches 8.5 ms at its 99th percentile, docs/real_cell.md) reads as 14 % too fast:
+    # it measured 1.13 and 1.15 on a loaded VM. 20 % covers that and still sees the old 2.2 rad/s.
+    assert control["max_joint_speed_wall_clock_rad_s"] <= 1.2
     assert control["max_joint_speed_rad_s"] <= 1.0 + 1e-9
     assert control["max_command_from_measured_rad"] < 0.1
     assert cell["tracking_error_rad"]["max"] < 0.1
