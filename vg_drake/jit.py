@@ -80,10 +80,11 @@ def kernel(function):
 
 
 def inlined_kernel(function):
-    """A part of one kernel's law that only that kernel calls (the virtual robot's step's rates and
-    null-space motion): inlined into its caller at numba's IR level instead of compiled, cached and
-    LLVM-optimized as a kernel of its own, then again inside the caller (3 of the 40 s the virtual robot's
-    step took to compile cold, for its four parts). Not called from Python."""
+    """A part of one kernel's law that only that kernel calls (the virtual robot's step's rates, null-space
+    motion, hold, force filter, ...): inlined into its caller at numba's IR level instead of compiled, cached
+    and LLVM-optimized as a kernel of its own, then again inside the caller (about 10 of the 40 s the
+    virtual robot's step took to compile cold, for its twelve parts). Called from Python (as tests do), it
+    is compiled as a kernel of its own."""
     return numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")(function)
 
 

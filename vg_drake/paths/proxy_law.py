@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from vg_drake.jit import kernel
+from vg_drake.jit import copy_into, kernel
 from vg_drake.layout import Layout
 from vg_drake.paths.rbf_path import POINT_DJ, POINT_J, POINT_P, POINT_R, path_point_into
 from vg_drake.robot.kinematics import limit_velocity_into
@@ -156,10 +156,8 @@ def proxy_state_into(centers, inverse_widths, weights, s, s_dot, s_ddot, point, 
     """The proxy's packed state (:data:`PROXY_STATE`) at s (Eq. 29-31; the path point goes into
     ``point``)."""
     path_point_into(centers, inverse_widths, weights, s, point)
-    for k in range(9):  # (loops, not slices: vg_drake.jit.copy_into)
-        out[STATE_R + k] = point[POINT_R + k]
-    for k in range(3):
-        out[STATE_P + k] = point[POINT_P + k]
+    copy_into(out, STATE_R, point[POINT_R : POINT_R + 9])
+    copy_into(out, STATE_P, point[POINT_P : POINT_P + 3])
     for k in range(6):
         out[STATE_V + k] = point[POINT_J + k] * s_dot
         out[STATE_A + k] = point[POINT_J + k] * s_ddot + point[POINT_DJ + k] * s_dot**2

@@ -188,9 +188,7 @@ class PathProxy(LeafSystem):
             # and its packed state (proxy_state), which the update writes with it: a state output.
             self._motion_index = self.DeclareDiscreteState([config.s0, 0.0, 0.0])
             self._packed_state = np.zeros(PROXY_STATE_SIZE)
-            proxy_state_into(
-                *path.packed(), config.s0, 0.0, 0.0, self._scratch_state_point, self._packed_state
-            )
+            self._pack(config.s0, 0.0, 0.0, self._packed_state)
             self._packed_index = self.DeclareDiscreteState(self._packed_state)
             self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._discrete_update)
             state_ticket = self.xd_ticket()
@@ -314,20 +312,18 @@ class PathProxy(LeafSystem):
             self._scratch_point,
             self._next,
         )
-        s, s_dot, s_ddot = self._next
-        proxy_state_into(
-            *self._path.packed(), s, s_dot, s_ddot, self._scratch_state_point, self._packed_state
-        )
+        self._pack(*self._next, self._packed_state)
         discrete_state.set_value(self._motion_index, self._next)
         discrete_state.set_value(self._packed_index, self._packed_state)
 
     def _calc_proxy_state(self, context, output) -> None:
         """proxy_state in continuous time (in discrete time the update writes it: a state output)."""
         x = self._state(context)
-        s_ddot = self._control_cache.Eval(context)[1]
-        proxy_state_into(
-            *self._path.packed(), x[0], x[1], s_ddot, self._scratch_state_point, output.get_mutable_value()
-        )
+        self._pack(x[0], x[1], self._control_cache.Eval(context)[1], output.get_mutable_value())
+
+    def _pack(self, s: float, s_dot: float, s_ddot: float, out: np.ndarray) -> None:
+        """The packed ``proxy_state`` at (s, s_dot, s_ddot) into ``out``."""
+        proxy_state_into(*self._path.packed(), s, s_dot, s_ddot, self._scratch_state_point, out)
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if not self._continuous:
