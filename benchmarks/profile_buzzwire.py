@@ -26,13 +26,10 @@ from vg_drake.diagrams.station import DEFAULT_Q0, StationConfig, make_arm_statio
 from vg_drake.paths import rbf_path as path
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.systems import (
-    applied_wrench,
-    cell_watchdog,
-    ft_sensor,
     guide_selector,
     human,
     path_proxy,
-    tool_kinematics,
+    tool_interface,
     virtual_robot,
 )
 from vg_drake.tasks.buzzwire import diagram as buzzwire
@@ -45,6 +42,7 @@ TIMED = [
         virtual_robot.AdmittanceVirtualRobot,
         (
             "_discrete_update",
+            "_watch_arm",
             "_calc_kinematics",
             "_calc_spatial_velocity",
             "_calc_pose",
@@ -57,11 +55,11 @@ TIMED = [
     (policy.BuzzWirePolicy, ("command_into", "next_zone")),
     (path_proxy.PathProxy, ("_discrete_update", "_calc_control", "_calc_point", "_calc_proxy_state")),
     (human.HumanOperator, ("_update",)),
-    (ft_sensor.ForceTorqueSensor, ("_calc",)),
-    (tool_kinematics.FrameKinematics, ("_calc_motion", "_calc_pose", "_calc_velocity")),
-    (applied_wrench.ToolWrenchApplicator, ("_calc",)),
+    (
+        tool_interface.ToolInterface,
+        ("_calc_spatial_forces", "_calc_reading", "_calc_motion", "_calc_pose", "_calc_velocity"),
+    ),
     (recorder.BuzzWireRecorder, ("_sample",)),
-    (cell_watchdog.CellWatchdog, ("_update",)),
     (path.RbfPath, ("point", "project", "packed_point")),
 ]
 

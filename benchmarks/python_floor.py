@@ -30,7 +30,7 @@ from report import write_report
 
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.robot.tool_load import ToolInertia, tool_load_wrench_S
-from vg_drake.systems import ft_sensor
+from vg_drake.systems import tool_interface
 from vg_drake.tasks.buzzwire.diagram import make_buzzwire, run_buzzwire
 from vg_drake.tasks.buzzwire.scenario import load_scenario
 
@@ -130,7 +130,7 @@ def in_loop_slowdown() -> tuple[float, float, float]:
     alone = min(timeit.repeat(math_of_the_sensor, number=3000, repeat=3)) / 3000 * 1e6
     evicted = min(_with_caches_evicted(math_of_the_sensor) for _ in range(3))
     spent = [0.0, 0]
-    original = ft_sensor.ForceTorqueSensor._calc
+    original = tool_interface.ToolInterface._calc_reading
 
     def timed(self, context, output):
         start = time.perf_counter()
@@ -139,11 +139,11 @@ def in_loop_slowdown() -> tuple[float, float, float]:
         spent[1] += 1
         original(self, context, output)
 
-    ft_sensor.ForceTorqueSensor._calc = timed
+    tool_interface.ToolInterface._calc_reading = timed
     try:
         run_buzzwire(load_scenario(duration_s=3.0))
     finally:
-        ft_sensor.ForceTorqueSensor._calc = original
+        tool_interface.ToolInterface._calc_reading = original
     return alone, evicted, 1e6 * spent[0] / spent[1]
 
 

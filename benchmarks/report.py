@@ -24,6 +24,7 @@ BENCHMARKS = {
     "profile_buzzwire": [],
     "buzzwire_ceiling": [],
     "push_floor": [],
+    "callback_cost": [],
     "controller_tick": ["--repeats", "3000"],
     "cold_start": ["--serial"],
 }
@@ -128,6 +129,17 @@ def _push(report: dict) -> list[str]:
     return lines
 
 
+def _callbacks(report: dict) -> list[str]:
+    lines = ["| the hand's wrench applied by | µs a step (median) | best | over the plant alone |"]
+    lines.append("|---|---|---|---|")
+    for way, row in report["ways"].items():
+        lines.append(
+            f"| `{way}` | {row['median_us_per_step']:.1f} | {row['best_us_per_step']:.1f} | "
+            f"{row['added_us_per_step']:+.1f} |"
+        )
+    return lines
+
+
 def _tick(report: dict) -> list[str]:
     lines = ["| tick | µs (median) | best round |", "|---|---|---|"]
     for name, row in report["tick_us"].items():
@@ -158,6 +170,7 @@ SECTIONS = {
     "profile_buzzwire": ("Where a Buzz-Wire step goes, by system", _profile),
     "buzzwire_ceiling": ("The free-math ceiling of the default run", _ceiling),
     "push_floor": ("The push diagram built up part by part", _push),
+    "callback_cost": ("What one Python callback costs in the loop, against Drake's C++", _callbacks),
     "controller_tick": ("One virtual-robot tick, and Drake's DiffIK as the peer", _tick),
     "cold_start": ("The cold start: compiling the kernels on a fresh clone", _cold_start),
 }

@@ -55,7 +55,6 @@ from vg_drake.guides.unified_law import (
 )
 from vg_drake.robot.models import add_arm_with_tool
 from vg_drake.scenarios import scenario_yaml
-from vg_drake.systems.cell_watchdog import CellWatchdog
 from vg_drake.systems.ft_sensor import ToolLoadCompensation
 from vg_drake.tasks.buzzwire.cell import buzzwire_cell
 from vg_drake.tasks.buzzwire.diagram import controller_part, make_buzzwire, run_buzzwire
@@ -140,54 +139,85 @@ def test_tool_load_compensation_of_a_raw_reading_equals_the_sensors_own():
         )
 
 
-def watchdog_run(status_time, q_measured, v_measured, duration=0.2, config=None):
-    """The watchdog at 5 ms, commanded q = 0, with scripted inputs; returns its hold code per tick."""
+WATCHED_Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, -0.6, 0.0])
+
+
+def watchdog_run(status_time, q_offset, v_measured, duration=0.2, config=None):
+    """The virtual robot at 5 ms with its arm watchdog (the LWR's model speed limits), at rest at WATCHED_Q0
+    with no wrench, against an arm measured at ``WATCHED_Q0 + q_offset(t)`` with ``v_measured(t)``; returns
+    the robot and the watchdog's verdict per tick (what the next tick holds for)."""
+    from vg_drake.guides.arm_watchdog import WatchdogConfig
+    from vg_drake.guides.command import GuideCommand
+    from vg_drake.robot.models import tool_pose
+    from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot, VirtualRobotConfig
+
     builder = DiagramBuilder()
-    dog = builder.AddSystem(CellWatchdog(np.full(7, 1.5), 0.005, config))
-    for port, function in (
-        ("status_time", lambda t: [status_time(t)]),
-        ("position_measured", q_measured),
-        ("velocity_estimated", v_measured),
-        ("position_commanded", lambda t: np.zeros(7)),
+    robot_config = VirtualRobotConfig(time_step=0.005, arm_watchdog=config or WatchdogConfig())
+    command = GuideCommand(X_WD=tool_pose("lwr4", WATCHED_Q0))
+    robot = builder.AddSystem(AdmittanceVirtualRobot(robot_config, q0=WATCHED_Q0, command=command))
+    for port, size, function in (
+        ("status_time", 1, lambda t: [status_time(t)]),
+        ("position_measured", 7, lambda t: WATCHED_Q0 + q_offset(t)),
+        ("velocity_estimated", 7, v_measured),
+        ("measured_wrench", 6, lambda t: np.zeros(6)),
     ):
-        source = builder.AddSystem(FunctionSource(1 if port == "status_time" else 7, function))
-        builder.Connect(source.get_output_port(), dog.GetInputPort(port))
+        source = builder.AddSystem(FunctionSource(size, function))
+        builder.Connect(source.get_output_port(), robot.GetInputPort(port))
     simulator = Simulator(builder.Build())
-    context = dog.GetMyContextFromRoot(simulator.get_context())
+    context = robot.GetMyContextFromRoot(simulator.get_context())
     codes = []
     for k in range(1, round(duration / 0.005) + 1):
         simulator.AdvanceTo(k * 0.005)
-        codes.append((k * 0.005, int(dog.GetOutputPort("hold").Eval(context)[0])))
-    return dog, codes
+        codes.append((k * 0.005, robot.arm_hold_code(context)))
+    return robot, codes
 
 
 def test_the_watchdog_holds_on_a_status_that_stands_still_and_on_none():
     """A status whose time stops at 0.1 s: no hold before 0.1 + max_status_age_s (50 ms), ARM_STATUS_STALE
     after (within one tick of it); before the first status (NaN) it holds too; the hold is logged once with
-    its start."""
+    its start, and the robot holds for each verdict one tick after it (its fault episodes)."""
     zero = lambda t: np.zeros(7)  # noqa: E731
-    dog, codes = watchdog_run(lambda t: min(t, 0.1) if t >= 0.02 else np.nan, zero, zero)
+    robot, codes = watchdog_run(lambda t: min(t, 0.1) if t >= 0.02 else np.nan, zero, zero)
     first = [t for t, code in codes if code == ARM_STATUS_STALE]
     assert first[0] == pytest.approx(0.005, abs=1e-9)  # no status yet
     resumed = [t for t, code in codes if t >= 0.03 and code == LAW_OK]
     assert resumed and resumed[0] <= 0.035 + 1e-9
     stale_again = [t for t, code in codes if t > 0.1 and code == ARM_STATUS_STALE]
     assert 0.15 <= stale_again[0] <= 0.16 + 1e-9
-    assert dog.holds[-1][2] == LAW_FAULTS[ARM_STATUS_STALE] and dog.holds[-1][1] is None
+    assert robot.arm_holds[-1][2] == LAW_FAULTS[ARM_STATUS_STALE] and robot.arm_holds[-1][1] is None
+    # The verdict read at t (the update at t - h found it) is held for by the update at t.
+    episodes = [(start, cause) for start, _, cause in robot.faults]
+    assert episodes[0] == (pytest.approx(first[0]), LAW_FAULTS[ARM_STATUS_STALE])
+    assert episodes[-1] == (pytest.approx(stale_again[0]), LAW_FAULTS[ARM_STATUS_STALE])
 
 
 def test_the_watchdog_holds_on_an_arm_that_does_not_follow():
     """A measured position 0.25 rad from the command (above max_tracking_error_rad, 0.2), and a measured
-    speed of 2 rad/s (above 1.25 x 1.5 rad/s): ARM_NOT_FOLLOWING; within both: no hold."""
+    speed of 1.3 times the joint's speed limit (above 1.25 times it): ARM_NOT_FOLLOWING; within both (0.15
+    rad, 1.2 times the limit): no hold."""
+    plant = MultibodyPlant(time_step=0.0)
+    add_arm_with_tool(plant, "lwr4")
+    plant.Finalize()
+    limit = plant.GetVelocityUpperLimits()[1]
     fresh = lambda t: t  # noqa: E731
     zero = lambda t: np.zeros(7)  # noqa: E731
     for q, v, expected in (
         (lambda t: np.r_[0.25, np.zeros(6)], zero, ARM_NOT_FOLLOWING),
-        (zero, lambda t: np.r_[0.0, 2.0, np.zeros(5)], ARM_NOT_FOLLOWING),
-        (lambda t: np.r_[0.15, np.zeros(6)], lambda t: np.r_[0.0, 1.8, np.zeros(5)], LAW_OK),
+        (zero, lambda t: np.r_[0.0, 1.3 * limit, np.zeros(5)], ARM_NOT_FOLLOWING),
+        (lambda t: np.r_[0.15, np.zeros(6)], lambda t: np.r_[0.0, 1.2 * limit, np.zeros(5)], LAW_OK),
     ):
         _, codes = watchdog_run(fresh, q, v, duration=0.05)
         assert {code for _, code in codes[1:]} == {expected}
+
+
+def test_the_arm_watchdog_is_refused_in_continuous_time():
+    from vg_drake.guides.arm_watchdog import WatchdogConfig
+    from vg_drake.systems.virtual_robot import VirtualRobotConfig
+
+    with pytest.raises(ValueError, match="arm_watchdog needs a discrete robot"):
+        VirtualRobotConfig(time_step=0.0, arm_watchdog=WatchdogConfig()).validate()
+    with pytest.raises(ValueError, match="max_status_age_s"):
+        VirtualRobotConfig(arm_watchdog=WatchdogConfig(max_status_age_s=-1.0)).validate()
 
 
 def test_a_far_posture_is_refused_naming_the_joints():
@@ -405,7 +435,7 @@ def test_the_simulation_runs_the_controller_diagram():
     """make_buzzwire wires the one controller factory's Diagram: its blocks sit inside "controller"."""
     diagram, _, _ = make_buzzwire(load_scenario(duration_s=1.0))
     assert diagram.GetSubsystemByName("controller").get_name() == "controller"
-    for name in ("virtual_robot", "guide_selector", "path_proxy", "watchdog"):
+    for name in ("virtual_robot", "guide_selector", "path_proxy"):
         assert controller_part(diagram, name).get_name() == name
 
 

@@ -258,9 +258,9 @@ def test_tool_velocities_of_logged_states_are_the_virtual_tools():
 def test_small_kernels_equal_numpy():
     """The per-tick helpers equal their NumPy forms: the damping's power, the zone rule's distance and
     along-tangent offset, the finiteness check (NaN and inf anywhere fail), the watchdog's follow check."""
+    from vg_drake.guides.arm_watchdog import arm_follows
     from vg_drake.guides.energy import damping_power
     from vg_drake.robot.spatial import all_finite
-    from vg_drake.systems.cell_watchdog import arm_follows
     from vg_drake.tasks.buzzwire.zones import distance_and_along
 
     for _ in range(20):

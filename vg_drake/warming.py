@@ -2,7 +2,7 @@
 
 :func:`vg_drake.diagrams.warm.load_compiled_kernels` evaluates every system's outputs and periodic updates
 once on a copy of the context before a run. Those evaluations must not count as the run's: a system that
-keeps Python-side bookkeeping in an update (the virtual robot's fault episodes and F/T watchdog, the cell
+keeps Python-side bookkeeping in an update (the virtual robot's fault episodes, F/T watchdog and arm
 watchdog's holds) skips it while :func:`is_warming_up` is true.
 """
 

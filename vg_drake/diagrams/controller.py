@@ -5,8 +5,8 @@ simulated in-process (a task's diagram wires it to the station and the operator,
 
 A task gives it a :class:`ControlTask`: the arm, its guide policy (:class:`vg_drake.guides.policy.
 GuidePolicy`) and path, the start posture and the admittance settings. Inside: the admittance virtual
-robot, the guide selector with the task's policy, the path proxy (the paper's Fig. 1 blocks), the arm
-watchdog (:class:`vg_drake.systems.cell_watchdog.CellWatchdog`) and, for a raw F/T reading, the tool-load
+robot with its arm watchdog (:class:`vg_drake.guides.arm_watchdog.ArmWatchdog`), the guide selector with
+the task's policy, the path proxy (the paper's Fig. 1 blocks) and, for a raw F/T reading, the tool-load
 compensation.
 
 .. pydrake_system::
@@ -51,6 +51,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer
 
 from vg_drake import paper
+from vg_drake.guides.arm_watchdog import WatchdogConfig
 from vg_drake.guides.coupled_loop import CoupledAxis, HandImpedance, check_coupled_stability
 from vg_drake.guides.plausibility import PlausibilityLimits
 from vg_drake.guides.policy import GuidePolicy
@@ -59,7 +60,6 @@ from vg_drake.human.config import OperatorConfig
 from vg_drake.paths.rbf_path import RbfPath
 from vg_drake.robot.ik import tool_pose_configuration
 from vg_drake.robot.models import add_arm_with_tool
-from vg_drake.systems.cell_watchdog import CellWatchdog, WatchdogConfig
 from vg_drake.systems.ft_sensor import ToolLoadCompensation
 from vg_drake.systems.guide_selector import GuideSelector
 from vg_drake.systems.path_proxy import PathProxy, PathProxyConfig
@@ -214,7 +214,8 @@ class ControllerConfig:
 def controller_systems(
     task: ControlTask, config: ControllerConfig
 ) -> tuple[VirtualRobotConfig, PathProxyConfig]:
-    """The virtual robot's and the path proxy's settings for a task at the config's rate."""
+    """The virtual robot's (with the config's arm watchdog) and the path proxy's settings for a task at the
+    config's rate."""
     admittance = task.admittance
     robot_config = VirtualRobotConfig(
         arm=task.arm,
@@ -230,6 +231,7 @@ def controller_systems(
         max_drift_rate=admittance.max_drift_rate,
         max_drift_s=admittance.max_drift_s,
         allow_unstable_gains=config.allow_unstable_gains,
+        arm_watchdog=config.watchdog,
     )
     proxy_config = PathProxyConfig(
         arm=task.arm,
@@ -274,7 +276,7 @@ def check_gains(task: ControlTask, config: ControllerConfig) -> None:
 
 def make_controller(task: ControlTask, config: ControllerConfig | None = None) -> Diagram:
     """The controller Diagram (named "controller"; subsystems "virtual_robot", "guide_selector",
-    "path_proxy", "watchdog" and, with ``ft_compensation="gravity"``, "tool_load_compensation") for a
+    "path_proxy" and, with ``ft_compensation="gravity"``, "tool_load_compensation") for a
     task. The policy's guides are checked first (:func:`check_gains`)."""
     config = config if config is not None else ControllerConfig()
     config.validate()
@@ -294,9 +296,6 @@ def make_controller(task: ControlTask, config: ControllerConfig | None = None) -
     n = len(q0)
     selector = builder.AddNamedSystem("guide_selector", GuideSelector(policy, num_joints=n, time_step=period))
     proxy = builder.AddNamedSystem("path_proxy", PathProxy(task.path, proxy_config))
-    watchdog = builder.AddNamedSystem(
-        "watchdog", CellWatchdog(plant.GetVelocityUpperLimits(), period, config.watchdog)
-    )
     # The blocks exchange one packed vector each way (one evaluation per step; see the systems' docs).
     builder.Connect(robot.GetOutputPort("virtual_tool"), selector.GetInputPort("virtual_tool"))
     builder.Connect(selector.GetOutputPort("guide_command"), robot.GetInputPort("guide_command"))
@@ -304,13 +303,11 @@ def make_controller(task: ControlTask, config: ControllerConfig | None = None) -
     builder.Connect(selector.GetOutputPort("on_path"), proxy.GetInputPort("active"))
     # (read only in the zones where the policy says it reads the proxy)
     builder.Connect(proxy.GetOutputPort("proxy_state"), selector.GetInputPort("proxy_state"))
-    builder.Connect(watchdog.GetOutputPort("hold"), robot.GetInputPort("hold"))
     command = builder.AddNamedSystem("command_parts", Demultiplexer([n, n]))
     builder.Connect(robot.GetOutputPort("desired_state"), command.get_input_port())
-    builder.Connect(command.get_output_port(0), watchdog.GetInputPort("position_commanded"))
 
-    builder.ExportInput(watchdog.GetInputPort("position_measured"), "position_measured")
-    builder.ExportInput(watchdog.GetInputPort("velocity_estimated"), "velocity_estimated")
+    builder.ExportInput(robot.GetInputPort("position_measured"), "position_measured")
+    builder.ExportInput(robot.GetInputPort("velocity_estimated"), "velocity_estimated")
     builder.ExportInput(robot.GetInputPort("external_torque"), "torque_external")
     if config.ft_compensation == "gravity":
         compensation = builder.AddNamedSystem(
@@ -322,7 +319,7 @@ def make_controller(task: ControlTask, config: ControllerConfig | None = None) -
     else:
         builder.ExportInput(robot.GetInputPort("measured_wrench"), "wrench")
     builder.ExportInput(robot.GetInputPort("wrench_sequence"), "wrench_sequence")
-    builder.ExportInput(watchdog.GetInputPort("status_time"), "status_time")
+    builder.ExportInput(robot.GetInputPort("status_time"), "status_time")
 
     builder.ExportOutput(command.get_output_port(0), "position_commanded")
     zero = builder.AddNamedSystem("no_feedforward", ConstantVectorSource([0.0] * n))

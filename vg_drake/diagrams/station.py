@@ -25,8 +25,9 @@ the simulated plant itself (a robot controller that knows its arm and tool load)
 
 ``desired_state`` is ``[q_d; v_d]`` [rad; rad/s]; ``applied_wrench`` the hand's wrench on the tool,
 F_T_W ``[tau; f]`` [N m; N] at the tool frame T in W; ``measured_state`` ``[q; v]``; ``measured_wrench`` the
-F/T reading F_S_S (see :class:`ForceTorqueSensor`); ``tool_motion`` the tool frame's packed pose and
-velocity (:class:`FrameKinematics`); ``external_torque`` tau_ext [N m].
+F/T reading F_S_S; ``tool_motion`` the tool frame's packed pose and velocity; all three from the station's
+one Python system, :class:`vg_drake.systems.tool_interface.ToolInterface`; ``external_torque`` tau_ext
+[N m].
 """
 
 from dataclasses import dataclass, field
@@ -39,9 +40,8 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, MatrixGain, Multiplexer
 
 from vg_drake.robot.models import ARM_URLS, ArmModel, add_arm_with_tool
-from vg_drake.systems.applied_wrench import ToolWrenchApplicator
-from vg_drake.systems.ft_sensor import COMPENSATIONS, ForceTorqueSensor
-from vg_drake.systems.tool_kinematics import FrameKinematics
+from vg_drake.systems.ft_sensor import COMPENSATIONS
+from vg_drake.systems.tool_interface import ToolInterface
 from vg_drake.validation import require_positive
 
 # A comfortable, reachable pose of the 7-DOF arms: elbow bent, tool pointing down in front of the base.
@@ -57,7 +57,7 @@ class StationConfig:
         time_step: period of the discrete plant and of the position controller [s].
         position_bandwidth_hz: natural frequency f of every joint's position loop [Hz].
         position_damping_ratio: damping ratio zeta of the position loops [-].
-        ft_compensation: "none", "gravity" or "gravity_and_inertia" (see ForceTorqueSensor).
+        ft_compensation: "none", "gravity" or "gravity_and_inertia" (see :mod:`vg_drake.systems.ft_sensor`).
         q0: initial joint positions [rad].
     """
 
@@ -154,41 +154,36 @@ def _add_external_torque_estimate(builder, plant):
 
 def make_arm_station(config: StationConfig | None = None) -> Diagram:
     """Builds the station Diagram named "arm_station"; its subsystems are "plant", "scene_graph",
-    "position_error", "position_gains", "position_controller", "hand_wrench", "ft_sensor",
-    "tool_kinematics", and "external_torque_dynamics", "external_torque_actuation" and "external_torque"
-    (Drake's C++ systems that estimate tau_ext). It has no continuous state (every part is discrete or
-    stateless), so a Simulator only steps its 1 kHz updates."""
+    "position_error", "position_gains", "position_controller", "tool_interface" (the one Python system:
+    the hand's wrench, the F/T sensor and the tool's motion), and "external_torque_dynamics",
+    "external_torque_actuation" and "external_torque" (Drake's C++ systems that estimate tau_ext). It has
+    no continuous state (every part is discrete or stateless), so a Simulator only steps its 1 kHz
+    updates."""
     config = config if config is not None else StationConfig()
     builder = DiagramBuilder()
     plant, scene_graph, model = add_arm_plant(builder, config)  # validates config
     torque, desired_state = add_position_controller(builder, plant, config)
     builder.Connect(torque, plant.get_actuation_input_port())
 
-    hand = builder.AddNamedSystem("hand_wrench", ToolWrenchApplicator(plant, model.tool_frame))
-    builder.Connect(hand.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
-
-    sensor = builder.AddNamedSystem(
-        "ft_sensor", ForceTorqueSensor(plant, model.sensor, config.ft_compensation)
+    tool = builder.AddNamedSystem(
+        "tool_interface", ToolInterface(plant, model.tool_frame, model.sensor, config.ft_compensation)
     )
-    builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
-    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("plant_state"))
-    builder.Connect(
-        plant.get_generalized_acceleration_output_port(),
-        sensor.GetInputPort("generalized_acceleration"),
-    )
-
-    tool = builder.AddNamedSystem("tool_kinematics", FrameKinematics(plant, model.tool_frame))
+    builder.Connect(tool.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+    builder.Connect(plant.get_reaction_forces_output_port(), tool.GetInputPort("reaction_forces"))
     builder.Connect(plant.get_state_output_port(), tool.GetInputPort("plant_state"))
+    builder.Connect(
+        plant.get_generalized_acceleration_output_port(), tool.GetInputPort("generalized_acceleration")
+    )
 
     external_torque = _add_external_torque_estimate(builder, plant)
 
     builder.ExportInput(desired_state, "desired_state")
-    builder.ExportInput(hand.GetInputPort("applied_wrench"), "applied_wrench")
+    builder.ExportInput(tool.GetInputPort("applied_wrench"), "applied_wrench")
     builder.ExportOutput(plant.get_state_output_port(), "measured_state")
     builder.ExportOutput(tool.GetOutputPort("tool_motion"), "tool_motion")
     builder.ExportOutput(tool.GetOutputPort("X_WT"), "X_WT")
     builder.ExportOutput(tool.GetOutputPort("V_WT"), "V_WT")
-    builder.ExportOutput(sensor.GetOutputPort("measured_wrench"), "measured_wrench")
+    builder.ExportOutput(tool.GetOutputPort("measured_wrench"), "measured_wrench")
     builder.ExportOutput(external_torque, "external_torque")
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
     builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")

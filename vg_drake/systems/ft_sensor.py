@@ -9,15 +9,9 @@ body). Compensation (``compensation``):
 - ``"gravity_and_inertia"``: ``F_load`` also holds the tool's inertial wrench from its measured motion,
   so at any motion the reading is the hand wrench alone (see :mod:`vg_drake.robot.tool_load`).
 
-.. pydrake_system::
-
-    name: ForceTorqueSensor
-    input_ports:
-    - reaction_forces
-    - plant_state
-    - generalized_acceleration
-    output_ports:
-    - measured_wrench
+The station's :class:`vg_drake.systems.tool_interface.ToolInterface` reports it
+(:class:`ForceTorqueSensorModel`); a cell's controller that reads a raw sensor removes the tool's weight with
+:class:`ToolLoadCompensation`.
 """
 
 import numpy as np
@@ -77,11 +71,11 @@ def tool_load_model(
     return tool, chain, plant.gravity_field().gravity_vector()
 
 
-class ForceTorqueSensor(LeafSystem):
-    """The F/T reading at frame S of the weld between the flange and the tool body."""
+class ForceTorqueSensorModel:
+    """The F/T reading at frame S of the weld between the flange and the tool body (module doc), from the
+    plant's reaction forces: what :class:`vg_drake.systems.tool_interface.ToolInterface` reports."""
 
     def __init__(self, plant: MultibodyPlant, sensor_frame: Frame, compensation: str):
-        super().__init__()
         if compensation not in COMPENSATIONS:
             raise ValueError(f"compensation must be one of {COMPENSATIONS}, got {compensation!r}")
         tool_body = sensor_frame.body()
@@ -95,31 +89,34 @@ class ForceTorqueSensor(LeafSystem):
         self._joint_index = int(welds[0].index())
         self._compensation = COMPENSATIONS.index(compensation)
         self._tool, self._chain, self._gravity = tool_load_model(plant, sensor_frame)
-        n = plant.num_velocities()
-        self._reactions = self.DeclareAbstractInputPort(
-            "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
-        )
-        self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
-        self._acceleration = self.DeclareVectorInputPort("generalized_acceleration", n)
-        self._no_acceleration = np.zeros(n)
-        self.DeclareVectorOutputPort("measured_wrench", 6, self._calc, {self.all_input_ports_ticket()})
+        self._no_acceleration = np.zeros(plant.num_velocities())
 
-    def _calc(self, context, output) -> None:
-        F_on_tool = self._reactions.Eval(context)[self._joint_index].get_coeffs()
+    @property
+    def needs_state(self) -> bool:
+        """Whether :meth:`reading` reads the plant's state (any compensation)."""
+        return self._compensation > 0
+
+    @property
+    def needs_acceleration(self) -> bool:
+        """Whether :meth:`reading` reads the generalized acceleration (the inertial compensation)."""
+        return self._compensation == 2
+
+    def reading(self, reaction_forces, x, vdot) -> np.ndarray:
+        """F_S_S from the plant's ``reaction_forces`` (its output's list), its state ``x`` and generalized
+        acceleration ``vdot`` (each None where :attr:`needs_state` / :attr:`needs_acceleration` is false)."""
+        F_on_tool = reaction_forces[self._joint_index].get_coeffs()
         tool = self._tool
-        output.SetFromVector(
-            compensated_reading(
-                -F_on_tool,
-                self._compensation,
-                self._chain.segments,
-                self._chain.axes,
-                self._state.Eval(context) if self._compensation else self._no_acceleration,
-                self._acceleration.Eval(context) if self._compensation == 2 else self._no_acceleration,
-                tool.mass,
-                tool.p_SCm_S,
-                tool.I_Cm_S,
-                self._gravity,
-            )
+        return compensated_reading(
+            -F_on_tool,
+            self._compensation,
+            self._chain.segments,
+            self._chain.axes,
+            self._no_acceleration if x is None else x,
+            self._no_acceleration if vdot is None else vdot,
+            tool.mass,
+            tool.p_SCm_S,
+            tool.I_Cm_S,
+            self._gravity,
         )
 
 

@@ -48,7 +48,7 @@ person's traits are :meth:`OperatorConfig.individual` of the config given (the r
     - phase
 
 ``tool_motion`` is the tool frame's packed motion ``[p_WT | R_WT | V_WT]`` (the station's output of that name,
-:class:`vg_drake.systems.tool_kinematics.FrameKinematics`); the operator reads x_T and v_T from it.
+:class:`vg_drake.systems.tool_interface.ToolInterface`); the operator reads x_T and v_T from it.
 ``applied_wrench`` is a state output: each periodic update writes the wrench of the next sample time (from
 the operator's next state and the tool's motion it sees, which is already the stepped plant's), and an
 initialization event the first, so at every sample time it is the law above at that time, as the discrete

@@ -63,6 +63,9 @@ zero-order-hold step).
     - external_torque (optional)
     - wrench_sequence (optional)
     - hold (optional)
+    - position_measured (with arm_watchdog)
+    - velocity_estimated (with arm_watchdog)
+    - status_time (optional, with arm_watchdog)
     output_ports:
     - desired_state
     - X_WV
@@ -82,7 +85,12 @@ station's tau_ext [N m] for Eq. 54's second term. ``wrench_sequence`` is the F/T
 ``max_stale_steps`` steps the robot holds, as it does for a wrench above ``plausible_force`` /
 ``plausible_torque``. ``hold``, when connected and not 0, is the code of a fault found outside (one of
 ``LAW_FAULTS``: a controller's watchdog gives ``ARM_STATUS_STALE`` or ``WRENCH_STALE``): the robot holds
-for it. ``desired_state`` is ``[q_v; v_v]`` for the station,
+for it. With ``VirtualRobotConfig.arm_watchdog`` (discrete time) the robot also watches the arm it commands
+(:class:`vg_drake.guides.arm_watchdog.ArmWatchdog`): from the measured joint positions
+``position_measured`` [rad] and velocities ``velocity_estimated`` [rad/s] and the arm status's time stamp
+``status_time`` [s] it finds ARM_STATUS_STALE or ARM_NOT_FOLLOWING at each step and holds for that verdict
+at the next (one period late, as a watchdog's state output would reach it); :attr:`arm_holds` lists the
+holds. ``desired_state`` is ``[q_v; v_v]`` for the station,
 ``X_WV`` the virtual tool pose (RigidTransform), ``V_WV`` its velocity, ``wrench_W`` the hand wrench F_T_W
 the law uses (for the path proxy and the guide selector), ``virtual_force`` F_n in W, ``J_pinv`` the damped
 inverse J^# of the tool Jacobian at q_v that the law uses (n x 6, row-major; the path proxy's Eq. 41).
@@ -100,6 +108,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
+from vg_drake.guides.arm_watchdog import ArmWatchdog, WatchdogConfig
 from vg_drake.guides.command import GuideCommand
 from vg_drake.guides.packing import BODY_GAIN, COMMAND_SIZE, PackedGuide, pack_guide
 from vg_drake.guides.plausibility import PlausibilityLimits, ReadingPlausibility
@@ -214,6 +223,7 @@ class VirtualRobotConfig:
             repeats exactly, holding a force, for longer than ``max_frozen_s`` [s], and on a force component
             that grows faster than ``max_drift_rate`` [N/s] for longer than ``max_drift_s`` [s] (a drifting
             bias); 0 turns a check off (:mod:`vg_drake.guides.plausibility`).
+        arm_watchdog: in discrete time, the settings of the arm's watchdog (module doc); None for none.
     """
 
     arm: str = "lwr4"
@@ -236,6 +246,7 @@ class VirtualRobotConfig:
     max_frozen_s: float = PlausibilityLimits.max_frozen_s
     max_drift_rate: float = PlausibilityLimits.max_drift_rate
     max_drift_s: float = PlausibilityLimits.max_drift_s
+    arm_watchdog: WatchdogConfig | None = None
 
     def validate(self) -> None:
         """Raises ValueError naming the first bad field and its value."""
@@ -264,6 +275,12 @@ class VirtualRobotConfig:
             "plausible_torque",
         )
         PlausibilityLimits(self.max_frozen_s, self.max_drift_rate, self.max_drift_s).validate("")
+        if self.arm_watchdog is not None:
+            if not isinstance(self.arm_watchdog, WatchdogConfig):
+                raise ValueError(f"arm_watchdog must be a WatchdogConfig or None, got {self.arm_watchdog!r}")
+            if self.time_step == 0.0:
+                raise ValueError("arm_watchdog needs a discrete robot (time_step > 0), got time_step=0.0")
+            self.arm_watchdog.validate()
         if not (isinstance(self.max_stale_steps, int) and self.max_stale_steps >= 0):
             raise ValueError(f"max_stale_steps must be a non-negative integer, got {self.max_stale_steps!r}")
         if self.time_step * self.joint_limit_gain > 1.0:
@@ -344,6 +361,11 @@ class AdmittanceVirtualRobot(LeafSystem):
             wrench_in_sensor_frame=config.wrench_frame == "sensor",
         )
         self._bounds = pack_joint_bounds(self._limits, self._max_acceleration)
+        self._arm = (
+            ArmWatchdog(self._plant.GetVelocityUpperLimits(), config.arm_watchdog)
+            if config.arm_watchdog is not None
+            else None
+        )
         state_ticket, has_velocity_state = self._declare_state(q0)
         self._declare_ports(command, state_ticket, has_velocity_state)
         self._faults: list[tuple[float, float | None, str]] = []
@@ -381,6 +403,8 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._motion_group = self.DeclareDiscreteState(x0[: 2 * n])
             if self._f is not None:
                 self._filter_group = self.DeclareDiscreteState(x0[2 * n :])
+            if self._arm is not None:
+                self._arm_group = self.DeclareDiscreteState(ArmWatchdog.initial_state())
             self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._discrete_update)
 
         return state_ticket, has_velocity_state
@@ -393,6 +417,10 @@ class AdmittanceVirtualRobot(LeafSystem):
         self._torque_port = self.DeclareVectorInputPort("external_torque", n)
         self._sequence_port = self.DeclareVectorInputPort("wrench_sequence", 1)
         self._hold_port = self.DeclareVectorInputPort("hold", 1)
+        if self._arm is not None:
+            self._q_measured_port = self.DeclareVectorInputPort("position_measured", n)
+            self._v_measured_port = self.DeclareVectorInputPort("velocity_estimated", n)
+            self._status_time_port = self.DeclareVectorInputPort("status_time", 1)
         self._last_sequence, self._stale_steps = None, 0
         config = self._config
         limits = PlausibilityLimits(config.max_frozen_s, config.max_drift_rate, config.max_drift_s)
@@ -466,6 +494,18 @@ class AdmittanceVirtualRobot(LeafSystem):
 
     def num_joints(self) -> int:
         return self._n
+
+    @property
+    def arm_holds(self) -> list[tuple[float, float | None, str]]:
+        """The arm watchdog's holds (start [s], end [s] or None while it lasts, cause); empty without one."""
+        return list(self._arm.holds) if self._arm is not None else []
+
+    def arm_hold_code(self, context) -> int:
+        """The arm watchdog's verdict in this robot's ``context``, what the next step holds for (LAW_OK
+        without a watchdog)."""
+        if self._arm is None:
+            return LAW_OK
+        return int(context.get_discrete_state(self._arm_group).value()[0])
 
     def tool_velocities(self, desired_states) -> np.ndarray:
         """V_WV [rad/s; m/s] of the virtual tool at each row ``[q_v; v_v]`` of ``desired_states`` (a log of
@@ -571,11 +611,12 @@ class AdmittanceVirtualRobot(LeafSystem):
             self._last_command, self._last_guide = command, pack_guide(command)
         return self._last_guide
 
-    def _watchdog(self, context) -> int:
-        """The ``hold`` input's fault code when it is not 0; else WRENCH_STALE when the F/T sequence number
-        has stood still for more than ``max_stale_steps`` control steps (called once per periodic step),
-        else WRENCH_FROZEN or WRENCH_DRIFTING when the reading is implausible for a hand
-        (:class:`ReadingPlausibility`), else LAW_OK."""
+    def _watchdog(self, context, arm_code: int) -> int:
+        """The ``hold`` input's fault code when it is not 0; else the arm watchdog's verdict ``arm_code`` of
+        the step before when it is not 0; else WRENCH_STALE when the F/T sequence number has stood still
+        for more than ``max_stale_steps`` control steps (called once per periodic step), else WRENCH_FROZEN
+        or WRENCH_DRIFTING when the reading is implausible for a hand (:class:`ReadingPlausibility`), else
+        LAW_OK."""
         status = LAW_OK
         if self._sequence_port.HasValue(context):
             sequence = float(self._sequence_port.Eval(context)[0])
@@ -586,6 +627,7 @@ class AdmittanceVirtualRobot(LeafSystem):
             if self._plausibility is not None and not is_warming_up():  # a sensor's readings
                 code = self._plausibility.check(self._wrench_port.Eval(context))
                 status = code if status == LAW_OK else status
+        status = arm_code if arm_code != LAW_OK else status
         if self._hold_port.HasValue(context):
             code = int(self._hold_port.Eval(context)[0])
             if code != LAW_OK and code not in LAW_FAULTS:
@@ -689,18 +731,38 @@ class AdmittanceVirtualRobot(LeafSystem):
     def _discrete_update(self, context, discrete_state) -> None:
         # One kernel call for the whole step (the output ports' kinematics cache is not needed here).
         step = self._update_scratch
+        motion = context.get_discrete_state(self._motion_group).value()
+        arm_state = context.get_discrete_state(self._arm_group).value() if self._arm is not None else None
         status = self._step(
             context,
-            context.get_discrete_state(self._motion_group).value(),
+            motion,
             context.get_discrete_state(self._filter_group).value() if self._f is not None else self._zero_f,
-            self._watchdog(context),
+            self._watchdog(context, LAW_OK if arm_state is None else int(arm_state[0])),
             step,
             self._motion_next,
         )
         self._report(context, status, self._wrench_port.Eval(context))
+        if arm_state is not None:
+            self._watch_arm(context, arm_state, motion[self._q], discrete_state)
         discrete_state.set_value(self._motion_group, self._motion_next)
         if self._f is not None:
             discrete_state.set_value(self._filter_group, step.filtered_next)
+
+    def _watch_arm(self, context, arm_state, q_commanded, discrete_state) -> None:
+        """The arm watchdog's verdict on this step (the command q_v of this state against the measured
+        arm) into the next state, logged."""
+        t = context.get_time()
+        status_port = self._status_time_port
+        verdict = self._arm.verdict(
+            t,
+            arm_state,
+            float(status_port.Eval(context)[0]) if status_port.HasValue(context) else None,
+            q_commanded,
+            self._q_measured_port.Eval(context),
+            self._v_measured_port.Eval(context),
+        )
+        discrete_state.set_value(self._arm_group, verdict)
+        self._arm.log(t, int(verdict[0]))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         if not self._continuous:

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pydrake.systems.framework import LeafSystem
 
 from vg_drake.diagrams.controller import ControllerConfig, ControlTask
-from vg_drake.systems.cell_watchdog import WatchdogConfig
+from vg_drake.guides.arm_watchdog import WatchdogConfig
 from vg_drake.validation import require_positive_numbers
 
 CELL_ARM = "iiwa14"

@@ -313,7 +313,7 @@ class CellController:
             self.tick()
 
     def holds(self) -> list:
-        return self.diagram.GetSubsystemByName("watchdog").holds
+        return self.diagram.GetSubsystemByName("virtual_robot").arm_holds
 
     def fault_episodes(self) -> int:
         return self.diagram.GetSubsystemByName("virtual_robot").fault_episodes

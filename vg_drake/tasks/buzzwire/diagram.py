@@ -131,7 +131,7 @@ def _person_hand(meshcat, setup: BuzzWireSetup, hand: str):
 
 
 def controller_part(diagram: Diagram, name: str):
-    """The system ``name`` ("virtual_robot", "guide_selector", "path_proxy", "watchdog") of the controller
+    """The system ``name`` ("virtual_robot", "guide_selector", "path_proxy") of the controller
     inside a Buzz-Wire diagram."""
     return diagram.GetSubsystemByName("controller").GetSubsystemByName(name)
 
