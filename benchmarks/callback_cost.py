@@ -22,7 +22,6 @@ benchmarks/results/callback_cost.json).
 """
 
 import argparse
-import time
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -33,7 +32,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
-from report import write_report
+from report import add_round_arguments, interleaved_rounds, write_report
 
 from vg_drake.diagrams.station import StationConfig, add_arm_plant, add_position_controller
 from vg_drake.realtime import use_single_threaded_blas
@@ -156,9 +155,7 @@ def applied_generalized_forces(way: str) -> np.ndarray:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--rounds", type=int, default=8, help="interleaved rounds")
-    parser.add_argument("--duration", type=float, default=0.5, help="simulated time per round [s]")
-    parser.add_argument("--json", default="benchmarks/results/callback_cost.json")
+    add_round_arguments(parser, "callback_cost")
     args = parser.parse_args()
     use_single_threaded_blas()
     listed, propelled = (
@@ -172,13 +169,7 @@ def main() -> None:
         simulator.Initialize()
         simulator.AdvanceTo(0.05)
         simulators[way] = simulator
-    samples = {way: [] for way in WAYS}
-    for _ in range(args.rounds):
-        for way, simulator in simulators.items():
-            t = simulator.get_context().get_time()
-            start = time.perf_counter()
-            simulator.AdvanceTo(t + args.duration)
-            samples[way].append(1e6 * (time.perf_counter() - start) / (args.duration / PERIOD_S))
+    samples = interleaved_rounds(simulators, args.rounds, args.duration, PERIOD_S)
     base = float(np.median(samples["no_wrench"]))
     results = {
         way: {

@@ -4,7 +4,9 @@ cache, timed to its first progress line (what a user waits for after ``scripts/b
 
 Each warm-up runs in a fresh process with an empty cache directory of its own: with the default jobs (the
 parallel warm-up) and, with ``--serial``, also with ``--jobs 1`` (the same work in one process, what the
-parts cost one after the other). The warm-up's own line gives the time of each part.
+parts cost one after the other). The warm-up's own line gives the time of each part. After the parallel
+warm-up, the warm-up's commands run once more in a fresh process on its cache, and the kernels they still
+compile are listed (numba's compile events): the warm-up is complete when there are none.
 
 Run as ``python benchmarks/cold_start.py`` (``--serial``, ``--json FILE``); prints the figures and writes
 JSON (default benchmarks/results/cold_start.json). Target (issue #28): the warm-up under 40 s on the 2-core
@@ -12,6 +14,7 @@ reference machine, the first progress line within 60 s of the bootstrap's end.
 """
 
 import argparse
+import ast
 import os
 import re
 import subprocess
@@ -41,6 +44,31 @@ def cold_warm_up(cache_dir: str, jobs: int | None) -> dict:
         name, seconds, _ = item.rsplit(" ", 2)
         parts[name] = float(seconds)
     return {"wall_s": wall, "total_s": float(found.group(1)), "parts_s": parts}
+
+
+LEFT_TO_COMPILE = """
+from numba.core import event
+from vg_drake.realtime import use_single_threaded_blas
+from vg_drake.warm_up import run_commands
+use_single_threaded_blas()
+with event.install_recorder("numba:compile") as recorder:
+    run_commands()
+print(sorted({e.data["dispatcher"].py_func.__qualname__ for _, e in recorder.buffer if e.is_start
+              and e.data.get("dispatcher") is not None}))
+"""
+
+
+def left_to_compile(cache_dir: str) -> list[str]:
+    """The kernels that the warm-up's commands still compile in a fresh process on ``cache_dir`` (numba's
+    compile events): none, if the warm-up compiled all that the commands run."""
+    result = subprocess.run(
+        [sys.executable, "-c", LEFT_TO_COMPILE],
+        env={**os.environ, "NUMBA_CACHE_DIR": cache_dir},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return ast.literal_eval(result.stdout.strip().splitlines()[-1])
 
 
 def first_progress_line(cache_dir: str) -> float:
@@ -74,7 +102,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as cache:
         report["parallel"] = cold_warm_up(cache, None)
         report["first_progress_line_s"] = first_progress_line(cache)
+        report["left_to_compile"] = left_to_compile(cache)
     print(f"warm-up (default jobs): {report['parallel']}")
+    print(f"kernels the commands still compiled after it: {report['left_to_compile'] or 'none'}")
     print(f"first progress line of vg-drake buzzwire after it: {report['first_progress_line_s']:.1f} s")
     if args.serial:
         with tempfile.TemporaryDirectory() as cache:

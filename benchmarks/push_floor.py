@@ -18,13 +18,12 @@ benchmarks/push_floor.py`` (``--rounds N``, ``--duration S`` per round, ``--json
 """
 
 import argparse
-import time
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
-from report import write_report
+from report import add_round_arguments, interleaved_rounds, write_report
 from wiring_floor import PERIOD_S, Block
 
 from vg_drake.diagrams.admittance_loop import make_scripted_wrench
@@ -78,9 +77,7 @@ def build(part: str):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--rounds", type=int, default=8, help="interleaved rounds")
-    parser.add_argument("--duration", type=float, default=0.5, help="simulated time per round [s]")
-    parser.add_argument("--json", default="benchmarks/results/push_floor.json")
+    add_round_arguments(parser, "push_floor")
     args = parser.parse_args()
     use_single_threaded_blas()
     simulators = {}
@@ -90,15 +87,9 @@ def main() -> None:
         load_compiled_kernels(simulator.get_system(), simulator.get_context())
         simulator.AdvanceTo(0.05)
         simulators[part] = simulator
-    samples = {part: [] for part in PARTS}
     # Every part runs its rounds back to back within the push script.
     duration_s = min(args.duration, (PUSH_TIMES[-1] - 0.05) / args.rounds)
-    for _ in range(args.rounds):
-        for part, simulator in simulators.items():
-            t = simulator.get_context().get_time()
-            start = time.perf_counter()
-            simulator.AdvanceTo(t + duration_s)
-            samples[part].append(1e6 * (time.perf_counter() - start) / (duration_s / PERIOD_S))
+    samples = interleaved_rounds(simulators, args.rounds, duration_s, PERIOD_S)
     results = {
         part: {
             "median_us_per_step": float(np.median(values)),

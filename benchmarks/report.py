@@ -14,6 +14,7 @@ import json
 import platform
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 RESULTS = Path("benchmarks/results")
@@ -38,6 +39,28 @@ def write_report(file: str, report: dict) -> None:
     stamp = datetime.datetime.now().isoformat(timespec="seconds")
     out.write_text(json.dumps({**report, "machine": platform.platform(), "measured": stamp}, indent=2) + "\n")
     print(f"wrote {out}")
+
+
+def add_round_arguments(parser, name: str) -> None:
+    """The options of a benchmark timed in interleaved rounds: ``--rounds``, ``--duration`` (simulated time
+    per round) and ``--json`` (default ``benchmarks/results/<name>.json``)."""
+    parser.add_argument("--rounds", type=int, default=8, help="interleaved rounds")
+    parser.add_argument("--duration", type=float, default=0.5, help="simulated time per round [s]")
+    parser.add_argument("--json", default=str(RESULTS / f"{name}.json"))
+
+
+def interleaved_rounds(simulators: dict, rounds: int, duration_s: float, period_s: float = 0.001) -> dict:
+    """Advances each simulator (name -> initialized Simulator) by ``duration_s`` per round, all of them in
+    each of ``rounds`` rounds (so the VM's drifts reach them alike); returns the wall time [us] per step
+    of ``period_s`` of each round, by name."""
+    samples = {name: [] for name in simulators}
+    for _ in range(rounds):
+        for name, simulator in simulators.items():
+            t = simulator.get_context().get_time()
+            start = time.perf_counter()
+            simulator.AdvanceTo(t + duration_s)
+            samples[name].append(1e6 * (time.perf_counter() - start) / (duration_s / period_s))
+    return samples
 
 
 def python_systems() -> list[str]:
@@ -162,6 +185,13 @@ def _cold_start(report: dict) -> list[str]:
         f"On {report['cpu_count']} cores. The first `vg-drake buzzwire` on that cache printed its first "
         f"progress line after {report['first_progress_line_s']:.1f} s.",
     ]
+    if "left_to_compile" in report:
+        left = report["left_to_compile"]
+        lines.append(
+            "The warm-up's commands, run again in a fresh process on that cache, compiled "
+            + (", ".join(f"`{name}`" for name in left) if left else "no kernel")
+            + "."
+        )
     return lines
 
 

@@ -1,0 +1,58 @@
+"""evaluate_leaves (the warm-up's split of its work): which outputs and updates of which leaves it runs."""
+
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+
+from vg_drake.diagrams.warm import evaluate_leaves
+from vg_drake.warm_up import _all_but_robot_update, _not_the_law_output
+
+
+class Counting(LeafSystem):
+    """Counts its two outputs' and its periodic update's calls (its module makes it one of the package's
+    leaves, which evaluate_leaves considers)."""
+
+    __module__ = "vg_drake.tests_counting"
+
+    def __init__(self):
+        super().__init__()
+        self.calls = {"a": 0, "b": 0, "update": 0}
+        self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(0.001, 0.0, self._update)
+        for name in ("a", "b"):
+            self.DeclareVectorOutputPort(name, 1, lambda context, out, name=name: self._calc(name, out))
+
+    def _calc(self, name, out):
+        self.calls[name] += 1
+        out.SetFromVector([0.0])
+
+    def _update(self, context, discrete_state):
+        self.calls["update"] += 1
+
+
+def evaluated(chosen, port=lambda leaf, name: True) -> dict:
+    builder = DiagramBuilder()
+    leaf = builder.AddSystem(Counting())
+    diagram = builder.Build()
+    evaluate_leaves(diagram, diagram.CreateDefaultContext(), chosen, port)
+    return leaf.calls
+
+
+def test_evaluate_leaves_runs_what_it_is_told():
+    assert evaluated(lambda leaf: True) == {"a": 1, "b": 1, "update": 1}
+    assert evaluated(lambda leaf: False) == {"a": 0, "b": 0, "update": 0}
+    assert evaluated(lambda leaf: "outputs") == {"a": 1, "b": 1, "update": 0}
+    assert evaluated(lambda leaf: "update") == {"a": 0, "b": 0, "update": 1}
+    assert evaluated(lambda leaf: True, lambda leaf, name: name == "b") == {"a": 0, "b": 1, "update": 1}
+
+
+def test_the_warm_up_parts_split_the_virtual_robot_between_them():
+    """The task part runs every leaf but the virtual robot whole, and the robot's outputs but virtual_force
+    (which runs the law, the robot part's kernel)."""
+    from vg_drake.diagrams.push import make_push_loop
+    from vg_drake.systems.virtual_robot import AdmittanceVirtualRobot
+
+    diagram = make_push_loop("lwr4", "velocity", True)
+    robot = next(s for s in diagram.GetSystems() if isinstance(s, AdmittanceVirtualRobot))
+    other = Counting()
+    assert _all_but_robot_update(robot) == "outputs" and _all_but_robot_update(other) is True
+    assert not _not_the_law_output(robot, "virtual_force")
+    assert _not_the_law_output(robot, "virtual_tool") and _not_the_law_output(other, "virtual_force")
