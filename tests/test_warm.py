@@ -3,7 +3,7 @@
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from vg_drake.diagrams.warm import evaluate_leaves
-from vg_drake.warm_up import _all_but_robot_update, _not_the_law_output
+from vg_drake.warm_up import _not_the_law_output, _not_the_robot
 
 
 class Counting(LeafSystem):
@@ -28,23 +28,23 @@ class Counting(LeafSystem):
         self.calls["update"] += 1
 
 
-def evaluated(chosen, port=lambda leaf, name: True) -> dict:
+def evaluated(output=lambda leaf, name: True, update=lambda leaf: True) -> dict:
     builder = DiagramBuilder()
     leaf = builder.AddSystem(Counting())
     diagram = builder.Build()
-    evaluate_leaves(diagram, diagram.CreateDefaultContext(), chosen, port)
+    evaluate_leaves(diagram, diagram.CreateDefaultContext(), output, update)
     return leaf.calls
 
 
 def test_evaluate_leaves_runs_what_it_is_told():
-    assert evaluated(lambda leaf: True) == {"a": 1, "b": 1, "update": 1}
-    assert evaluated(lambda leaf: False) == {"a": 0, "b": 0, "update": 0}
-    assert evaluated(lambda leaf: "outputs") == {"a": 1, "b": 1, "update": 0}
-    assert evaluated(lambda leaf: "update") == {"a": 0, "b": 0, "update": 1}
-    assert evaluated(lambda leaf: True, lambda leaf, name: name == "b") == {"a": 0, "b": 1, "update": 1}
+    assert evaluated() == {"a": 1, "b": 1, "update": 1}
+    assert evaluated(lambda leaf, name: False, lambda leaf: False) == {"a": 0, "b": 0, "update": 0}
+    assert evaluated(update=lambda leaf: False) == {"a": 1, "b": 1, "update": 0}
+    assert evaluated(lambda leaf, name: False) == {"a": 0, "b": 0, "update": 1}
+    assert evaluated(lambda leaf, name: name == "b") == {"a": 0, "b": 1, "update": 1}
 
 
-def test_the_warm_up_parts_split_the_virtual_robot_between_them():
+def test_the_task_part_leaves_the_law_to_the_robot_part():
     """The task part runs every leaf but the virtual robot whole, and the robot's outputs but virtual_force
     (which runs the law, the robot part's kernel)."""
     from vg_drake.diagrams.push import make_push_loop
@@ -53,6 +53,6 @@ def test_the_warm_up_parts_split_the_virtual_robot_between_them():
     diagram = make_push_loop("lwr4", "velocity", True)
     robot = next(s for s in diagram.GetSystems() if isinstance(s, AdmittanceVirtualRobot))
     other = Counting()
-    assert _all_but_robot_update(robot) == "outputs" and _all_but_robot_update(other) is True
+    assert not _not_the_robot(robot) and _not_the_robot(other)
     assert not _not_the_law_output(robot, "virtual_force")
     assert _not_the_law_output(robot, "virtual_tool") and _not_the_law_output(other, "virtual_force")

@@ -51,8 +51,8 @@ def _is_robot(leaf) -> bool:
     return isinstance(leaf, AdmittanceVirtualRobot)
 
 
-def _all_but_robot_update(leaf) -> str | bool:
-    return "outputs" if _is_robot(leaf) else True
+def _not_the_robot(leaf) -> bool:
+    return not _is_robot(leaf)
 
 
 def _not_the_law_output(leaf, name: str) -> bool:
@@ -79,7 +79,7 @@ def compile_task() -> None:
     but the one that runs its law."""
     diagrams = [make_buzzwire(load_scenario(duration_s=BUZZWIRE_S, guides=mode))[0] for mode in GUIDE_MODES]
     for diagram in diagrams + [make_push_loop("lwr4", *variant) for variant in PUSH_VARIANTS]:
-        evaluate_leaves(diagram, diagram.CreateDefaultContext(), _all_but_robot_update, _not_the_law_output)
+        evaluate_leaves(diagram, diagram.CreateDefaultContext(), _not_the_law_output, _not_the_robot)
 
 
 def _run_buzzwire(mode: str) -> None:

@@ -27,23 +27,20 @@ def load_compiled_kernels(diagram: Diagram, context) -> None:
 
 
 def evaluate_leaves(
-    diagram: Diagram, context, chosen=lambda leaf: True, port=lambda leaf, name: True
+    diagram: Diagram, context, output=lambda leaf, name: True, update=lambda leaf: True
 ) -> None:
-    """:func:`load_compiled_kernels` for the package's leaves for which ``chosen(leaf)`` is true, and of
-    those only the output ports for which ``port(leaf, name)`` is true (how the parallel warm-up,
-    :mod:`vg_drake.warm_up`, splits the work); the outputs of other leaves that theirs read are evaluated
-    too. ``chosen(leaf)`` may also be ``"outputs"`` or ``"update"``: only the outputs, or only the
-    periodic update."""
+    """:func:`load_compiled_kernels` for the output ports of the package's leaves for which
+    ``output(leaf, name)`` is true and the periodic updates of those for which ``update(leaf)`` is (how the
+    parallel warm-up, :mod:`vg_drake.warm_up`, splits the work); the outputs of other leaves that these read
+    are evaluated too."""
     clone = context.Clone()
     with warming_up():
         for leaf in _leaves(diagram):
-            what = chosen(leaf) if type(leaf).__module__.startswith("vg_drake.") else False
-            if not what:  # (Drake's own leaves have no kernels)
+            if not type(leaf).__module__.startswith("vg_drake."):  # (Drake's own leaves have no kernels)
                 continue
             leaf_context = leaf.GetMyContextFromRoot(clone)
-            if what != "update":
-                for index in range(leaf.num_output_ports()):
-                    if port(leaf, leaf.get_output_port(index).get_name()):
-                        leaf.get_output_port(index).Eval(leaf_context)
-            if what != "outputs" and leaf.GetUniquePeriodicDiscreteUpdateAttribute() is not None:
+            for index in range(leaf.num_output_ports()):
+                if output(leaf, leaf.get_output_port(index).get_name()):
+                    leaf.get_output_port(index).Eval(leaf_context)
+            if update(leaf) and leaf.GetUniquePeriodicDiscreteUpdateAttribute() is not None:
                 leaf.EvalUniquePeriodicDiscreteUpdate(leaf_context)

@@ -14,8 +14,9 @@ reports the tool frame's motion, all from the simulated physics.
 
 Each output depends only on the inputs it reads (the applied forces on the wrench alone), so the loop
 through the plant (wrench, physics, reaction forces) is no algebraic loop, and nothing is computed unless
-an output is read. It is one LeafSystem, not three, because each Python system costs the Simulator a step
-of its own (``docs/performance.md``); the math is in the two modules' kernels.
+an output is read. It is one LeafSystem, not three (the station's one helper on the 1 kHz path); each of
+its outputs is still a callback of its own, and the callbacks are what a step costs
+(``docs/performance.md``). The math is in the two modules' kernels.
 
 .. pydrake_system::
 
