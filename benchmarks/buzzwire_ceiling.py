@@ -14,6 +14,11 @@ compared with the recorded ones, bitwise, and the benchmark fails if one differs
 sampling is not wrapped (the run's metrics need it). The replay's own bookkeeping (a list look-up per
 call) is counted in the floor, so the ceiling it gives is a little low.
 
+The real run and the replay are timed alongside the bare plant (``report.BarePlantAlongside``: 200 of its
+steps after every 0.1 s chunk, left out of the run's time), so both are also given in bare-plant steps,
+the measure of issue #28's target (a step of at most 12): what the target leaves over the replay's figure
+is what all the Python math may take.
+
 Run as ``python benchmarks/buzzwire_ceiling.py`` (``--duration S``, default the default run's 25 s;
 ``--json FILE``); it takes about three times the default run. Prints the per-step times and real-time
 factors; writes JSON (default benchmarks/results/buzzwire_ceiling.json).
@@ -25,14 +30,15 @@ from collections import Counter, defaultdict
 
 import numpy as np
 from pydrake.systems.framework import CacheEntry, CacheIndex, InputPort, LeafSystem, OutputPort, ValueProducer
-from report import write_report
+from report import BARE_PLANT_STEP_S, BarePlantAlongside, write_report
 
 from vg_drake.diagrams.station import StationConfig
 from vg_drake.realtime import use_single_threaded_blas
-from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.diagram import CHUNK_S, run_buzzwire
 from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 TARGET = 3.0
+TARGET_BARE_PLANT_STEPS = 12.0  # issue #28: 5x real time on the reference machine
 CHECK_EVERY = 50  # the values a callback read are compared in the replay on every this-many-th call
 _PORT_KINDS = (InputPort, OutputPort, CacheEntry)
 _EVALUATIONS = [(InputPort, "Eval"), (InputPort, "HasValue"), (OutputPort, "Eval"), (CacheEntry, "Eval")]
@@ -205,17 +211,19 @@ def main() -> None:
     args = parser.parse_args()
     use_single_threaded_blas()
     overrides = {} if args.duration is None else {"duration_s": args.duration}
-    real_metrics, _, _ = run_buzzwire(load_scenario(**overrides))
+    real = BarePlantAlongside(CHUNK_S)
+    real_metrics, _, _ = run_buzzwire(load_scenario(**overrides), on_chunk=real)
     steps = real_metrics["sim_time_s"] / StationConfig.time_step
-    real_us = 1e6 * real_metrics["wall_time_s"] / steps
+    real_us = float(np.mean(real.run_us))
 
     replay = RecordReplay()
     replay.install()
     replay.start(replaying=False)
     recorded_metrics, _, _ = run_buzzwire(load_scenario(**overrides))
     replay.start(replaying=True)
-    replayed_metrics, _, _ = run_buzzwire(load_scenario(**overrides))
-    floor_us = 1e6 * replayed_metrics["wall_time_s"] / steps
+    replayed = BarePlantAlongside(CHUNK_S)
+    run_buzzwire(load_scenario(**overrides), on_chunk=replayed)
+    floor_us = float(np.mean(replayed.run_us))
     budget_us = 1e6 * StationConfig.time_step / TARGET - floor_us
     math_us = real_us - floor_us
     report = {
@@ -223,10 +231,13 @@ def main() -> None:
         "wrapped_callbacks": replay.callbacks,
         "values_compared": replay.checked,
         "real_us_per_step": real_us,
-        "real_realtime_factor": real_metrics["realtime_factor"],
+        "real_realtime_factor": 1e6 * BARE_PLANT_STEP_S / real_us,
+        "real_bare_plant_steps": real.ratio(),
         "recording_us_per_step": 1e6 * recorded_metrics["wall_time_s"] / steps,
         "floor_us_per_step": floor_us,
-        "ceiling_realtime_factor": replayed_metrics["realtime_factor"],
+        "ceiling_realtime_factor": 1e6 * BARE_PLANT_STEP_S / floor_us,
+        "floor_bare_plant_steps": replayed.ratio(),
+        "target_bare_plant_steps": TARGET_BARE_PLANT_STEPS,
         "python_math_us_per_step": math_us,
         "math_budget_for_target_us_per_step": budget_us,
         "target": TARGET,
@@ -235,11 +246,15 @@ def main() -> None:
         f"{replay.callbacks} callbacks wrapped; the replay read the recorded values ({replay.checked} "
         f"compared bitwise, the plant's state, accelerations and reaction forces among them)"
     )
-    for label, us, factor in (
-        ("real run", real_us, report["real_realtime_factor"]),
-        ("replay (free math)", floor_us, report["ceiling_realtime_factor"]),
+    for label, us, factor, ratio in (
+        ("real run", real_us, report["real_realtime_factor"], report["real_bare_plant_steps"]),
+        ("replay (free math)", floor_us, report["ceiling_realtime_factor"], report["floor_bare_plant_steps"]),
     ):
-        print(f"{label:20s} {us:6.0f} us per step, real-time factor {factor:.2f}")
+        print(
+            f"{label:20s} {us:6.0f} us per step, real-time factor {factor:.2f}, {ratio:.1f} bare-plant steps"
+        )
+    left = TARGET_BARE_PLANT_STEPS - report["floor_bare_plant_steps"]
+    print(f"a step of {TARGET_BARE_PLANT_STEPS:g} bare-plant steps leaves {left:.1f} for all the Python math")
     print(f"{'the Python math':20s} {math_us:6.0f} us per step")
     if budget_us > 0:
         cut = math_us / budget_us

@@ -2,9 +2,12 @@
 proxy guides, seed 0, 25 s): simulated time over wall time, the median of ``--repeats`` runs (default 3),
 with BLAS on one thread as the CLI runs it. The target (issue #14) is a median of 5, never below 3.
 
-Since the VM's speed drifts by 2x, each run is paired with a run of the bare arm (the LWR's
-MultibodyPlant alone, discrete at 1 ms, welded tool, no controller: :func:`bare_plant_us_per_step`) in the
-same process: the ratio of a Buzz-Wire step to a bare-plant step is the machine-independent figure.
+Since the VM's speed drifts by 2x, each run is timed alongside the bare arm (the LWR's MultibodyPlant alone,
+discrete at 1 ms, welded tool, no controller: :class:`report.BarePlantAlongside`): after every 0.1 s
+chunk of the run, 200 steps of the bare plant, so each chunk has its yardstick of the same moment. The
+ratio of a Buzz-Wire step to a bare-plant step (the median over the chunks) is the machine-independent
+figure (issue #28's target: at most 12); the real-time factor is the run's own, its chunks' wall time
+without the slices.
 
 Run as ``python benchmarks/buzzwire_realtime.py`` (``--repeats N``, ``--duration S``, ``--json FILE``).
 Prints one line per run and the median; writes JSON (default benchmarks/results/buzzwire_realtime.json).
@@ -21,34 +24,16 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.analysis import Simulator
-from report import write_report
+from report import BARE_PLANT_STEP_S, BarePlantAlongside, write_report
 
 from vg_drake.realtime import use_single_threaded_blas
-from vg_drake.robot.models import add_arm_with_tool
-from vg_drake.tasks.buzzwire.diagram import run_buzzwire
+from vg_drake.tasks.buzzwire.diagram import CHUNK_S, run_buzzwire
 from vg_drake.tasks.buzzwire.scenario import load_scenario
 
 TARGET = 5.0
-PLANT_STEP_S = 0.001
-
-
-def bare_plant_us_per_step(duration_s: float = 2.0) -> float:
-    """Wall time [us] of one 1 ms step of the bare LWR plant (with its tool, no controller, no inputs)."""
-    plant = MultibodyPlant(time_step=PLANT_STEP_S)
-    add_arm_with_tool(plant, "lwr4")
-    plant.Finalize()
-    simulator = Simulator(plant)
-    simulator.Initialize()
-    simulator.AdvanceTo(0.1)  # warm
-    start = time.perf_counter()
-    simulator.AdvanceTo(0.1 + duration_s)
-    return 1e6 * (time.perf_counter() - start) / (duration_s / PLANT_STEP_S)
 
 
 def main() -> None:
@@ -65,15 +50,17 @@ def main() -> None:
         if args.baseline:
             baseline.append(baseline_run(Path(args.baseline), args.duration))
             print(f"baseline run {k}: real-time factor {baseline[-1]:.2f}", flush=True)
-        metrics, _, _ = run_buzzwire(load_scenario(**overrides))
-        run = {key: metrics[key] for key in ("sim_time_s", "wall_time_s", "realtime_factor")}
-        run["us_per_step"] = 1e6 * run["wall_time_s"] / (run["sim_time_s"] / PLANT_STEP_S)
-        run["bare_plant_us_per_step"] = bare_plant_us_per_step()
-        run["steps_per_bare_plant_step"] = run["us_per_step"] / run["bare_plant_us_per_step"]
+        alongside = BarePlantAlongside(CHUNK_S)
+        metrics, _, _ = run_buzzwire(load_scenario(**overrides), on_chunk=alongside)
+        run = {"sim_time_s": metrics["sim_time_s"], "timed_chunks": len(alongside.run_us)}
+        run["us_per_step"] = float(np.mean(alongside.run_us))
+        run["realtime_factor"] = 1e6 * BARE_PLANT_STEP_S / run["us_per_step"]
+        run["bare_plant_us_per_step"] = float(np.median(alongside.bare_us))
+        run["steps_per_bare_plant_step"] = alongside.ratio()
         runs.append(run)
         print(
-            f"run {k}: {metrics['sim_time_s']:.2f} s simulated in {metrics['wall_time_s']:.2f} s: "
-            f"real-time factor {metrics['realtime_factor']:.2f}; {run['us_per_step']:.0f} us a step, "
+            f"run {k}: {metrics['sim_time_s']:.2f} s simulated: "
+            f"real-time factor {run['realtime_factor']:.2f}; {run['us_per_step']:.0f} us a step, "
             f"{run['steps_per_bare_plant_step']:.1f} bare-plant steps "
             f"({run['bare_plant_us_per_step']:.1f} us)",
             flush=True,

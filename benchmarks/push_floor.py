@@ -10,9 +10,14 @@ by a quarter within minutes), per 1 ms step:
   virtual robot reads it;
 - ``push_free_math``: the push wiring with a virtual robot that does no math (one periodic update that
   reads the F/T reading and keeps its state; ``wiring_floor.Block``): the floor of this diagram;
-- ``push``: the push diagram itself (``vg_drake.diagrams.push.make_push_loop``, what ``vg-drake push`` runs).
+- ``push``: the push diagram itself (``vg_drake.diagrams.push.make_push_loop``, what ``vg-drake push`` runs);
+- ``bare_plant``: the issue's yardstick, the LWR's plant alone (``report.bare_plant_simulator``), timed in
+  the same rounds: every other part is also given as the median of its rounds' ratios to it.
 
-10x real time, the issue's target for the push, is 100 us a step. Run as ``python
+10x real time, the issue's target for the push, is 100 us a step, or a step of at most 4 bare-plant steps
+(issue #28). ``push_free_math`` is the floor of that target: the station as the issue allows it (its one
+Python helper, which applies the hand's wrench and reads the F/T sensor) and a virtual robot with one
+update and no math; the benchmark says whether the floor is above the target. Run as ``python
 benchmarks/push_floor.py`` (``--rounds N``, ``--duration S`` per round, ``--json FILE``); writes JSON
 (default benchmarks/results/push_floor.json).
 """
@@ -23,7 +28,13 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
-from report import add_round_arguments, interleaved_rounds, write_report
+from report import (
+    add_round_arguments,
+    bare_plant_simulator,
+    in_bare_plant_steps,
+    interleaved_rounds,
+    write_report,
+)
 from wiring_floor import PERIOD_S, Block
 
 from vg_drake.diagrams.admittance_loop import make_scripted_wrench
@@ -34,6 +45,8 @@ from vg_drake.realtime import use_single_threaded_blas
 
 TARGET_US = 100.0  # 10x real time
 PARTS = ("plant_and_controller", "station", "station_and_ft", "push_free_math", "push")
+TARGET_BARE_PLANT_STEPS = 4.0  # issue #28: 10x real time on the reference machine
+FLOOR = "push_free_math"
 
 
 def _holding(builder: DiagramBuilder, desired_state_input) -> None:
@@ -87,29 +100,40 @@ def main() -> None:
         load_compiled_kernels(simulator.get_system(), simulator.get_context())
         simulator.AdvanceTo(0.05)
         simulators[part] = simulator
+    simulators["bare_plant"] = bare_plant_simulator()
     # Every part runs its rounds back to back within the push script.
     duration_s = min(args.duration, (PUSH_TIMES[-1] - 0.05) / args.rounds)
     samples = interleaved_rounds(simulators, args.rounds, duration_s, PERIOD_S)
+    ratios = in_bare_plant_steps(samples, "bare_plant")
     results = {
         part: {
             "median_us_per_step": float(np.median(values)),
             "best_us_per_step": float(np.min(values)),
             "median_realtime_factor": 1e3 / float(np.median(values)),
+            "bare_plant_steps": float(ratios.get(part, 1.0)),
         }
         for part, values in samples.items()
     }
     for part, row in results.items():
         print(
             f"{part:>22}: {row['median_us_per_step']:6.1f} us a step median, "
-            f"best {row['best_us_per_step']:6.1f} ({row['median_realtime_factor']:.2f}x real time)"
+            f"best {row['best_us_per_step']:6.1f} ({row['median_realtime_factor']:.2f}x real time), "
+            f"{row['bare_plant_steps']:.1f} bare-plant steps"
         )
-    print(f"10x real time is {TARGET_US:.0f} us a step")
+    floor = results[FLOOR]["bare_plant_steps"]
+    verdict = "above" if floor > TARGET_BARE_PLANT_STEPS else "within"
+    print(
+        f"10x real time is {TARGET_US:.0f} us a step, or {TARGET_BARE_PLANT_STEPS:g} bare-plant steps; "
+        f"the floor ({FLOOR}) is {floor:.1f}: {verdict} the target"
+    )
     write_report(
         args.json,
         {
             "rounds": args.rounds,
             "duration_s_per_round": duration_s,
             "target_us_per_step": TARGET_US,
+            "target_bare_plant_steps": TARGET_BARE_PLANT_STEPS,
+            "floor_part": FLOOR,
             "parts": results,
         },
     )

@@ -3,29 +3,40 @@
 Every benchmark writes its JSON report with :func:`write_report` (the machine and the date added), by
 default into ``benchmarks/results/``. ``python benchmarks/report.py`` writes ``docs/benchmarks.md`` from
 those reports: for the default Buzz-Wire run the Python systems a step runs, the microseconds a step by
-system, the bare plant, the free-math ceiling and the ratio, and the controller's tick; each figure with
-the command that gave it and the day it was measured. ``--run`` runs the benchmarks first (about 10
-minutes on the 2-core VM); without it the reports already in ``benchmarks/results/`` are used.
+system, the bare plant, the free-math ceiling and the ratio; the floors under issue #28's targets in
+bare-plant steps (the least wiring, the push built up part by part); a callback's cost; the controller's
+tick; the cold start. Each figure comes with the command that gave it and the day it was measured.
+``--run`` runs the benchmarks first (about 15 minutes on the 2-core VM); without it the reports already in
+``benchmarks/results/`` are used.
+
+What the benchmarks share: the yardstick (:func:`bare_plant_simulator`, timed alongside a run by
+:class:`BarePlantAlongside` or in the same rounds by :func:`interleaved_rounds` and
+:func:`in_bare_plant_steps`) and the round options.
 """
 
 import argparse
 import datetime
 import json
+import math
 import platform
+import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 RESULTS = Path("benchmarks/results")
+BARE_PLANT_STEP_S = 0.001
 PAGE = Path("docs/benchmarks.md")
 # The benchmarks the page is made of, in its order, with the arguments --run gives them.
 BENCHMARKS = {
     "buzzwire_realtime": [],
     "profile_buzzwire": [],
     "buzzwire_ceiling": [],
+    "wiring_floor": [],
     "push_floor": [],
     "callback_cost": [],
+    "python_floor": [],
     "controller_tick": ["--repeats", "3000"],
     "cold_start": ["--serial"],
 }
@@ -63,6 +74,75 @@ def interleaved_rounds(simulators: dict, rounds: int, duration_s: float, period_
     return samples
 
 
+def bare_plant_simulator():
+    """The yardstick of the issue's ratio: the LWR's MultibodyPlant alone (its tool welded, discrete at
+    1 ms, no controller, no inputs), initialized and run for 0.1 s."""
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.systems.analysis import Simulator
+
+    from vg_drake.robot.models import add_arm_with_tool
+
+    plant = MultibodyPlant(time_step=BARE_PLANT_STEP_S)
+    add_arm_with_tool(plant, "lwr4")
+    plant.Finalize()
+    simulator = Simulator(plant)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.1)
+    return simulator
+
+
+class BarePlantAlongside:
+    """A run's ``on_chunk`` hook (:func:`vg_drake.tasks.buzzwire.diagram.run_buzzwire`) that runs
+    ``slice_steps`` steps of the bare plant (:func:`bare_plant_simulator`) after every chunk of
+    ``chunk_s`` simulated seconds, so that the run and its yardstick share the VM's drifts. It keeps, for
+    every chunk after the first, the run's wall time a step over the chunk (the slices excluded) and the
+    bare plant's over the slice just before that chunk (a slice's first steps run on caches the run has
+    filled: 200 steps keep that within a few percent). It never ends the run."""
+
+    def __init__(self, chunk_s: float, slice_steps: int = 200):
+        self._simulator = bare_plant_simulator()
+        self._chunk_steps = chunk_s / BARE_PLANT_STEP_S
+        self._slice_steps = slice_steps
+        self._mark = None
+        self._last_bare_us = math.nan
+        self.run_us: list[float] = []
+        self.bare_us: list[float] = []
+
+    def __call__(self, t, record, ring) -> bool:
+        now = time.perf_counter()
+        if self._mark is not None:
+            self.run_us.append(1e6 * (now - self._mark) / self._chunk_steps)
+            self.bare_us.append(self._last_bare_us)
+        context = self._simulator.get_context()
+        start = time.perf_counter()
+        self._simulator.AdvanceTo(context.get_time() + self._slice_steps * BARE_PLANT_STEP_S)
+        self._last_bare_us = 1e6 * (time.perf_counter() - start) / self._slice_steps
+        self._mark = time.perf_counter()
+        return False
+
+    def ratio(self) -> float:
+        """The median over the chunks of the run's step over the bare plant's step just before it."""
+        if not self.run_us:
+            raise ValueError("no chunk was timed: the run needs at least two chunks")
+        return statistics.median(run / bare for run, bare in zip(self.run_us, self.bare_us, strict=True))
+
+
+def in_bare_plant_steps(samples: dict, bare: str) -> dict:
+    """Each entry of ``samples`` (name -> us a step, one value a round, as :func:`interleaved_rounds` gives)
+    over the same round's ``bare`` entry: the median of the rounds' ratios, by name (``bare`` itself
+    excluded)."""
+    if bare not in samples:
+        raise ValueError(f"bare must name one of the samples {sorted(samples)}, got {bare!r}")
+    ratios = {}
+    for name, values in samples.items():
+        if name == bare:
+            continue
+        if len(values) != len(samples[bare]):
+            raise ValueError(f"{name!r} has {len(values)} rounds, {bare!r} {len(samples[bare])}")
+        ratios[name] = statistics.median(v / b for v, b in zip(values, samples[bare], strict=True))
+    return ratios
+
+
 def python_systems() -> list[str]:
     """The names of the Python LeafSystems in the default Buzz-Wire diagram (every one runs each step)."""
     from pydrake.systems.framework import Diagram
@@ -83,6 +163,30 @@ def python_systems() -> list[str]:
 
     walk(diagram, "")
     return names
+
+
+def _table(header: list[str], rows) -> list[str]:
+    """A markdown table's lines: the header's cells, then a line of each row's cells."""
+    cells = [header, *rows]
+    return [
+        "| " + " | ".join(cells[0]) + " |",
+        "|" + "---|" * len(header),
+        *("| " + " | ".join(row) + " |" for row in cells[1:]),
+    ]
+
+
+def _timed_rows(entries: dict, *more) -> list[list[str]]:
+    """Table rows of timed entries (name -> a row with ``median_us_per_step`` and ``best_us_per_step``):
+    the name, the median, the best, then a cell of each function of ``more`` (of the row)."""
+    return [
+        [
+            f"`{name}`",
+            f"{row['median_us_per_step']:.1f}",
+            f"{row['best_us_per_step']:.1f}",
+            *(f(row) for f in more),
+        ]
+        for name, row in entries.items()
+    ]
 
 
 def _stamp(report: dict) -> str:
@@ -132,35 +236,96 @@ def _profile(report: dict) -> list[str]:
 
 
 def _ceiling(report: dict) -> list[str]:
-    return [
-        "| run | µs a step | real-time factor |",
-        "|---|---|---|",
-        f"| the default run | {report['real_us_per_step']:.0f} | {report['real_realtime_factor']:.2f}× |",
+    nan = float("nan")
+    real, floor = report.get("real_bare_plant_steps", nan), report.get("floor_bare_plant_steps", nan)
+    lines = [
+        "| run | µs a step | real-time factor | bare-plant steps |",
+        "|---|---|---|---|",
+        f"| the default run | {report['real_us_per_step']:.0f} | {report['real_realtime_factor']:.2f}× | "
+        f"{real:.1f} |",
         f"| the same run replaying every Python output (free math) | {report['floor_us_per_step']:.0f} | "
-        f"{report['ceiling_realtime_factor']:.2f}× |",
-        f"| the Python math (the difference) | {report['python_math_us_per_step']:.0f} | |",
+        f"{report['ceiling_realtime_factor']:.2f}× | {floor:.1f} |",
+        f"| the Python math (the difference) | {report['python_math_us_per_step']:.0f} | | "
+        f"{real - floor:.1f} |",
     ]
+    if "target_bare_plant_steps" in report:
+        target = report["target_bare_plant_steps"]
+        lines += [
+            "",
+            f"A step of {target:g} bare-plant steps (5× real time) leaves {target - floor:.1f} bare-plant "
+            f"steps for all the Python math, which takes {real - floor:.1f} now.",
+        ]
+    return lines
 
 
 def _push(report: dict) -> list[str]:
-    lines = ["| part | µs a step (median) | best | real-time factor |", "|---|---|---|---|"]
-    for part, row in report["parts"].items():
-        lines.append(
-            f"| `{part}` | {row['median_us_per_step']:.1f} | {row['best_us_per_step']:.1f} | "
-            f"{row['median_realtime_factor']:.2f}× |"
+    lines = _table(
+        ["part", "µs a step (median)", "best", "real-time factor", "bare-plant steps"],
+        _timed_rows(
+            report["parts"],
+            lambda row: f"{row['median_realtime_factor']:.2f}×",
+            lambda row: f"{row.get('bare_plant_steps', float('nan')):.1f}",
+        ),
+    )
+    if "floor_part" in report:
+        floor, target = (
+            report["parts"][report["floor_part"]]["bare_plant_steps"],
+            report["target_bare_plant_steps"],
         )
+        lines += [
+            "",
+            f"The target (10× real time) is a step of {target:g} bare-plant steps; the floor of the push "
+            f"diagram as issue #28 fixes it (`{report['floor_part']}`: the station with its one Python "
+            f"helper and a virtual robot that does no math) is {floor:.1f}, "
+            + ("above the target." if floor > target else "within the target."),
+        ]
+    return lines
+
+
+def _wiring(report: dict) -> list[str]:
+    lines = _table(
+        ["wiring (every block's math free)", "µs a step (median)", "best", "bare-plant steps"],
+        _timed_rows(report["wirings"], lambda row: f"{row['bare_plant_steps']:.1f}"),
+    )
+    least, target = report["wirings"]["state_outputs"]["bare_plant_steps"], report["target_bare_plant_steps"]
+    lines += [
+        "",
+        f"A Buzz-Wire step of {target:g} bare-plant steps (5× real time) leaves {target - least:.1f} "
+        "bare-plant steps for all the math of the four Python blocks and the station's sensor over the least "
+        "Python wiring (`state_outputs`: one update a block, no Python call to read a port).",
+    ]
     return lines
 
 
 def _callbacks(report: dict) -> list[str]:
-    lines = ["| the hand's wrench applied by | µs a step (median) | best | over the plant alone |"]
-    lines.append("|---|---|---|---|")
-    for way, row in report["ways"].items():
-        lines.append(
-            f"| `{way}` | {row['median_us_per_step']:.1f} | {row['best_us_per_step']:.1f} | "
-            f"{row['added_us_per_step']:+.1f} |"
-        )
-    return lines
+    return _table(
+        ["the hand's wrench applied by", "µs a step (median)", "best", "over the plant alone"],
+        _timed_rows(report["ways"], lambda row: f"{row['added_us_per_step']:+.1f}"),
+    )
+
+
+def _python_floor(report: dict) -> list[str]:
+    framework = report["framework_us_per_system_step"]
+    return [
+        *_table(
+            ["a trivial Python system (Drake's framework alone)", "µs a system a step"],
+            ([name, f"{us:.1f}"] for name, us in framework.items()),
+        ),
+        "",
+        f"Python callbacks a Buzz-Wire step (zone C): {report['callbacks_per_step']:.1f}.",
+        "",
+        *_table(
+            ["the F/T sensor's compensation (its Python call and kernel)", "µs a call"],
+            [
+                ["alone, in a tight loop", f"{report['tool_load_us_alone']:.1f}"],
+                [
+                    "alone, the core's caches evicted between calls",
+                    f"{report['tool_load_us_caches_evicted']:.1f}",
+                ],
+                ["inside a Buzz-Wire run", f"{report['tool_load_us_in_loop']:.1f}"],
+            ],
+        ),
+    ]
 
 
 def _tick(report: dict) -> list[str]:
@@ -199,8 +364,13 @@ SECTIONS = {
     "buzzwire_realtime": ("The default `vg-drake buzzwire` (25 s, proxy guides, seed 0)", _realtime),
     "profile_buzzwire": ("Where a Buzz-Wire step goes, by system", _profile),
     "buzzwire_ceiling": ("The free-math ceiling of the default run", _ceiling),
+    "wiring_floor": (
+        "The least a block-per-system Buzz-Wire diagram costs: its wiring with free math",
+        _wiring,
+    ),
     "push_floor": ("The push diagram built up part by part", _push),
     "callback_cost": ("What one Python callback costs in the loop, against Drake's C++", _callbacks),
+    "python_floor": ("A Python system's cost, and the same math in the loop and alone", _python_floor),
     "controller_tick": ("One virtual-robot tick, and Drake's DiffIK as the peer", _tick),
     "cold_start": ("The cold start: compiling the kernels on a fresh clone", _cold_start),
 }

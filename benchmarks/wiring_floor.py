@@ -2,42 +2,62 @@
 sensing systems) with the four other Fig. 1 blocks as Python LeafSystems that do no math at all, each with
 one periodic update and the outputs the wiring gives it, connected as in the Buzz-Wire diagram.
 
-Two wirings are timed, interleaved (``--rounds``):
+Three wirings are timed in interleaved rounds (``--rounds``, ``--duration`` per round), with the issue's
+yardstick, the bare plant (``report.bare_plant_simulator``), in the same rounds:
 
 - ``separate``: the ports the Buzz-Wire diagram connected before the compiled core (the virtual robot's
   X_WV, V_WV, wrench_W and J_pinv; the proxy's X_WP, V_WP, A_WP, s and its ``active`` input from the
   selector's ``on_path``; the operator on the station's X_WT and V_WT);
 - ``packed``: one packed vector output per block (the virtual robot's tool state, the proxy's state, the
   selector's guide, the operator on the station's ``tool_motion``), the least a block-per-system diagram
-  needs, and what the Buzz-Wire diagram connects now.
+  needs with computed outputs, and what the Buzz-Wire diagram connects now;
+- ``state_outputs``: the same ports, each a state output port of its block (Drake copies the state: no
+  Python call to read it), so a step runs one Python update per block and the station's Python helper
+  alone: the least Python a block-per-system diagram can run (a tick's delay on every port, which the
+  issue does not allow everywhere, so a floor no real wiring goes below).
 
 What a wiring costs per 1 ms step with free math bounds what the real diagram can reach: 5x real time is
-200 us a step for everything. Run as ``python benchmarks/wiring_floor.py``; writes JSON (default
-benchmarks/results/wiring_floor.json).
+200 us a step for everything, or 12 bare-plant steps (issue #28); each wiring is also given as the median
+of its rounds' ratios to the bare plant. Run as ``python benchmarks/wiring_floor.py``; writes JSON
+(default benchmarks/results/wiring_floor.json).
 """
 
 import argparse
-import json
-import time
-from pathlib import Path
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from report import (
+    add_round_arguments,
+    bare_plant_simulator,
+    in_bare_plant_steps,
+    interleaved_rounds,
+    write_report,
+)
 
 from vg_drake.diagrams.station import DEFAULT_Q0, StationConfig, make_arm_station
 from vg_drake.realtime import use_single_threaded_blas
 
 PERIOD_S = 0.001
+WIRINGS = ("separate", "packed", "state_outputs")
+TARGET_BARE_PLANT_STEPS = 12.0  # issue #28: 5x real time on the reference machine
 
 
 class Block(LeafSystem):
     """A block with free math: a periodic update that reads its inputs and writes its state unchanged, and
-    outputs that read nothing and write fixed values (vector outputs; pose outputs as RigidTransform)."""
+    outputs that read nothing and write fixed values (vector outputs; pose outputs as RigidTransform). With
+    ``state_outputs`` the vector outputs are state output ports of state groups of their size (zeros)."""
 
-    def __init__(self, inputs: dict, vector_outputs: dict, pose_outputs: tuple = (), state_output: int = 0):
+    def __init__(
+        self,
+        inputs: dict,
+        vector_outputs: dict,
+        pose_outputs: tuple = (),
+        state_output: int = 0,
+        state_outputs: bool = False,
+    ):
         super().__init__()
         self._inputs = []
         for name, size in inputs.items():
@@ -52,6 +72,9 @@ class Block(LeafSystem):
         if state_output:
             self.DeclareStateOutputPort("state", self._state)
         for name, size in vector_outputs.items():
+            if state_outputs:
+                self.DeclareStateOutputPort(name, self.DeclareDiscreteState(size))
+                continue
             value = np.zeros(size)
             self.DeclareVectorOutputPort(
                 name,
@@ -114,56 +137,68 @@ def build(wiring: str):
         builder.Connect(selector.GetOutputPort("guide"), robot.GetInputPort("guide"))
         for name in ("X_WP", "V_WP", "A_WP", "s"):
             builder.Connect(proxy.GetOutputPort(name), selector.GetInputPort(f"proxy_{name}"))
-    else:
-        human = builder.AddSystem(Block({"tool_motion": 18}, {"applied_wrench": 6}))
+    elif wiring in ("packed", "state_outputs"):
+        held = wiring == "state_outputs"
+        human = builder.AddSystem(Block({"tool_motion": 18}, {"applied_wrench": 6}, state_outputs=held))
         builder.Connect(station.GetOutputPort("tool_motion"), human.GetInputPort("tool_motion"))
-        robot = builder.AddSystem(Block({"measured_wrench": 6, "guide": 1}, {"tool": 66}, state_output=14))
-        selector = builder.AddSystem(Block({"tool": 66, "proxy": 25}, {"guide": 1}))
-        proxy = builder.AddSystem(Block({"tool": 66, "guide": 1}, {"proxy": 25}))
+        robot = builder.AddSystem(
+            Block({"measured_wrench": 6, "guide": 1}, {"tool": 66}, state_output=14, state_outputs=held)
+        )
+        selector = builder.AddSystem(Block({"tool": 66, "proxy": 25}, {"guide": 1}, state_outputs=held))
+        proxy = builder.AddSystem(Block({"tool": 66, "guide": 1}, {"proxy": 25}, state_outputs=held))
         builder.Connect(robot.GetOutputPort("tool"), selector.GetInputPort("tool"))
         builder.Connect(robot.GetOutputPort("tool"), proxy.GetInputPort("tool"))
         builder.Connect(proxy.GetOutputPort("proxy"), selector.GetInputPort("proxy"))
         builder.Connect(selector.GetOutputPort("guide"), robot.GetInputPort("guide"))
         builder.Connect(selector.GetOutputPort("guide"), proxy.GetInputPort("guide"))
+    else:
+        raise ValueError(f"wiring must be one of {WIRINGS}, got {wiring!r}")
     builder.Connect(human.GetOutputPort("applied_wrench"), station.GetInputPort("applied_wrench"))
     builder.Connect(station.GetOutputPort("measured_wrench"), robot.GetInputPort("measured_wrench"))
     builder.Connect(robot.GetOutputPort("state"), station.GetInputPort("desired_state"))
     return builder.Build()
 
 
-def us_per_step(wiring: str, duration_s: float) -> float:
-    simulator = Simulator(build(wiring))
-    simulator.Initialize()
-    simulator.AdvanceTo(0.05)
-    start = time.perf_counter()
-    simulator.AdvanceTo(0.05 + duration_s)
-    return 1e6 * (time.perf_counter() - start) / (duration_s / PERIOD_S)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--duration", type=float, default=2.0, help="simulated seconds per round")
-    parser.add_argument("--rounds", type=int, default=3)
-    parser.add_argument("--json", default="benchmarks/results/wiring_floor.json")
+    add_round_arguments(parser, "wiring_floor")
     args = parser.parse_args()
     use_single_threaded_blas()
-    samples = {"separate": [], "packed": []}
-    for _ in range(args.rounds):
-        for wiring in samples:
-            samples[wiring].append(us_per_step(wiring, args.duration))
+    simulators = {}
+    for wiring in WIRINGS:
+        simulators[wiring] = Simulator(build(wiring))
+        simulators[wiring].Initialize()
+        simulators[wiring].AdvanceTo(0.05)
+    simulators["bare_plant"] = bare_plant_simulator()
+    samples = interleaved_rounds(simulators, args.rounds, args.duration, PERIOD_S)
+    ratios = in_bare_plant_steps(samples, "bare_plant")
     results = {
-        wiring: {"us_per_step": values, "median_us": float(np.median(values))}
-        for wiring, values in samples.items()
+        name: {
+            "median_us_per_step": float(np.median(values)),
+            "best_us_per_step": float(np.min(values)),
+            "bare_plant_steps": float(ratios.get(name, 1.0)),
+        }
+        for name, values in samples.items()
     }
-    for wiring, value in results.items():
-        median = value["median_us"]
+    for name, row in results.items():
         print(
-            f"{wiring:>8} wiring, free math: {median:6.1f} us per step (rounds: "
-            f"{', '.join(f'{v:.1f}' for v in value['us_per_step'])}), at best {1000 / median:.2f}x real time"
+            f"{name:>14}: {row['median_us_per_step']:6.1f} us a step median "
+            f"(best {row['best_us_per_step']:.1f}), {row['bare_plant_steps']:.1f} bare-plant steps"
         )
-    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.json).write_text(json.dumps(results, indent=2))
-    print(f"wrote {args.json}")
+    least = results["state_outputs"]["bare_plant_steps"]
+    print(
+        f"a step of {TARGET_BARE_PLANT_STEPS:g} bare-plant steps leaves "
+        f"{TARGET_BARE_PLANT_STEPS - least:.1f} for all the math over the least Python wiring"
+    )
+    write_report(
+        args.json,
+        {
+            "rounds": args.rounds,
+            "duration_s_per_round": args.duration,
+            "target_bare_plant_steps": TARGET_BARE_PLANT_STEPS,
+            "wirings": results,
+        },
+    )
 
 
 if __name__ == "__main__":
