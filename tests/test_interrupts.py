@@ -12,14 +12,27 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _as_a_terminal_starts_it() -> None:
+    """A terminal's foreground job starts with Ctrl-C at its default disposition. Where pytest itself runs
+    with SIGINT ignored (a background job of a script: ``cmd &`` in a shell without job control), its
+    children would inherit the ignored signal and Python would leave it ignored."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def interrupt(argv: list[str], ready, log: Path, timeout_s: float = 240.0) -> tuple[int, str, float]:
-    """Runs ``vg-drake argv`` in its own session (as a terminal's foreground job), its stderr into ``log``,
-    sends SIGINT to its process group once ``ready(stderr so far)`` is true, and returns the exit status,
-    stderr and how long it took to end after the signal [s]."""
+    """Runs ``vg-drake argv`` in its own session (as a terminal's foreground job: Ctrl-C at its default),
+    its stderr into ``log``, sends SIGINT to its process group once ``ready(stderr so far)`` is true, and
+    returns the exit status, stderr and how long it took to end after the signal [s]."""
     command = [sys.executable, "-m", "vg_drake.cli", *argv]
     with open(log, "w") as stream:
         process = subprocess.Popen(
-            command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=stream, text=True, start_new_session=True
+            command,
+            cwd=ROOT,
+            stdout=subprocess.DEVNULL,
+            stderr=stream,
+            text=True,
+            start_new_session=True,
+            preexec_fn=_as_a_terminal_starts_it,
         )
         deadline = time.monotonic() + timeout_s
         while not ready(log.read_text()) and process.poll() is None and time.monotonic() < deadline:
