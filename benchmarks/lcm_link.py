@@ -1,12 +1,8 @@
 """The LCM link's figures: `vg-drake robot-sim` and `vg-drake controller` as two processes on a loopback
 udpm URL for ``--duration`` s (default 10, the cell scenario), ``--runs`` times (default 3).
 
-Per run: the controller's tick period (wall clock) and its answer time (from taking a status to publishing
-its command: the controller's own per-status latency) and its longest garbage collection (which stops
-its loop), the command period and the status-to-command delay
-as the cell sees them (a command answers the status whose utime it carries; the cell stamps both when it
-handles them between its paced 1 ms steps, so that delay is quantized by its steps: about 0 when its
-status's echo and the answer wait in the same pass, about a step when not), the joint tracking error
+Per run: the controller's tick period (wall clock), the command period and the status-to-command delay as
+the cell sees them (a command answers the status whose utime it carries), the joint tracking error
 between the position the cell received and the one it measured, the largest commanded joint speed and
 acceleration, and the holds. Prints a markdown table of the ranges over the runs; writes JSON (default
 benchmarks/results/lcm_link.json). Run as ``python benchmarks/lcm_link.py``.
@@ -93,9 +89,6 @@ def main() -> None:
             "controller tick period, 99th percentile [ms]",
             [r["controller"]["tick_period_ms"]["p99"] for r in runs],
         ),
-        ("controller answer time, median [ms]", [r["controller"]["answer_ms"]["median"] for r in runs]),
-        ("controller answer time, 99th percentile [ms]", [r["controller"]["answer_ms"]["p99"] for r in runs]),
-        ("controller's longest garbage collection [ms]", [r["controller"]["gc"]["longest_ms"] for r in runs]),
         (
             "statuses the controller answered [%]",
             [100.0 * r["cell"]["statuses_answered"] / r["cell"]["statuses"] for r in runs],
@@ -106,14 +99,8 @@ def main() -> None:
             [r["cell"]["command_period_ms"]["p99"] for r in runs],
         ),
         ("command period at the cell, largest [ms]", [r["cell"]["command_period_ms"]["max"] for r in runs]),
-        (
-            "status-to-command delay at the cell (in its 1 ms steps), median [ms]",
-            [r["cell"]["delay_ms"]["median"] for r in runs],
-        ),
-        (
-            "status-to-command delay at the cell (in its 1 ms steps), 99th percentile [ms]",
-            [r["cell"]["delay_ms"]["p99"] for r in runs],
-        ),
+        ("status-to-command delay, median [ms]", [r["cell"]["delay_ms"]["median"] for r in runs]),
+        ("status-to-command delay, 99th percentile [ms]", [r["cell"]["delay_ms"]["p99"] for r in runs]),
         (
             "joint tracking error, largest [mrad]",
             [1e3 * r["cell"]["tracking_error_rad"]["max"] for r in runs],

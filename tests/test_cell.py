@@ -572,8 +572,6 @@ def test_two_processes_over_udpm_do_the_segment(tmp_path, memq_cell, reference_p
     assert cell["statuses"] >= 0.95 * SEGMENT_S / 0.005
     assert cell["statuses_answered"] >= 0.75 * cell["statuses"]
     assert cell["unanswerable_commands"] == 0 and cell["out_of_order_commands"] == 0
-    assert set(control["answer_ms"]) == {"mean", "std", "median", "p99", "max"}
-    assert (control["gc"]["collections"] == 0) == (control["gc"]["longest_ms"] == 0.0)  # (GcPauses' figures)
     # the arm is at most one command gap behind: the speed bound times the largest gap, plus 5 mrad
     assert cell["tracking_error_rad"]["max"] < 1.0 * cell["command_period_ms"]["max"] * 1e-3 + 5e-3
     # Before the cell's stop, a hold is the watchdog's brief answer to an overloaded link (statuses that
@@ -733,28 +731,6 @@ def test_the_controller_runs_on_the_statuses_clock_at_any_status_rate(interval_u
     assert controller.status_interval_s() == pytest.approx(interval_us * 1e-6)
     told = [r.getMessage() for r in caplog.records if "runs on the statuses' clock" in r.getMessage()]
     assert len(told) == (interval_us != 5000)
-
-
-def test_every_answered_status_has_its_answer_time_in_the_run_figures():
-    """The controller keeps one answer time (taking the status to publishing its command) per command it
-    publishes, each positive; a silent tick publishes nothing and adds none; the run's figures carry
-    their statistics (the controller's own per-status latency, which benchmarks/lcm_link.py reports)."""
-    from vg_drake.diagrams.lcm_cell.controller_end import ControllerRun, _add_session
-
-    cell, lcm, controller, published = _controller_at_rest()
-    status = status_at_rest(cell.control.q0)
-    for k in range(1, 21):
-        _answer(controller, lcm, status, k * 5000)
-    controller.tick()  # no new status: a silent tick
-    lcm.HandleSubscriptions(0)
-    assert len(published) == len(controller.answer_ms) == 20
-    assert all(0.0 < answer < float("inf") for answer in controller.answer_ms)
-    empty = np.zeros(0)
-    run = _add_session(ControllerRun(empty, np.zeros((0, 7)), [], 0, empty), controller)
-    np.testing.assert_array_equal(run.answer_ms, controller.answer_ms)
-    figures = run.figures()["answer_ms"]
-    assert figures["max"] == max(controller.answer_ms)
-    assert figures["median"] == pytest.approx(float(np.median(controller.answer_ms)))
 
 
 def test_a_status_whose_utime_goes_back_or_that_finds_the_arm_moved_is_a_new_session():

@@ -1,10 +1,8 @@
 """Process settings for running controllers in real time, and clean stops of a run (:class:`Stop`)."""
 
 import contextlib
-import gc
 import signal
 import threading
-import time
 
 from threadpoolctl import threadpool_limits
 
@@ -61,45 +59,3 @@ def ignoring_interrupts():
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
-
-
-class GcPauses:
-    """While it is installed, the duration [s] and generation of every collection of Python's cyclic
-    garbage collector, as a real-time loop wants to know them: a collection stops every Python thread, and
-    a full one in a large process can take longer than a control period. Use it as a context manager (or
-    call :meth:`remove`)."""
-
-    def __init__(self):
-        self.pauses: list[tuple[int, float]] = []  # (generation, duration [s])
-        self._start = 0.0
-        gc.callbacks.append(self._on_collection)
-
-    def _on_collection(self, phase: str, info: dict) -> None:
-        if phase == "start":
-            self._start = time.perf_counter()
-        else:
-            self.pauses.append((info["generation"], time.perf_counter() - self._start))
-
-    def remove(self) -> None:
-        """Stops recording (idempotent)."""
-        if self._on_collection in gc.callbacks:
-            gc.callbacks.remove(self._on_collection)
-
-    def figures(self) -> dict:
-        """:func:`gc_pause_figures` of what it recorded."""
-        return gc_pause_figures(self.pauses)
-
-    def __enter__(self) -> "GcPauses":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.remove()
-
-
-def gc_pause_figures(pauses: list[tuple[int, float]]) -> dict:
-    """How many collections ``pauses`` ((generation, duration [s]) each, as :class:`GcPauses` records them)
-    holds, and the longest [ms] with its generation (0 and None when there is none)."""
-    if not pauses:
-        return {"collections": 0, "longest_ms": 0.0, "longest_generation": None}
-    generation, longest = max(pauses, key=lambda pause: pause[1])
-    return {"collections": len(pauses), "longest_ms": 1e3 * longest, "longest_generation": generation}

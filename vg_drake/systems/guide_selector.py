@@ -92,7 +92,6 @@ class GuideSelector(LeafSystem):
                 raise ValueError(f"policy.{name} must be positive, got {value!r}")
         self._policy = policy
         self._time_step = time_step
-        _load_blend_kernels(num_joints)
         # [zone, previous zone, blend weight, projection s, energy injected by the switches, tank, energy
         # credited to the tank by the damping]
         zone, tank = float(policy.initial_zone), policy.switch_energy_max_J
@@ -219,8 +218,20 @@ class GuideSelector(LeafSystem):
         return damping_power(V, rotational, translational)
 
     def _excess_energy(self, context, R: np.ndarray, p: np.ndarray) -> float:
-        """:func:`excess_energy` of the blended ``guide_command`` output (already evaluated this tick)."""
-        return excess_energy(self._command_port.Eval(context).array, R, p)
+        """S_new - S_old: the stiffness potential (:func:`stiffness_potential_packed`) of this zone's command
+        in excess of the previous zone's, both at the virtual tool's pose [J]. Both commands are the parts of
+        the blended ``guide_command`` output (already evaluated this tick); 0 when it is not blending."""
+        guide = self._command_port.Eval(context).array
+        if guide[0] >= 1.0:
+            return 0.0
+        energies = []
+        for index in (0, 1):
+            command = guide_part(guide, index)
+            e_x = pose_error_from_parts(
+                command[R_WD : R_WD + 9].reshape(3, 3), command[P_WD : P_WD + 3], R, p
+            )
+            energies.append(stiffness_potential_packed(e_x, command, p))
+        return energies[0] - energies[1]
 
     def _calc_command(self, context, output) -> None:
         zone, previous, weight, s, *_ = self._state(context)
@@ -236,31 +247,3 @@ class GuideSelector(LeafSystem):
         guide[0] = max(0.0, weight) if blending else 1.0
         if blending:
             policy.command_into(before, p, s, proxy, guide_part(guide, 1))
-
-
-def excess_energy(guide: np.ndarray, R: np.ndarray, p: np.ndarray) -> float:
-    """S_new - S_old: the stiffness potential (:func:`stiffness_potential_packed`) of a packed guide's
-    command in excess of the one it blends from, both at the virtual tool's pose (R, p) [J]; 0 when it is
-    not blending."""
-    if guide[0] >= 1.0:
-        return 0.0
-    energies = []
-    for index in (0, 1):
-        command = guide_part(guide, index)
-        e_x = pose_error_from_parts(command[R_WD : R_WD + 9].reshape(3, 3), command[P_WD : P_WD + 3], R, p)
-        energies.append(stiffness_potential_packed(e_x, command, p))
-    return energies[0] - energies[1]
-
-
-def _load_blend_kernels(num_joints: int) -> None:
-    """Calls the blend's kernels (:func:`excess_energy`) once, on arrays shaped as the selector's update
-    passes them: the first zone switch then does not wait for numba's cache (some 15 ms, a late tick of a
-    cell's controller; :func:`vg_drake.diagrams.warm.load_compiled_kernels` reaches no blend)."""
-    tool = np.zeros(virtual_tool_size(num_joints))
-    tool[TOOL_R] = np.eye(3).ravel()
-    guide = PackedGuide().array
-    guide[0] = 0.5
-    for index in (0, 1):
-        command = guide_part(guide, index)
-        command[R_WD : R_WD + 9] = np.eye(3).ravel()
-    excess_energy(guide, tool[TOOL_R].reshape(3, 3), tool[TOOL_P])

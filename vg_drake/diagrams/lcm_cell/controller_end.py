@@ -27,7 +27,6 @@ from vg_drake.diagrams.lcm_cell.config import (
 from vg_drake.diagrams.lcm_cell.figures import command_peaks, link_stats, wall_clock_speed
 from vg_drake.diagrams.lcm_cell.stops import Stop
 from vg_drake.diagrams.warm import load_compiled_kernels
-from vg_drake.realtime import GcPauses, gc_pause_figures
 from vg_drake.systems.interactive_hand import SliderHand
 from vg_drake.systems.virtual_robot import TOOL_P, TOOL_R, TOOL_V
 
@@ -107,8 +106,6 @@ class CellController:
         self.command_t: list[float] = []
         self.command_q: list[np.ndarray] = []
         self.tick_walls: list[float] = []  # the wall clock at each tick [s]
-        self.answer_ms: list[float] = []  # per answered status: taking it to publishing its command [ms]
-        self.gc_pauses: list[tuple[int, float]] = []  # Python's collections while serving: (generation, [s])
         self._bad_status = False  # the last status had a field that is not finite
         self._num_joints = n
         self._anchor: tuple[int, int] | None = None  # (status utime [us], the tick it maps to)
@@ -140,7 +137,6 @@ class CellController:
         """Takes the latest messages: advances the Diagram by the periods the status's clock moved on (one
         without a new status) and answers a new status with the position command (the last one again when
         the status did not reach the next period); returns it. Without a new status nothing is published."""
-        taken = time.perf_counter()
         status, wrench, fresh = self.status, self.wrench, self.new_status
         self.new_status = False
         if status is not None and not self._usable(status):
@@ -179,7 +175,6 @@ class CellController:
                 self.max_command_from_measured_t = self.ticks * self.period
         if fresh and self.status is not None:  # an answer to a status: a silent tick publishes nothing, so
             self._publish(self.last_q)  # a robot that comes back never hears a command of the old session
-            self.answer_ms.append(1e3 * (time.perf_counter() - taken))
         return self.last_q
 
     def _set_wrench(self, wrench: lcmt_force_torque) -> None:
@@ -303,16 +298,7 @@ class CellController:
         SILENT_TICK_PERIODS (1.5) status intervals (or control periods, the longer) of the last one it ticks
         anyway, so the watchdog sees the status stand still: a late status (jitter below half an interval)
         is waited for, not answered by an extra tick that would run the controller's clock ahead of the
-        cell's. A silent cell is then held within 1.5 x max_status_age_s of wall time. Python's garbage
-        collections while it serves are kept in ``gc_pauses`` (:class:`vg_drake.realtime.GcPauses`)."""
-        pauses = GcPauses()  # a collection stops the loop: the run's figures say how long the longest took
-        try:
-            self._serve(duration_s, stop)
-        finally:
-            pauses.remove()
-            self.gc_pauses += pauses.pauses
-
-    def _serve(self, duration_s: float, stop) -> None:
+        cell's. A silent cell is then held within 1.5 x max_status_age_s of wall time."""
         last = time.perf_counter()
         while self.ticks * self.period < duration_s - 1e-9 and not stop.requested:
             deadline = last + SILENT_TICK_PERIODS * max(self.period, self.status_interval_s())
@@ -394,11 +380,8 @@ def check_start_posture(q_measured, q_start, tolerance_rad: float) -> None:
 @dataclass
 class ControllerRun:
     """What `vg-drake controller` gives back: its commands (their control times, positions and wall-clock
-    times), holds and fault episodes, its tick periods, its answer times (from taking a status to
-    publishing its command [ms]: the controller's own per-status latency), the sessions (the start and, for
-    each restart, the control time and the reason), the largest distance of a command from the measured
-    posture, and Python's garbage collections while it served (:class:`vg_drake.realtime.GcPauses`: their
-    count and the longest, which stops the loop for its duration)."""
+    times), holds and fault episodes, its tick periods, the sessions (the start and, for each restart, the
+    control time and the reason) and the largest distance of a command from the measured posture."""
 
     command_t: np.ndarray
     command_q: np.ndarray
@@ -406,26 +389,22 @@ class ControllerRun:
     fault_episodes: int
     tick_periods_ms: np.ndarray
     command_walls: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    answer_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
     sessions: list = field(default_factory=list)
     max_command_from_measured_rad: float = 0.0
     max_command_from_measured_at_s: float = 0.0
     status_clock_reanchors: int = 0
-    gc_pauses: list = field(default_factory=list)
 
     def figures(self) -> dict:
         periods = self.tick_periods_ms
         return {
             "ticks": len(self.command_t),
             "tick_period_ms": link_stats(periods),
-            "answer_ms": link_stats(self.answer_ms),
             "holds": [list(hold) for hold in self.holds],
             "fault_episodes": self.fault_episodes,
             "sessions": [list(session) for session in self.sessions],
             "max_command_from_measured_rad": self.max_command_from_measured_rad,
             "max_command_from_measured_at_s": self.max_command_from_measured_at_s,
             "status_clock_reanchors": self.status_clock_reanchors,
-            "gc": gc_pause_figures(self.gc_pauses),
             "max_joint_speed_wall_clock_rad_s": wall_clock_speed(self.command_walls, self.command_q),
             **command_peaks(self.command_t, self.command_q),
         }
@@ -505,8 +484,6 @@ def _add_session(run: ControllerRun, controller: CellController) -> ControllerRu
     run.fault_episodes += controller.fault_episodes()
     run.status_clock_reanchors += controller.reanchors
     run.tick_periods_ms = np.concatenate([run.tick_periods_ms, np.diff(controller.tick_walls) * 1e3])
-    run.answer_ms = np.concatenate([run.answer_ms, controller.answer_ms])
-    run.gc_pauses += controller.gc_pauses
     if controller.max_command_from_measured > run.max_command_from_measured_rad:
         run.max_command_from_measured_rad = controller.max_command_from_measured
         run.max_command_from_measured_at_s = offset + controller.max_command_from_measured_t
