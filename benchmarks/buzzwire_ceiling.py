@@ -30,7 +30,7 @@ from collections import Counter, defaultdict
 
 import numpy as np
 from pydrake.systems.framework import CacheEntry, CacheIndex, InputPort, LeafSystem, OutputPort, ValueProducer
-from report import BARE_PLANT_STEP_S, BarePlantAlongside, write_report
+from report import BarePlantAlongside, write_report
 
 from vg_drake.diagrams.station import StationConfig
 from vg_drake.realtime import use_single_threaded_blas
@@ -214,7 +214,7 @@ def main() -> None:
     real = BarePlantAlongside(CHUNK_S)
     real_metrics, _, _ = run_buzzwire(load_scenario(**overrides), on_chunk=real)
     steps = real_metrics["sim_time_s"] / StationConfig.time_step
-    real_us = float(np.mean(real.run_us))
+    real_us = real.us_per_step()
 
     replay = RecordReplay()
     replay.install()
@@ -223,7 +223,7 @@ def main() -> None:
     replay.start(replaying=True)
     replayed = BarePlantAlongside(CHUNK_S)
     run_buzzwire(load_scenario(**overrides), on_chunk=replayed)
-    floor_us = float(np.mean(replayed.run_us))
+    floor_us = replayed.us_per_step()
     budget_us = 1e6 * StationConfig.time_step / TARGET - floor_us
     math_us = real_us - floor_us
     report = {
@@ -231,11 +231,11 @@ def main() -> None:
         "wrapped_callbacks": replay.callbacks,
         "values_compared": replay.checked,
         "real_us_per_step": real_us,
-        "real_realtime_factor": 1e6 * BARE_PLANT_STEP_S / real_us,
+        "real_realtime_factor": real.realtime_factor(),
         "real_bare_plant_steps": real.ratio(),
         "recording_us_per_step": 1e6 * recorded_metrics["wall_time_s"] / steps,
         "floor_us_per_step": floor_us,
-        "ceiling_realtime_factor": 1e6 * BARE_PLANT_STEP_S / floor_us,
+        "ceiling_realtime_factor": replayed.realtime_factor(),
         "floor_bare_plant_steps": replayed.ratio(),
         "target_bare_plant_steps": TARGET_BARE_PLANT_STEPS,
         "python_math_us_per_step": math_us,

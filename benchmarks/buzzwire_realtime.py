@@ -27,7 +27,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from report import BARE_PLANT_STEP_S, BarePlantAlongside, write_report
+from report import BarePlantAlongside, write_report
 
 from vg_drake.realtime import use_single_threaded_blas
 from vg_drake.tasks.buzzwire.diagram import CHUNK_S, run_buzzwire
@@ -53,8 +53,8 @@ def main() -> None:
         alongside = BarePlantAlongside(CHUNK_S)
         metrics, _, _ = run_buzzwire(load_scenario(**overrides), on_chunk=alongside)
         run = {"sim_time_s": metrics["sim_time_s"], "timed_chunks": len(alongside.run_us)}
-        run["us_per_step"] = float(np.mean(alongside.run_us))
-        run["realtime_factor"] = 1e6 * BARE_PLANT_STEP_S / run["us_per_step"]
+        run["us_per_step"] = alongside.us_per_step()
+        run["realtime_factor"] = alongside.realtime_factor()
         run["bare_plant_us_per_step"] = float(np.median(alongside.bare_us))
         run["steps_per_bare_plant_step"] = alongside.ratio()
         runs.append(run)

@@ -28,13 +28,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
-from report import (
-    add_round_arguments,
-    bare_plant_simulator,
-    in_bare_plant_steps,
-    interleaved_rounds,
-    write_report,
-)
+from report import add_round_arguments, timed_against_bare_plant, write_report
 from wiring_floor import PERIOD_S, Block
 
 from vg_drake.diagrams.admittance_loop import make_scripted_wrench
@@ -100,20 +94,11 @@ def main() -> None:
         load_compiled_kernels(simulator.get_system(), simulator.get_context())
         simulator.AdvanceTo(0.05)
         simulators[part] = simulator
-    simulators["bare_plant"] = bare_plant_simulator()
     # Every part runs its rounds back to back within the push script.
     duration_s = min(args.duration, (PUSH_TIMES[-1] - 0.05) / args.rounds)
-    samples = interleaved_rounds(simulators, args.rounds, duration_s, PERIOD_S)
-    ratios = in_bare_plant_steps(samples, "bare_plant")
-    results = {
-        part: {
-            "median_us_per_step": float(np.median(values)),
-            "best_us_per_step": float(np.min(values)),
-            "median_realtime_factor": 1e3 / float(np.median(values)),
-            "bare_plant_steps": float(ratios.get(part, 1.0)),
-        }
-        for part, values in samples.items()
-    }
+    results = timed_against_bare_plant(simulators, args.rounds, duration_s, PERIOD_S)
+    for row in results.values():
+        row["median_realtime_factor"] = 1e3 / row["median_us_per_step"]
     for part, row in results.items():
         print(
             f"{part:>22}: {row['median_us_per_step']:6.1f} us a step median, "

@@ -10,8 +10,8 @@ tick; the cold start. Each figure comes with the command that gave it and the da
 ``benchmarks/results/`` are used.
 
 What the benchmarks share: the yardstick (:func:`bare_plant_simulator`, timed alongside a run by
-:class:`BarePlantAlongside` or in the same rounds by :func:`interleaved_rounds` and
-:func:`in_bare_plant_steps`) and the round options.
+:class:`BarePlantAlongside` or in the same rounds by :func:`timed_against_bare_plant`) and the round
+options.
 """
 
 import argparse
@@ -120,11 +120,28 @@ class BarePlantAlongside:
         self._mark = time.perf_counter()
         return False
 
-    def ratio(self) -> float:
-        """The median over the chunks of the run's step over the bare plant's step just before it."""
+    def _timed(self) -> None:
         if not self.run_us:
             raise ValueError("no chunk was timed: the run needs at least two chunks")
-        return statistics.median(run / bare for run, bare in zip(self.run_us, self.bare_us, strict=True))
+
+    def ratio(self) -> float:
+        """The median over the chunks of the run's step over the bare plant's step just before it."""
+        self._timed()
+        return median_ratio(self.run_us, self.bare_us)
+
+    def us_per_step(self) -> float:
+        """The run's mean wall time a step [us] over its timed chunks (the slices left out)."""
+        self._timed()
+        return statistics.fmean(self.run_us)
+
+    def realtime_factor(self) -> float:
+        """Simulated time over the run's wall time over its timed chunks (the slices left out)."""
+        return 1e6 * BARE_PLANT_STEP_S / self.us_per_step()
+
+
+def median_ratio(values, yardstick) -> float:
+    """The median of ``values[k] / yardstick[k]`` (two sequences of one length)."""
+    return statistics.median(v / y for v, y in zip(values, yardstick, strict=True))
 
 
 def in_bare_plant_steps(samples: dict, bare: str) -> dict:
@@ -139,8 +156,26 @@ def in_bare_plant_steps(samples: dict, bare: str) -> dict:
             continue
         if len(values) != len(samples[bare]):
             raise ValueError(f"{name!r} has {len(values)} rounds, {bare!r} {len(samples[bare])}")
-        ratios[name] = statistics.median(v / b for v, b in zip(values, samples[bare], strict=True))
+        ratios[name] = median_ratio(values, samples[bare])
     return ratios
+
+
+def timed_against_bare_plant(simulators: dict, rounds: int, duration_s: float, period_s: float) -> dict:
+    """:func:`interleaved_rounds` of ``simulators`` (name -> initialized Simulator) with the bare plant
+    (:func:`bare_plant_simulator`, as ``"bare_plant"``) in the same rounds: by name, the median and best
+    wall time a step [us] and the median of the rounds' ratios to the bare plant (1 for itself)."""
+    samples = interleaved_rounds(
+        {**simulators, "bare_plant": bare_plant_simulator()}, rounds, duration_s, period_s
+    )
+    ratios = in_bare_plant_steps(samples, "bare_plant")
+    return {
+        name: {
+            "median_us_per_step": statistics.median(values),
+            "best_us_per_step": min(values),
+            "bare_plant_steps": ratios.get(name, 1.0),
+        }
+        for name, values in samples.items()
+    }
 
 
 def python_systems() -> list[str]:

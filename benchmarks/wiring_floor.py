@@ -29,13 +29,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from report import (
-    add_round_arguments,
-    bare_plant_simulator,
-    in_bare_plant_steps,
-    interleaved_rounds,
-    write_report,
-)
+from report import add_round_arguments, timed_against_bare_plant, write_report
 
 from vg_drake.diagrams.station import DEFAULT_Q0, StationConfig, make_arm_station
 from vg_drake.realtime import use_single_threaded_blas
@@ -169,17 +163,7 @@ def main() -> None:
         simulators[wiring] = Simulator(build(wiring))
         simulators[wiring].Initialize()
         simulators[wiring].AdvanceTo(0.05)
-    simulators["bare_plant"] = bare_plant_simulator()
-    samples = interleaved_rounds(simulators, args.rounds, args.duration, PERIOD_S)
-    ratios = in_bare_plant_steps(samples, "bare_plant")
-    results = {
-        name: {
-            "median_us_per_step": float(np.median(values)),
-            "best_us_per_step": float(np.min(values)),
-            "bare_plant_steps": float(ratios.get(name, 1.0)),
-        }
-        for name, values in samples.items()
-    }
+    results = timed_against_bare_plant(simulators, args.rounds, args.duration, PERIOD_S)
     for name, row in results.items():
         print(
             f"{name:>14}: {row['median_us_per_step']:6.1f} us a step median "

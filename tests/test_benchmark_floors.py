@@ -161,3 +161,18 @@ def test_the_bare_plant_alongside_times_each_chunk_against_the_slice_before_it(m
     assert plant_time == pytest.approx(0.1 + 4 * 10 * report.BARE_PLANT_STEP_S)
     with pytest.raises(ValueError, match="no chunk was timed"):
         report.BarePlantAlongside(chunk_s=0.1).ratio()
+
+
+def test_timing_against_the_bare_plant_adds_it_to_the_same_rounds(monkeypatch):
+    """timed_against_bare_plant runs the bare plant in the simulators' rounds: every simulator advances by
+    the rounds' time, the bare plant is in the result at ratio 1, and each entry's median is at least its
+    best."""
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import report
+
+    other = report.bare_plant_simulator()
+    results = report.timed_against_bare_plant({"other": other}, rounds=3, duration_s=0.01, period_s=0.001)
+    assert set(results) == {"other", "bare_plant"}
+    assert results["bare_plant"]["bare_plant_steps"] == 1.0 and results["other"]["bare_plant_steps"] > 0.0
+    assert all(row["median_us_per_step"] >= row["best_us_per_step"] > 0.0 for row in results.values())
+    assert other.get_context().get_time() == pytest.approx(0.1 + 3 * 0.01)
